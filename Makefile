@@ -1,0 +1,42 @@
+# fikm_ros: set-up, demo, tests and benchmark. Everything the project needs is installed here.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+SCENARIO ?= arm7_line_10s
+
+export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
+
+.PHONY: setup demo test lint typecheck pytest bench bags clean
+
+setup: $(STAMP)
+
+$(STAMP): requirements.txt constraints.txt setup.py setup.cfg package.xml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check \
+		-r requirements.txt -c constraints.txt
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	touch $(STAMP)
+
+demo: setup
+	$(BIN)/fikm demo --scenario $(SCENARIO)
+
+test: setup lint typecheck pytest
+
+lint: setup
+	$(BIN)/ruff check fikm_ros test setup.py
+
+typecheck: setup
+	$(BIN)/mypy fikm_ros
+
+pytest: setup
+	$(BIN)/python -m pytest -q test
+
+bench: setup
+	$(BIN)/fikm bench
+
+bags: setup
+	$(BIN)/fikm bags --out bags
+
+clean:
+	rm -rf $(VENV) build install log *.egg-info .pytest_cache .mypy_cache .ruff_cache

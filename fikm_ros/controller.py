@@ -1,0 +1,133 @@
+"""The one controller: all the state of the loop and one deterministic step (Fig. 1).
+
+Every driver (the live node, the offline simulator, replay, the benchmark, ``fikm solve``)
+calls :meth:`Controller.step`; none carries its own copy of the algorithm.
+"""
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from fikm_ros.errors import ConfigError
+from fikm_ros.fuzzy.rulebase import RuleBase
+from fikm_ros.gain import AdaptiveGain, GainConfig
+from fikm_ros.kinematics.chain import Chain
+from fikm_ros.kinematics.fk import Kinematics, Pose, task_error, task_rows
+from fikm_ros.kinematics.transforms import Array
+from fikm_ros.limits import apply_limits
+from fikm_ros.mapping import METHODS, make_mapping
+
+# States a step reports (the node adds the ones about its inputs).
+TRACKING, CONVERGED, UNREACHABLE, JOINT_LIMIT = 'TRACKING', 'CONVERGED', 'UNREACHABLE', 'JOINT_LIMIT'
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Options of the loop.
+
+    Attributes:
+        task: Task space: ``xy``, ``xyz`` or ``pose``.
+        method: One of :data:`fikm_ros.mapping.METHODS`.
+        rate_hz: Control frequency f_c [Hz] (Eq. 31: 50).
+        gain: Which Sec. II-F modifications are on (only for the FIKM methods).
+        feedforward: Beyond the paper: add the target's motion over the next cycle.
+        position_limits: Keep commands inside the joint limits less ``limit_margin``.
+        velocity_limits: Scale steps so no joint exceeds its velocity limit.
+        limit_margin: Margin inside the position limits [rad] or [m].
+        converged_tolerance: Error below which the state is CONVERGED [m] (or [rad]).
+        damping: λ of the DLS baseline.
+    """
+
+    task: str = 'xyz'
+    method: str = 'fikm'
+    rate_hz: float = 50.0
+    gain: GainConfig = field(default_factory=GainConfig)
+    feedforward: bool = False
+    position_limits: bool = True
+    velocity_limits: bool = True
+    limit_margin: float = 0.01
+    converged_tolerance: float = 5e-4
+    damping: float = 0.05
+
+    def validate(self) -> None:
+        """Raise ConfigError naming the first bad value."""
+        task_rows(self.task)
+        if self.method not in METHODS:
+            raise ConfigError(f'method {self.method!r}: use one of {list(METHODS)}')
+        for name in ('rate_hz', 'converged_tolerance', 'damping'):
+            if not getattr(self, name) > 0:
+                raise ConfigError(f'{name} = {getattr(self, name)!r} must be > 0')
+        if not self.limit_margin >= 0:
+            raise ConfigError(f'limit_margin = {self.limit_margin!r} must be >= 0')
+
+
+class Target(NamedTuple):
+    """A desired end-effector state in the base frame."""
+
+    position: Array  # (3,) [m]
+    rotation: Array | None = None  # (3, 3); used by the ``pose`` task
+    velocity: Array | None = None  # (m,) task velocity [m/s | rad/s], for feed-forward
+
+
+class StepResult(NamedTuple):
+    """What one cycle produced."""
+
+    command: Array  # (n,) joint position command
+    velocity: Array  # (n,) joint velocity of the command [/s]
+    d_theta: Array  # (n,) the applied joint step
+    error: Array  # (m,) task error before the step
+    error_norm: float  # |error| [m]
+    gain: float  # K_applied
+    oscillating: bool
+    state: str  # TRACKING, CONVERGED, UNREACHABLE or JOINT_LIMIT
+    pose: Pose  # end-effector pose at the measured q
+
+
+class Controller:
+    """FIKM (or a baseline) with the adaptive gain, limits and feed-forward."""
+
+    def __init__(self, chain: Chain, config: ControllerConfig,
+                 rulebases: tuple[RuleBase, ...] | None = None) -> None:
+        """Set up the loop for chain; rule bases (one per task row) for rule-based methods."""
+        config.validate()
+        self.chain = chain
+        self.config = config
+        self.kinematics = Kinematics(chain)
+        self.mapping = make_mapping(config.method, rulebases, config.damping)
+        fikm = config.method.startswith('fikm')
+        gain_config = config.gain if fikm else GainConfig(False, False, False)
+        self.gain = AdaptiveGain(gain_config)
+        self.dt = 1.0 / config.rate_hz
+
+    def reset(self) -> None:
+        """Clear the filters and the gain history (a new target, a resume)."""
+        self.gain.reset()
+
+    def step(self, q: Array, target: Target) -> StepResult:
+        """Run one cycle: from the measured joints q (n,) toward target.
+
+        Eq. 1 (Jacobian) -> error dr -> Sec. II-F gain and filters (Eq. 26-27) -> mapping
+        (Eq. 28-30 or a baseline) -> limits -> command q + dθ.
+        """
+        cfg = self.config
+        pose, jac = self.kinematics.jacobian(q, cfg.task)
+        error = task_error(pose, target.position, target.rotation, cfg.task)
+        error_norm = float(np.linalg.norm(error))
+        shaped = self.gain.apply(error)
+        dr = shaped.dr
+        if cfg.feedforward and target.velocity is not None:
+            dr = dr + np.asarray(target.velocity, dtype=float) * self.dt
+        d_theta = self.mapping(dr, jac)
+        self.gain.record(d_theta)
+        limited = apply_limits(self.chain, q, d_theta, self.dt, cfg.position_limits,
+                               cfg.velocity_limits, cfg.limit_margin)
+        state = TRACKING
+        if error_norm < cfg.converged_tolerance:
+            state = CONVERGED
+        elif limited.at_position_limit:
+            state = JOINT_LIMIT
+        elif error_norm > 10 * cfg.converged_tolerance and float(
+                np.linalg.norm(jac @ limited.d_theta)) < 1e-3 * error_norm:
+            state = UNREACHABLE
+        return StepResult(q + limited.d_theta, limited.d_theta / self.dt, limited.d_theta,
+                          error, error_norm, shaped.gain, shaped.oscillating, state, pose)

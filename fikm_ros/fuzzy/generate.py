@@ -1,0 +1,212 @@
+"""Automatic generation of a rule base from a data table (Sec. II-C, II-D, Fig. 3-4, Eq. 9-22)."""
+from dataclasses import dataclass
+import time
+from typing import Callable, NamedTuple
+
+import numpy as np
+
+from fikm_ros.fuzzy.membership import memberships
+from fikm_ros.fuzzy.rulebase import RuleBase
+from fikm_ros.kinematics.transforms import Array
+
+
+@dataclass(frozen=True)
+class GenerationConfig:
+    """The constants of Sec. II-C/D.
+
+    Attributes:
+        c_w: Learning rate of Eq. 16.
+        e_max: Stop when the mean inference error (Eq. 17) is below this.
+        de_max: Refine without new rules while e_inf falls by more than this (Δe_max).
+        dr_range: Fuzzified dr range [m] (Eq. 10).
+        j_steps: J is swept in j_max / j_steps increments (Eq. 9: 1000).
+        dtheta_step: dθ is swept in dtheta_step / j_max increments (Eq. 9: 0.04).
+        max_functions: Stop splitting J_ij beyond this many functions.
+        max_iterations: Give up after this many passes over the data.
+    """
+
+    c_w: float = 0.6
+    e_max: float = 0.0013
+    de_max: float = 5e-6
+    dr_range: float = 0.1
+    j_steps: int = 1000
+    dtheta_step: float = 0.04
+    max_functions: int = 101
+    max_iterations: int = 3000
+
+
+class DataTable(NamedTuple):
+    """The input/output table of Eq. 9: rows (dr_i, J_ij, out)."""
+
+    dr: Array  # (P,) [m]
+    jac: Array  # (P,)
+    out: Array  # (P,)
+
+
+def data_table(kind: str, j_max: float, config: GenerationConfig = GenerationConfig()) -> DataTable:
+    """Build Eq. 9's table for the direct (out = dθ) or indirect (out = J dr, Eq. 28) model.
+
+    J is swept over [-j_max, j_max] in j_max/1000 steps and dθ over [-0.1/j_max, 0.1/j_max]
+    in 0.04/j_max steps, so dr = J dθ stays in [-0.1, 0.1] (Eq. 10). The sweep visits |J|
+    from j_max down and each point together with its three mirror images (-J, -dθ),
+    (J, -dθ), (-J, dθ): the paper does not give the order, and this one keeps the online
+    updates of Eq. 16 from favouring one side of the odd-symmetric table.
+    """
+    lim = config.dr_range / j_max
+    n_half = int(round(config.dr_range / config.dtheta_step))  # 0.1 / 0.04 -> 2, i.e. 3 values
+    dtheta = np.linspace(lim, lim - n_half * config.dtheta_step / j_max, n_half + 1)
+    rows: list[tuple[float, float]] = []
+    for jac in np.linspace(j_max, 0.0, config.j_steps + 1):
+        for v in dtheta:
+            if jac > 0:
+                rows += [(jac, v), (-jac, -v), (jac, -v), (-jac, v)]
+            else:
+                rows += [(0.0, v), (0.0, -v)]
+    table = np.array(rows)
+    jj, tt = table[:, 0], table[:, 1]
+    out = tt if kind == 'direct' else jj * jj * tt
+    return DataTable(jj * tt, jj, out)
+
+
+def generate(kind: str, j_max: float, config: GenerationConfig = GenerationConfig(),
+             progress: Callable[[str], None] | None = None) -> RuleBase:
+    """Generate the rule base of one dθ_ij (Fig. 3).
+
+    Start from three evenly spaced functions per input and w = 0 (Eq. 11-13). Each pass
+    updates the w_k point by point (Eq. 14-16), then computes e_inf (Eq. 17) and Δe_inf
+    (Eq. 18). Stop when e_inf < e_max; keep refining while e_inf still falls by more than
+    Δe_max; otherwise split the region of largest error (Fig. 4) and initialise the new
+    rules from their neighbours (Eq. 19-22).
+
+    Choices where the paper is open or loose, each kept small:
+
+    - Fig. 3's test is read as its prose states it: refine while -Δe_inf > Δe_max, else split.
+    - Regions are split along J_ij only: dθ_ij = dr_i / J_ij is linear in dr_i, so a new dr_i
+      function cannot lower the error (the paper, too, ends with 3 functions for dr_i).
+    - Each split is mirrored (a new peak at c brings one at -c) and w is projected onto
+      functions odd in dr_i and in J_ij after each pass, as Table II is; the data table is too.
+    - New rules are the linear interpolation of their neighbours: Eq. 19's mean at a midpoint
+      split, and the model's output is unchanged by the split.
+    """
+    start = time.perf_counter()
+    data = data_table(kind, j_max, config)
+    dr_b = np.linspace(-config.dr_range, config.dr_range, 3)
+    j_b = np.linspace(-j_max, j_max, 3)
+    w = np.zeros((3, 3))
+    history: list[str] = []
+    e_old = np.inf
+    iterations = 0
+    blocked: set[tuple[int, int]] = set()
+    while True:
+        w = _odd(_sweep(dr_b, j_b, w, data, config.c_w))
+        iterations += 1
+        err = _predict(dr_b, j_b, w, data) - data.out
+        e_inf = float(np.mean(np.abs(err)))  # Eq. 17
+        if e_inf < config.e_max or iterations >= config.max_iterations:
+            break
+        if e_inf - e_old > 0 or abs(e_inf - e_old) < config.de_max:  # Eq. 18, Fig. 3
+            split = _split(dr_b, j_b, data, err, blocked, config.max_functions)
+            if split is None:
+                break
+            where, frac = split
+            j_b, w = _insert(j_b, w, where, frac)
+            history.append(f'pass {iterations}: e_inf {e_inf:.6f}, new J_ij functions at '
+                           f'+-{abs(j_b[where + 1]):.4f} ({len(j_b)} in all)')
+            if progress:
+                progress(history[-1])
+            blocked.clear()
+        e_old = e_inf
+    return RuleBase(kind, dr_b, j_b, w, float(j_max), e_inf, iterations,
+                    time.perf_counter() - start, history)
+
+
+def _predict(dr_b: Array, j_b: Array, w: Array, data: DataTable) -> Array:
+    """Return the model output (Eq. 15) at every row of the table."""
+    return RuleBase('direct', dr_b, j_b, w, float(j_b[-1])).evaluate(data.dr, data.jac)
+
+
+def _sweep(dr_b: Array, j_b: Array, w: Array, data: DataTable, c_w: float) -> Array:
+    """One pass over the table, updating w point by point by Eq. 16; returns the new w."""
+    kq, tq = memberships(dr_b, data.dr)
+    kr, tr = memberships(j_b, data.jac)
+    n_j = len(j_b)
+    i00 = (kq * n_j + kr).tolist()
+    m00 = ((1 - tq) * (1 - tr)).tolist()
+    m01 = ((1 - tq) * tr).tolist()
+    m10 = (tq * (1 - tr)).tolist()
+    m11 = (tq * tr).tolist()
+    flat = w.ravel().tolist()
+    for p, y in enumerate(data.out.tolist()):
+        a, b, c, d, i = m00[p], m01[p], m10[p], m11[p], i00[p]
+        k = i + n_j
+        g = c_w * (a * flat[i] + b * flat[i + 1] + c * flat[k] + d * flat[k + 1] - y)
+        flat[i] -= g * a
+        flat[i + 1] -= g * b
+        flat[k] -= g * c
+        flat[k + 1] -= g * d
+    return np.array(flat).reshape(w.shape)
+
+
+def _split(dr_b: Array, j_b: Array, data: DataTable, err: Array,
+           blocked: set[tuple[int, int]], max_functions: int) -> tuple[int, float] | None:
+    """Choose the region of largest summed error and where to split it along J (Fig. 4).
+
+    Returns (index of the region's lower J function, fraction of the region at which the
+    new function goes), or None when no region can be split.
+    """
+    if len(j_b) + 2 > max_functions:
+        return None
+    kq, _ = memberships(dr_b, data.dr)
+    kr, _ = memberships(j_b, data.jac)
+    n_j = len(j_b) - 1
+    cell = kq * n_j + kr
+    region_err = np.bincount(cell, weights=np.abs(err), minlength=(len(dr_b) - 1) * n_j)
+    for flat in np.argsort(-region_err):
+        q, r = divmod(int(flat), n_j)
+        if region_err[flat] <= 0 or (q, r) in blocked:
+            continue
+        frac = _split_fraction(j_b[r], j_b[r + 1], data.jac[cell == flat])
+        if frac is not None:
+            return r, frac
+        blocked.add((q, r))
+    return None
+
+
+def _split_fraction(lo: float, hi: float, x: Array) -> float | None:
+    """Return where to split [lo, hi]: the half, else 1/4 or 3/4, and so on (Sec. II-D).
+
+    The split must leave at least one data point on each side; None if none does.
+    """
+    a, b = lo, hi
+    for _ in range(12):
+        mid = (a + b) / 2
+        left, right = np.any(x < mid), np.any(x > mid)
+        if left and right:
+            return (mid - lo) / (hi - lo)
+        if not left and not right:
+            return None
+        a, b = (mid, b) if right else (a, mid)
+    return None
+
+
+def _insert(j_b: Array, w: Array, idx: int, frac: float) -> tuple[Array, Array]:
+    """Insert a J function between functions idx and idx + 1, and its mirror (Eq. 19-22).
+
+    The new rules' consequents are interpolated from the adjoining rules (Eq. 19, 22); the
+    old rules after them shift by one (Eq. 20).
+    """
+    value = j_b[idx] + frac * (j_b[idx + 1] - j_b[idx])
+    for peak in (value, -value):
+        if np.any(np.isclose(j_b, peak, rtol=0.0, atol=1e-12)):
+            continue
+        k = int(np.searchsorted(j_b, peak)) - 1
+        f = (peak - j_b[k]) / (j_b[k + 1] - j_b[k])
+        column = (1 - f) * w[:, k] + f * w[:, k + 1]
+        j_b = np.insert(j_b, k + 1, peak)
+        w = np.insert(w, k + 1, column, axis=1)
+    return j_b, w
+
+
+def _odd(w: Array) -> Array:
+    """Project w onto tables odd in dr_i and in J_ij (peaks symmetric about 0)."""
+    return (w - w[:, ::-1] - w[::-1] + w[::-1, ::-1]) / 4

@@ -1,0 +1,36 @@
+"""Triangular membership functions that sum to one (Sec. II-D, Fig. 7-8)."""
+import numpy as np
+
+from fikm_ros.kinematics.transforms import Array
+
+
+def memberships(breakpoints: Array, x: Array) -> tuple[Array, Array]:
+    """Evaluate a triangular partition at x.
+
+    The m-th function peaks (value 1) at ``breakpoints[m]`` and falls linearly to 0 at its
+    neighbours; the outer two are shoulders, and x is clamped into the range, so the functions
+    sum to 1 everywhere. At most two are non-zero: function ``k`` with ``1 - t`` and ``k + 1``
+    with ``t``.
+
+    Args:
+        breakpoints: Sorted peaks (N,), N >= 2.
+        x: Inputs (P,).
+
+    Returns:
+        k (P,) int, the left function's index, and t (P,) in [0, 1].
+    """
+    b = breakpoints
+    xc = np.clip(x, b[0], b[-1])
+    k = np.clip(np.searchsorted(b, xc, side='right') - 1, 0, len(b) - 2)
+    t = (xc - b[k]) / (b[k + 1] - b[k])
+    return k, t
+
+
+def membership_matrix(breakpoints: Array, x: Array) -> Array:
+    """Return every function's truth value at x, shape (P, N); each row sums to 1."""
+    k, t = memberships(breakpoints, x)
+    out = np.zeros((len(x), len(breakpoints)))
+    rows = np.arange(len(x))
+    out[rows, k] = 1.0 - t
+    out[rows, k + 1] += t
+    return out

@@ -1,0 +1,107 @@
+"""Robot models from a URDF (via yourdfpy): the chain from a base link to a tip link."""
+import math
+from pathlib import Path
+
+from lxml import etree
+import numpy as np
+import yourdfpy
+
+from fikm_ros.errors import RobotFileError
+from fikm_ros.kinematics.chain import PRISMATIC, REVOLUTE, Chain, Joint
+
+
+def load_urdf(source: str | Path, base_link: str, tip_link: str, task: str = 'pose',
+              from_string: bool = False) -> Chain:
+    """Load the chain base_link -> tip_link of a URDF file (or XML string), without meshes.
+
+    Fixed joints are folded into the next joint's origin; revolute, continuous and prismatic
+    joints are actuated. ``package://`` mesh URIs are never resolved.
+
+    Raises:
+        RobotFileError: missing file, malformed XML (yourdfpy's recovered parse is not
+            accepted), a link not in the robot, a tip not below the base, a joint without limits.
+    """
+    name = 'robot_description' if from_string else str(source)
+    if from_string:
+        text = str(source)
+    else:
+        try:
+            text = Path(source).read_text()
+        except OSError as exc:
+            raise RobotFileError(f'{name}: cannot read URDF ({exc.strerror})') from None
+    try:
+        root = etree.fromstring(text.encode(), etree.XMLParser(recover=False))
+    except etree.XMLSyntaxError as exc:
+        raise RobotFileError(f'{name}: malformed XML: {exc}') from None
+    if root.tag != 'robot':
+        raise RobotFileError(f'{name}: root element is <{root.tag}>, not <robot>')
+    _check_limits(root, name)
+    try:
+        urdf = yourdfpy.URDF(robot=yourdfpy.URDF._parse_robot(root), build_scene_graph=False,
+                             load_meshes=False, build_collision_scene_graph=False,
+                             load_collision_meshes=False)
+    except Exception as exc:  # noqa: BLE001 - yourdfpy raises many kinds; report which
+        raise RobotFileError(f'{name}: not a valid URDF ({type(exc).__name__}: {exc})') from None
+    links = {link.name for link in urdf.robot.links}
+    for what, link in (('base_link', base_link), ('tip_link', tip_link)):
+        if link not in links:
+            raise RobotFileError(f'{name}: {what} {link!r} is not a link of robot '
+                                 f'{urdf.robot.name!r} (links: {sorted(links)})')
+    by_child = {j.child: j for j in urdf.robot.joints}
+    path = []
+    link = tip_link
+    while link != base_link:
+        if link not in by_child:
+            raise RobotFileError(f'{name}: tip_link {tip_link!r} is not below base_link '
+                                 f'{base_link!r}')
+        path.append(by_child[link])
+        link = by_child[link].parent
+    path.reverse()
+    joints: list[Joint] = []
+    pending = np.eye(4)
+    bound = 0.0
+    for j in path:
+        origin = np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)
+        pending = pending @ origin
+        if j.type == 'fixed':
+            if joints:
+                bound += float(np.abs(origin[:3, 3]).sum())
+            continue
+        if joints:
+            bound += float(np.abs(origin[:3, 3]).sum())
+        axis = np.asarray(j.axis if j.axis is not None else (1.0, 0.0, 0.0), dtype=float)
+        axis = axis / np.linalg.norm(axis)
+        lim = j.limit
+        if j.type == 'continuous':
+            lower, upper = -math.inf, math.inf
+        else:
+            lower, upper = float(lim.lower or 0.0), float(lim.upper or 0.0)
+        velocity = float(lim.velocity) if lim is not None and lim.velocity else 2.0
+        kind = PRISMATIC if j.type == 'prismatic' else REVOLUTE
+        if kind == PRISMATIC:
+            bound += max(abs(lower), abs(upper))
+        joints.append(Joint(j.name, kind, pending, axis, lower, upper, velocity))
+        pending = np.eye(4)
+    if not joints:
+        raise RobotFileError(f'{name}: no movable joint between {base_link!r} and {tip_link!r}')
+    home = np.clip(np.zeros(len(joints)), [j.lower for j in joints], [j.upper for j in joints])
+    return Chain(name=urdf.robot.name, base_frame=base_link, tip_frame=tip_link,
+                 joints=tuple(joints), tip=pending, home=home, reach_bound=bound, task=task)
+
+
+def _check_limits(root: etree._Element, name: str) -> None:
+    """Reject revolute/prismatic joints without a <limit> with lower < upper."""
+    for joint in root.iter('joint'):
+        kind = joint.get('type')
+        if kind not in ('revolute', 'prismatic'):
+            continue
+        limit = joint.find('limit')
+        jname = joint.get('name')
+        if limit is None or limit.get('lower') is None or limit.get('upper') is None:
+            raise RobotFileError(f'{name}: {kind} joint {jname!r} has no <limit lower= upper=>')
+        try:
+            lower, upper = float(limit.get('lower', '')), float(limit.get('upper', ''))
+        except ValueError:
+            raise RobotFileError(f'{name}: joint {jname!r} has a non-numeric limit') from None
+        if not lower < upper:
+            raise RobotFileError(f'{name}: joint {jname!r} has lower {lower} >= upper {upper}')

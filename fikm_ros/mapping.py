@@ -1,0 +1,103 @@
+"""Inverse kinematic mappings dr -> dθ: FIKM (Sec. II-E, IV-A) and the usual baselines."""
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from fikm_ros.errors import ConfigError
+from fikm_ros.fuzzy.rulebase import RuleBase
+from fikm_ros.kinematics.transforms import Array
+
+METHODS = ('fikm', 'fikm-direct', 'fikm-rules', 'pinv', 'dls', 'transpose')
+
+
+class Mapping(Protocol):
+    """Maps a task-space step dr (m,) to a joint step dθ (n,) through J (m, n)."""
+
+    def __call__(self, dr: Array, jac: Array) -> Array:
+        """Return dθ (n,) for dr (m,) [m | rad] at the Jacobian jac (m, n)."""
+        ...
+
+
+def _row_col_sums(jac: Array) -> tuple[Array, Array]:
+    """Return r_i = Σ_j |J_ij| (Eq. 23) and c_j = Σ_i |J_ij| (Eq. 24)."""
+    a = np.abs(jac)
+    return a.sum(axis=1), a.sum(axis=0)
+
+
+def _combine(d_theta_hat: Array, jac: Array) -> Array:
+    """Eq. 29-30: dθ_j = (1/c_j) Σ_i dθ̂_ij / r_i over rows with r_i != 0; 0 where c_j = 0."""
+    r, c = _row_col_sums(jac)
+    inv_r = np.divide(1.0, r, out=np.zeros_like(r), where=r > 0)
+    inv_c = np.divide(1.0, c, out=np.zeros_like(c), where=c > 0)
+    return inv_c * (inv_r @ d_theta_hat)
+
+
+def fikm_indirect(dr: Array, jac: Array) -> Array:
+    """FIKM by the indirect method in closed form: dθ̂_ij = J_ij dr_i (Eq. 28), Eq. 29-30."""
+    return _combine(jac * dr[:, None], jac)
+
+
+@dataclass(frozen=True)
+class FikmRules:
+    """FIKM evaluated through rule bases, one per Jacobian row (its Eq. 8 bound differs).
+
+    With ``kind == 'direct'`` each dθ_ij is inferred from dr_i / J_ij's rule base (Eq. 14-15)
+    and scaled by Eq. 25; with ``'indirect'`` dθ̂_ij is inferred from J_ij dr_i's rule base
+    (Eq. 28) and combined by Eq. 29-30.
+    """
+
+    rulebases: tuple[RuleBase, ...]  # one per task row
+
+    def __call__(self, dr: Array, jac: Array) -> Array:
+        """Return dθ (n,)."""
+        out = np.empty_like(jac)
+        for i, rb in enumerate(self.rulebases):
+            out[i] = rb.evaluate(np.full(jac.shape[1], dr[i]), jac[i])
+        if self.rulebases[0].kind == 'indirect':
+            return _combine(out, jac)
+        # Eq. 25: dθ_j = (1/c_j) Σ_i (|J_ij| / r_i) |J_ij| dθ_ij.
+        return _combine(np.abs(jac) ** 2 * out, jac)
+
+
+def pseudo_inverse(dr: Array, jac: Array) -> Array:
+    """Resolved rate by the Moore-Penrose pseudo-inverse: dθ = J⁺ dr."""
+    return np.linalg.pinv(jac, rcond=1e-6) @ dr
+
+
+@dataclass(frozen=True)
+class DampedLeastSquares:
+    """Damped least squares: dθ = Jᵀ (J Jᵀ + λ² I)⁻¹ dr, λ = ``damping``."""
+
+    damping: float = 0.05
+
+    def __call__(self, dr: Array, jac: Array) -> Array:
+        """Return dθ (n,)."""
+        m = jac.shape[0]
+        return jac.T @ np.linalg.solve(jac @ jac.T + self.damping ** 2 * np.eye(m), dr)
+
+
+def jacobian_transpose(dr: Array, jac: Array) -> Array:
+    """Jacobian transpose with the step that best fits dr: dθ = α Jᵀ dr, α = <e, JJᵀe>/|JJᵀe|²."""
+    g = jac.T @ dr
+    jg = jac @ g
+    den = float(jg @ jg)
+    return g * (float(dr @ jg) / den) if den > 0 else g * 0.0
+
+
+def make_mapping(method: str, rulebases: tuple[RuleBase, ...] | None = None,
+                 damping: float = 0.05) -> Mapping:
+    """Return the mapping of ``method`` (one of METHODS); rule-based ones need ``rulebases``."""
+    if method == 'fikm':
+        return fikm_indirect
+    if method in ('fikm-direct', 'fikm-rules'):
+        if rulebases is None:
+            raise ConfigError(f'method {method!r} needs rule bases')
+        return FikmRules(rulebases)
+    if method == 'pinv':
+        return pseudo_inverse
+    if method == 'dls':
+        return DampedLeastSquares(damping)
+    if method == 'transpose':
+        return jacobian_transpose
+    raise ConfigError(f'unknown method {method!r}: use one of {list(METHODS)}')
