@@ -16,6 +16,8 @@ $(STAMP): requirements.txt constraints.txt setup.py setup.cfg package.xml
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check \
 		-r requirements.txt -c constraints.txt
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	# setup.cfg puts the executables in lib/fikm_ros for `ros2 run`; link them into the venv's bin.
+	for exe in $(VENV)/lib/fikm_ros/*; do ln -sf ../lib/fikm_ros/$$(basename $$exe) $(BIN)/; done
 	touch $(STAMP)
 
 demo: setup

@@ -25,11 +25,15 @@ def _row_col_sums(jac: Array) -> tuple[Array, Array]:
     return a.sum(axis=1), a.sum(axis=0)
 
 
+#: Column and row sums below this are taken as the zero of Eq. 29-30 (rounding noise).
+ZERO = 1e-9
+
+
 def _combine(d_theta_hat: Array, jac: Array) -> Array:
     """Eq. 29-30: dθ_j = (1/c_j) Σ_i dθ̂_ij / r_i over rows with r_i != 0; 0 where c_j = 0."""
     r, c = _row_col_sums(jac)
-    inv_r = np.divide(1.0, r, out=np.zeros_like(r), where=r > 0)
-    inv_c = np.divide(1.0, c, out=np.zeros_like(c), where=c > 0)
+    inv_r = np.divide(1.0, r, out=np.zeros_like(r), where=r > ZERO)
+    inv_c = np.divide(1.0, c, out=np.zeros_like(c), where=c > ZERO)
     return inv_c * (inv_r @ d_theta_hat)
 
 

@@ -1,0 +1,1 @@
+"""The ``fikm`` command line."""

@@ -1,0 +1,138 @@
+import numpy as np
+import pytest
+
+from fikm_ros.errors import RobotFileError
+from fikm_ros.fuzzy.robot_rules import row_bounds
+from fikm_ros.kinematics.dh import load_dh
+from fikm_ros.kinematics.fk import Kinematics, task_error
+from fikm_ros.kinematics.transforms import (matrix_to_quat, quat_to_matrix, rotation_vector,
+                                            axis_angle_matrix)
+from fikm_ros.kinematics.urdf import load_urdf
+from fikm_ros.robots import load_robot
+
+from conftest import DATA
+
+
+def numeric_jacobian(kin, q, task, h=1e-6):
+    pose0 = kin.fk(q)
+    cols = []
+    for j in range(len(q)):
+        dq = np.zeros(len(q))
+        dq[j] = h
+        pose = kin.fk(q + dq)
+        cols.append(task_error(pose, pose0.position, pose0.rotation, 'pose') * -1 / h)
+    full = np.array(cols).T
+    rows = {'xy': [0, 1], 'xyz': [0, 1, 2], 'pose': list(range(6))}[task]
+    return full[rows]
+
+
+@pytest.mark.parametrize('task', ['xy', 'xyz', 'pose'])
+def test_jacobian_matches_finite_differences(chain, task):
+    """J(Θ) of Eq. 1 equals finite differences of FK on random configurations."""
+    kin = Kinematics(chain)
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        q = rng.uniform(-1.5, 1.5, chain.n)
+        _, jac = kin.jacobian(q, task)
+        np.testing.assert_allclose(jac, numeric_jacobian(kin, q, task), atol=2e-5)
+
+
+def test_eq8_bound_holds(chain):
+    """Every |J_ij| stays within its Eq. 8 bound on random configurations."""
+    kin = Kinematics(chain)
+    bounds = np.array(row_bounds(chain, 'pose'))
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        _, jac = kin.jacobian(rng.uniform(-3, 3, chain.n), 'pose')
+        assert np.all(np.abs(jac) <= bounds[:, None] + 1e-9)
+
+
+def test_arm_7dof_home_is_papers_point():
+    """arm_7dof has its end-effector at (0.2, -0.6, 0.6) m at zero joint angles (Sec. IV-D.3)."""
+    chain = load_robot('arm_7dof')
+    np.testing.assert_allclose(Kinematics(chain).fk(np.zeros(7)).position, [0.2, -0.6, 0.6],
+                               atol=1e-8)
+
+
+def test_planar_reach():
+    """The planar robots reach 1.5 m stretched at home (Sec. IV-C)."""
+    for name in ('planar_2dof', 'planar_4dof'):
+        chain = load_robot(name)
+        np.testing.assert_allclose(Kinematics(chain).fk(chain.home).position, [1.5, 0, 0])
+        assert chain.reach_bound == pytest.approx(1.5)
+
+
+def test_urdf_and_dh_give_same_fk_and_jacobian():
+    """A manufacturer-style URDF (package:// meshes) and its DH table agree on FK and J."""
+    urdf = load_urdf(DATA / 'ur_style_arm.urdf', 'base_link_inertia', 'tool0')
+    dh = load_dh(DATA / 'ur_style_arm_dh.yaml')
+    ku, kd = Kinematics(urdf), Kinematics(dh)
+    assert urdf.joint_names == dh.joint_names
+    rng = np.random.default_rng(11)
+    for _ in range(10):
+        q = rng.uniform(-3, 3, 6)
+        pu, ju = ku.jacobian(q, 'pose')
+        pd, jd = kd.jacobian(q, 'pose')
+        np.testing.assert_allclose(pu.position, pd.position, atol=1e-8)
+        np.testing.assert_allclose(pu.rotation, pd.rotation, atol=1e-8)
+        np.testing.assert_allclose(ju, jd, atol=1e-8)
+
+
+def test_urdf_limits_and_fixed_joints():
+    """URDF limits are read and fixed joints folded in (6 actuated joints of 10)."""
+    chain = load_urdf(DATA / 'ur_style_arm.urdf', 'world', 'tool0')
+    assert chain.n == 6
+    assert chain.upper[2] == pytest.approx(np.pi)
+    assert chain.velocity[5] == pytest.approx(6.28)
+
+
+def test_rotation_helpers_roundtrip():
+    """Quaternion, matrix and rotation-vector conversions invert each other."""
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        angle = rng.uniform(0, np.pi - 1e-3)
+        r = axis_angle_matrix(axis, angle)
+        np.testing.assert_allclose(rotation_vector(r), axis * angle, atol=1e-8)
+        np.testing.assert_allclose(quat_to_matrix(matrix_to_quat(r)), r, atol=1e-10)
+
+
+@pytest.mark.parametrize('text, words', [
+    ('<robot name="x"><link name="a"/>', 'malformed XML'),
+    ('<robot name="x"><link name="a"/><link name="b"/><joint name="j" type="revolute">'
+     '<parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint></robot>', 'no <limit'),
+    ('<notrobot/>', 'not <robot>'),
+])
+def test_broken_urdf_is_a_clear_error(tmp_path, text, words):
+    """A broken URDF raises RobotFileError naming the file and the problem."""
+    path = tmp_path / 'bad.urdf'
+    path.write_text(text)
+    with pytest.raises(RobotFileError, match=words) as info:
+        load_urdf(path, 'a', 'b')
+    assert 'bad.urdf' in str(info.value)
+
+
+def test_urdf_link_errors():
+    """A missing link, or a tip not below the base, is named."""
+    path = DATA / 'ur_style_arm.urdf'
+    with pytest.raises(RobotFileError, match="'nope' is not a link"):
+        load_urdf(path, 'base_link', 'nope')
+    with pytest.raises(RobotFileError, match='not below'):
+        load_urdf(path, 'tool0', 'base_link')
+    with pytest.raises(RobotFileError, match='cannot read'):
+        load_urdf(DATA / 'missing.urdf', 'a', 'b')
+
+
+def test_dh_wrong_column(tmp_path):
+    """A DH table with an unknown column names the column and the valid ones."""
+    path = tmp_path / 'bad.yaml'
+    path.write_text('joints:\n  - {a: 1.0, alfa: 0.0}\n')
+    with pytest.raises(RobotFileError, match="alfa"):
+        load_dh(path)
+
+
+def test_unknown_robot_names_bundled():
+    """An unknown robot name lists the bundled ones."""
+    with pytest.raises(RobotFileError, match='arm_7dof'):
+        load_robot('no_such_robot')

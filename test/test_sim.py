@@ -1,0 +1,101 @@
+import numpy as np
+import pytest
+
+from fikm_ros.controller import CONVERGED, Controller, ControllerConfig, Target
+from fikm_ros.errors import NotConverged
+from fikm_ros.kinematics.fk import Kinematics
+from fikm_ros.kinematics.urdf import load_urdf
+from fikm_ros.robots import load_robot
+from fikm_ros.sim.scenario import scenario_names
+from fikm_ros.sim.simulate import prepare, simulate, simulate_named
+from fikm_ros.sim.solve import solve
+
+from conftest import DATA
+
+PAPER_LENGTHS = {'planar2_curve': (3.99, 6.0), 'planar4_curve': (3.63, 3.0),
+                 'arm7_complex': (5.28, 12.6), 'arm7_curve': (0.3155, 4.0),
+                 'arm7_line_10s': (0.935, 10.0), 'arm7_line_5s': (0.935, 5.0),
+                 'arm7_line_2s': (0.935, 2.0)}
+
+
+@pytest.mark.parametrize('name', sorted(PAPER_LENGTHS))
+def test_scenarios_keep_papers_length_and_duration(name):
+    """Each tracking scenario has the paper's l_path and t1 (Eq. 32-40)."""
+    prep = prepare(name)
+    length, duration = PAPER_LENGTHS[name]
+    assert prep.scenario.length == pytest.approx(length, abs=0.002)
+    assert prep.scenario.duration == duration
+    start = Kinematics(prep.chain).fk(prep.q0).position
+    np.testing.assert_allclose(start[:2], prep.scenario.points[0][:2], atol=2e-4)
+
+
+def test_two_dof_large_step_converges_within_1mm_in_1s():
+    """Sec. IV-C.1: (1.5, 0) -> (0, 1.5), singular at both ends, within 1 mm in 1 s."""
+    m = simulate_named('planar2_step').metrics
+    assert m.converge_1mm is not None and m.converge_1mm <= 1.0
+
+
+def test_four_dof_large_step_converges_within_01mm_in_1s():
+    """Sec. IV-C.2: (1.5, 0) -> (0, 1.0) within 0.1 mm in 1 s."""
+    m = simulate_named('planar4_step').metrics
+    assert m.converge_01mm is not None and m.converge_01mm <= 1.0
+
+
+def test_feedforward_lowers_tracking_error():
+    """Feed-forward (beyond the paper) lowers ē on the Table III line."""
+    prep = prepare('arm7_line_10s')
+    plain = simulate(prep, ControllerConfig()).metrics
+    ff = simulate(prep, ControllerConfig(feedforward=True)).metrics
+    assert ff.e_avg < plain.e_avg
+
+
+def test_simulation_is_deterministic():
+    """Two runs of the same scenario give the same commands bit for bit."""
+    a = simulate_named('arm7_curve')
+    b = simulate_named('arm7_curve')
+    assert np.array_equal(a.command, b.command)
+
+
+def test_zero_step_at_target():
+    """At the target the step is zero and the state CONVERGED."""
+    chain = load_robot('arm_7dof')
+    ctl = Controller(chain, ControllerConfig())
+    here = Kinematics(chain).fk(chain.home).position
+    result = ctl.step(chain.home, Target(here))
+    assert result.state == CONVERGED
+    np.testing.assert_allclose(result.d_theta, 0.0, atol=1e-15)
+
+
+@pytest.mark.parametrize('name, target', [
+    ('planar_2dof', [0.6, 0.9, 0.0]), ('planar_4dof', [-0.4, 0.8, 0.0]),
+    ('arm_7dof', [0.5, -0.3, 0.3]), ('arm_7dof', [0.6, -0.4, -0.1]),
+    ('puma560', [0.5, 0.2, 0.3])])
+def test_solve_reaches_within_1mm(name, target):
+    """fikm solve's mapping reaches reachable targets within 1 mm on the bundled robots."""
+    chain = load_robot(name, task='xy' if name.startswith('planar') else 'xyz')
+    sol = solve(chain, np.array(target))
+    assert sol.converged and sol.error < 1e-3
+
+
+def test_solve_manufacturer_urdf_pose():
+    """A pose reachable by the UR-style URDF (package:// meshes) is solved within 1 mm."""
+    chain = load_urdf(DATA / 'ur_style_arm.urdf', 'base_link', 'tool0', task='pose')
+    goal = Kinematics(chain).fk(np.array([0.3, -1.2, 1.4, -1.5, -1.4, 0.2]))
+    sol = solve(chain, goal.position, goal.rotation, seed=np.array([0, -1.0, 1.0, -1.0, -1.0, 0]))
+    assert sol.converged
+    reached = Kinematics(chain).fk(sol.q).position
+    assert np.linalg.norm(reached - goal.position) < 1e-3
+
+
+def test_solve_out_of_reach_raises():
+    """An unreachable target raises NotConverged carrying the best solution."""
+    with pytest.raises(NotConverged) as info:
+        solve(load_robot('arm_7dof'), np.array([3.0, 0.0, 0.0]), max_cycles=300)
+    assert info.value.result.error > 1.0
+
+
+def test_every_scenario_runs():
+    """Every bundled scenario simulates to finite metrics."""
+    for name in scenario_names():
+        m = simulate_named(name).metrics
+        assert np.isfinite(m.e_max) and np.isfinite(m.e_avg)
