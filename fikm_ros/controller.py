@@ -83,6 +83,10 @@ class StepResult(NamedTuple):
     pose: Pose  # end-effector pose at the measured q
 
 
+#: Passes of the mapping over the feed-forward residual (the mapping is not an exact inverse).
+FEEDFORWARD_PASSES = 4
+
+
 class Controller:
     """FIKM (or a baseline) with the adaptive gain, limits and feed-forward."""
 
@@ -99,6 +103,17 @@ class Controller:
         self.gain = AdaptiveGain(gain_config)
         self.dt = 1.0 / config.rate_hz
 
+    def _feedforward(self, dr_ff: Array, jac: Array) -> Array:
+        """Return the joint step that realises the target's motion dr_ff (m,) over one cycle.
+
+        Beyond the paper: the mapping is applied to what is left of dr_ff after its own step,
+        a few times, so J dθ ≈ dr_ff although one FIKM step moves only part of the way.
+        """
+        d_theta = np.zeros(jac.shape[1])
+        for _ in range(FEEDFORWARD_PASSES):
+            d_theta = d_theta + self.mapping(dr_ff - jac @ d_theta, jac)
+        return d_theta
+
     def reset(self) -> None:
         """Clear the filters and the gain history (a new target, a resume)."""
         self.gain.reset()
@@ -114,11 +129,10 @@ class Controller:
         error = task_error(pose, target.position, target.rotation, cfg.task)
         error_norm = float(np.linalg.norm(error))
         shaped = self.gain.apply(error)
-        dr = shaped.dr
-        if cfg.feedforward and target.velocity is not None:
-            dr = dr + np.asarray(target.velocity, dtype=float) * self.dt
-        d_theta = self.mapping(dr, jac)
+        d_theta = self.mapping(shaped.dr, jac)
         self.gain.record(d_theta)
+        if cfg.feedforward and target.velocity is not None:
+            d_theta = d_theta + self._feedforward(np.asarray(target.velocity) * self.dt, jac)
         limited = apply_limits(self.chain, q, d_theta, self.dt, cfg.position_limits,
                                cfg.velocity_limits, cfg.limit_margin)
         state = TRACKING
