@@ -1,4 +1,4 @@
-# fikm_ros: set-up, demo, tests and benchmark. Everything the project needs is installed here.
+# fikm_ros: set-up, demo and tests. Everything the project needs is installed here.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -7,7 +7,7 @@ SCENARIO ?= arm7_line_10s
 
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
-.PHONY: setup demo test lint typecheck pytest bench bags clean
+.PHONY: setup demo test lint typecheck pytest clean
 
 setup: $(STAMP)
 
@@ -33,12 +33,6 @@ typecheck: setup
 
 pytest: setup
 	$(BIN)/python -m pytest -q test
-
-bench: setup
-	$(BIN)/fikm bench
-
-bags: setup
-	$(BIN)/fikm bags --out bags
 
 clean:
 	rm -rf $(VENV) build install log *.egg-info .pytest_cache .mypy_cache .ruff_cache

@@ -18,7 +18,10 @@ from fikm_ros.limits import apply_limits
 from fikm_ros.mapping import METHODS, make_mapping
 
 # States a step reports (the node adds the ones about its inputs).
-TRACKING, CONVERGED, UNREACHABLE, JOINT_LIMIT = 'TRACKING', 'CONVERGED', 'UNREACHABLE', 'JOINT_LIMIT'
+TRACKING = 'TRACKING'
+CONVERGED = 'CONVERGED'
+UNREACHABLE = 'UNREACHABLE'
+JOINT_LIMIT = 'JOINT_LIMIT'
 
 
 @dataclass(frozen=True)
@@ -36,6 +39,7 @@ class ControllerConfig:
         limit_margin: Margin inside the position limits [rad] or [m].
         converged_tolerance: Error below which the state is CONVERGED [m] (or [rad]).
         damping: λ of the DLS baseline.
+
     """
 
     task: str = 'xyz'

@@ -19,6 +19,7 @@ def load_robot(robot: str, base_link: str = 'base_link', tip_link: str = 'tool0'
 
     Raises:
         RobotFileError: no such robot or file, or a broken one.
+
     """
     path = Path(robot)
     if path.suffix in ('.urdf', '.xml'):

@@ -1,3 +1,5 @@
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -5,12 +7,16 @@ from fikm_ros.errors import RobotFileError
 from fikm_ros.fuzzy.robot_rules import row_bounds
 from fikm_ros.kinematics.dh import load_dh
 from fikm_ros.kinematics.fk import Kinematics, task_error
-from fikm_ros.kinematics.transforms import (matrix_to_quat, quat_to_matrix, rotation_vector,
-                                            axis_angle_matrix)
+from fikm_ros.kinematics.transforms import (
+    axis_angle_matrix,
+    matrix_to_quat,
+    quat_to_matrix,
+    rotation_vector,
+)
 from fikm_ros.kinematics.urdf import load_urdf
 from fikm_ros.robots import load_robot
 
-from conftest import DATA
+DATA = Path(__file__).parent / 'data'
 
 
 def numeric_jacobian(kin, q, task, h=1e-6):
@@ -128,7 +134,7 @@ def test_dh_wrong_column(tmp_path):
     """A DH table with an unknown column names the column and the valid ones."""
     path = tmp_path / 'bad.yaml'
     path.write_text('joints:\n  - {a: 1.0, alfa: 0.0}\n')
-    with pytest.raises(RobotFileError, match="alfa"):
+    with pytest.raises(RobotFileError, match='alfa'):
         load_dh(path)
 
 

@@ -1,3 +1,5 @@
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -10,7 +12,7 @@ from fikm_ros.sim.scenario import scenario_names
 from fikm_ros.sim.simulate import prepare, simulate, simulate_named
 from fikm_ros.sim.solve import solve
 
-from conftest import DATA
+DATA = Path(__file__).parent / 'data'
 
 PAPER_LENGTHS = {'planar2_curve': (3.99, 6.0), 'planar4_curve': (3.63, 3.0),
                  'arm7_complex': (5.28, 12.6), 'arm7_curve': (0.3155, 4.0),

@@ -4,16 +4,16 @@ import sys
 
 from fikm_ros.cli.table import dumps, table
 from fikm_ros.fuzzy.generate import GenerationConfig
-from fikm_ros.fuzzy.robot_rules import row_bounds, robot_rulebases
+from fikm_ros.fuzzy.robot_rules import robot_rulebases, row_bounds
 from fikm_ros.fuzzy.rulebase import RuleBase, save_rulebases
 from fikm_ros.robots import load_robot
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the command."""
-    p = sub.add_parser('rules', help='generate a robot\'s rule base (Sec. II-C/D, Table II)',
+    p = sub.add_parser('rules', help="generate a robot's rule base (Sec. II-C/D, Table II)",
                        description='Generate the FIKM rule bases of a robot from its DH table '
-                                   'or URDF and print each as a grid like the paper\'s Table II.')
+                                   "or URDF and print each as a grid like the paper's Table II.")
     p.add_argument('robot', help='bundled robot name, DH .yaml or .urdf path')
     p.add_argument('--base', default='base_link', help='URDF base link (default base_link)')
     p.add_argument('--tip', default='tool0', help='URDF tip link (default tool0)')
@@ -43,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
     factor = args.dr_range / 0.1
     rbs = tuple(rb.scaled(factor) if factor != 1.0 else rb for rb in base)
     bounds = row_bounds(chain, task)
-    unique = {}
+    unique: dict[float, RuleBase] = {}
     for b, rb in zip(bounds, rbs):
         unique.setdefault(b, rb)
     if args.output:

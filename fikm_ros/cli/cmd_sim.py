@@ -29,14 +29,14 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
                        '(Sec. II-F), for the ablation of Sec. V-A')
     p.add_argument('--json', action='store_true', help='print JSON')
     p.set_defaults(run=run_sim)
-    q = sub.add_parser('paper', help='reproduce the paper\'s Sec. IV-C/D and Table III',
+    q = sub.add_parser('paper', help="reproduce the paper's Sec. IV-C/D and Table III",
                        description='Simulate every bundled scenario with FIKM as in the paper, '
                                    'FIKM with feed-forward and DLS; print ours beside the paper.')
     q.add_argument('--json', action='store_true', help='print JSON')
     q.set_defaults(run=run_paper)
     d = sub.add_parser('demo', help='simulate one scenario and print it beside the paper',
                        description='The offline demo: one scenario, FIKM as in the paper and '
-                                   'with feed-forward, beside the paper\'s figures.')
+                                   "with feed-forward, beside the paper's figures.")
     d.add_argument('--scenario', default='arm7_line_10s', help='scenario name')
     d.set_defaults(run=run_demo)
 

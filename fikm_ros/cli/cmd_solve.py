@@ -14,7 +14,7 @@ from fikm_ros.sim.solve import Solution, solve
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the command."""
     p = sub.add_parser('solve', help='one-shot IK to a target',
-                       description='Run the FIKM mapping from the robot\'s home (or --seed) '
+                       description="Run the FIKM mapping from the robot's home (or --seed) "
                                    'until the end-effector is at the target. Exits 1 when it '
                                    'does not converge (out of reach, say).')
     src = p.add_mutually_exclusive_group(required=True)

@@ -7,7 +7,6 @@ from fikm_ros.cli import cmd_rules, cmd_sim, cmd_solve
 from fikm_ros.errors import FikmError
 
 
-
 def build_parser() -> argparse.ArgumentParser:
     """Return the parser with one sub-parser per command."""
     parser = argparse.ArgumentParser(

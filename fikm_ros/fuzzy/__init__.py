@@ -1,1 +1,1 @@
-"""Fuzzy models of the paper: membership functions, rule bases and their generation (Sec. II-C/D)."""
+"""Fuzzy models of the paper: membership functions, rule bases, their generation (Sec. II-D)."""

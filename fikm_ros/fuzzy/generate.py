@@ -23,6 +23,7 @@ class GenerationConfig:
         dtheta_step: dθ is swept in dtheta_step / j_max increments (Eq. 9: 0.04).
         max_functions: Stop splitting J_ij beyond this many functions.
         max_iterations: Give up after this many passes over the data.
+
     """
 
     c_w: float = 0.6
@@ -43,7 +44,8 @@ class DataTable(NamedTuple):
     out: Array  # (P,)
 
 
-def data_table(kind: str, j_max: float, config: GenerationConfig = GenerationConfig()) -> DataTable:
+def data_table(kind: str, j_max: float,
+               config: GenerationConfig = GenerationConfig()) -> DataTable:
     """Build Eq. 9's table for the direct (out = dθ) or indirect (out = J dr, Eq. 28) model.
 
     J is swept over [-j_max, j_max] in j_max/1000 steps and dθ over [-0.1/j_max, 0.1/j_max]

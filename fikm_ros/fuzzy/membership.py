@@ -1,10 +1,11 @@
 """Triangular membership functions that sum to one (Sec. II-D, Fig. 7-8)."""
 import numpy as np
+from numpy.typing import NDArray
 
 from fikm_ros.kinematics.transforms import Array
 
 
-def memberships(breakpoints: Array, x: Array) -> tuple[Array, Array]:
+def memberships(breakpoints: Array, x: Array) -> tuple[NDArray[np.intp], Array]:
     """Evaluate a triangular partition at x.
 
     The m-th function peaks (value 1) at ``breakpoints[m]`` and falls linearly to 0 at its
@@ -18,6 +19,7 @@ def memberships(breakpoints: Array, x: Array) -> tuple[Array, Array]:
 
     Returns:
         k (P,) int, the left function's index, and t (P,) in [0, 1].
+
     """
     b = breakpoints
     xc = np.clip(x, b[0], b[-1])

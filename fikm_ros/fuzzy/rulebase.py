@@ -25,6 +25,7 @@ class RuleBase:
         e_inf: Mean inference error over the data table (Eq. 17).
         iterations: Passes over the data table (Eq. 16 sweeps).
         seconds: Generation time [s].
+
     """
 
     kind: str

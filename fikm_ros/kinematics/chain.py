@@ -21,6 +21,7 @@ class Joint:
         lower: Lower position limit [rad] or [m] (``-inf`` for a continuous joint).
         upper: Upper position limit [rad] or [m] (``+inf`` for a continuous joint).
         velocity: Velocity limit [rad/s] or [m/s].
+
     """
 
     name: str
@@ -45,6 +46,7 @@ class Chain:
         home: Home joint positions (n,).
         reach_bound: Eq. 8's sum of |l_p| + max |d_q| over the chain [m].
         task: The robot's default task space (``xy``, ``xyz`` or ``pose``).
+
     """
 
     name: str

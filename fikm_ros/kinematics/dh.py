@@ -25,6 +25,7 @@ def load_dh(path: str | Path) -> Chain:
 
     Raises:
         RobotFileError: the file is missing or not YAML, a column is unknown or a value bad.
+
     """
     path = Path(path)
     try:
@@ -33,7 +34,8 @@ def load_dh(path: str | Path) -> Chain:
         raise RobotFileError(f'{path}: cannot read robot file ({exc.strerror})') from None
     except yaml.YAMLError as exc:
         raise RobotFileError(f'{path}: not valid YAML ({exc})') from None
-    if not isinstance(data, dict) or not isinstance(data.get('joints'), list) or not data['joints']:
+    if not isinstance(data, dict) or not isinstance(data.get('joints'), list) or not (
+            data['joints']):
         raise RobotFileError(f'{path}: a DH robot file needs a non-empty list "joints"')
     return chain_from_dh(data, str(path))
 
@@ -42,7 +44,8 @@ def chain_from_dh(data: dict[str, Any], source: str) -> Chain:
     """Build a Chain from the parsed DH YAML ``data``; ``source`` names it in errors."""
     extra = set(data) - TOP_KEYS
     if extra:
-        raise RobotFileError(f'{source}: unknown key(s) {sorted(extra)}; valid: {sorted(TOP_KEYS)}')
+        raise RobotFileError(f'{source}: unknown key(s) {sorted(extra)}; '
+                             f'valid: {sorted(TOP_KEYS)}')
     base = _origin(data.get('base'), source, 'base')
     tool = _origin(data.get('tool'), source, 'tool')
     joints: list[Joint] = []
@@ -59,7 +62,8 @@ def chain_from_dh(data: dict[str, Any], source: str) -> Chain:
         kind = row.get('type', REVOLUTE)
         if kind not in (REVOLUTE, PRISMATIC):
             raise RobotFileError(f'{where}: type {kind!r} is not revolute or prismatic')
-        a, alpha, d, theta = (_num(row.get(k, 0.0), where, k) for k in ('a', 'alpha', 'd', 'theta'))
+        a, alpha, d, theta = (_num(row.get(k, 0.0), where, k)
+                              for k in ('a', 'alpha', 'd', 'theta'))
         default = math.pi if kind == REVOLUTE else 1.0
         lower = _num(row.get('lower', -default), where, 'lower')
         upper = _num(row.get('upper', default), where, 'upper')

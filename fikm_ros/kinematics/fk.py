@@ -78,6 +78,7 @@ class Kinematics:
 
         Returns:
             The pose and J, shape (len(task_rows(task)), n).
+
         """
         pose, origins, axes = self.frames(q)
         full = np.zeros((6, self.chain.n))

@@ -1,4 +1,4 @@
-"""Homogeneous transforms and rotations: 4x4 matrices [m], angles [rad], quaternions (x, y, z, w)."""
+"""Transforms and rotations: 4x4 matrices [m], angles [rad], quaternions (x, y, z, w)."""
 import numpy as np
 from numpy.typing import NDArray
 
@@ -29,7 +29,7 @@ def rot_z(a: float) -> Array:
 
 
 def rpy_matrix(roll: float, pitch: float, yaw: float) -> Array:
-    """Return the 3x3 rotation of URDF fixed-axis roll-pitch-yaw [rad]: Rz(yaw) Ry(pitch) Rx(roll)."""
+    """Return the 3x3 rotation of URDF roll-pitch-yaw [rad]: Rz(yaw) Ry(pitch) Rx(roll)."""
     cr, sr = np.cos(roll), np.sin(roll)
     cp, sp = np.cos(pitch), np.sin(pitch)
     cy, sy = np.cos(yaw), np.sin(yaw)

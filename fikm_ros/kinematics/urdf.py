@@ -20,6 +20,7 @@ def load_urdf(source: str | Path, base_link: str, tip_link: str, task: str = 'po
     Raises:
         RobotFileError: missing file, malformed XML (yourdfpy's recovered parse is not
             accepted), a link not in the robot, a tip not below the base, a joint without limits.
+
     """
     name = 'robot_description' if from_string else str(source)
     if from_string:

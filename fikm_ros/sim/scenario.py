@@ -29,6 +29,7 @@ class Scenario:
         rate_hz: f_s = f_c [Hz].
         paper: The paper's e_max, ē, e_ss [cm] (None where it gives none).
         description: One line on the shape chosen.
+
     """
 
     name: str
@@ -87,7 +88,8 @@ def _parse(name: str, data: dict[str, Any], start: Array | None) -> Scenario:
     paper = {k: (None if data.get('paper', {}).get(k) is None else float(data['paper'][k]))
              for k in PAPER_KEYS}
     return Scenario(
-        name=name, robot=str(data['robot']), kind=str(path['type'] == 'step' and 'step' or 'track'),
+        name=name, robot=str(data['robot']),
+        kind='step' if path['type'] == 'step' else 'track',
         start_q=None if data.get('start_q') is None else np.array(data['start_q'], float),
         seed_q=None if data.get('seed_q') is None else np.array(data['seed_q'], float),
         points=points, duration=float(data['duration']), settle=float(data.get('settle', 0.4)),

@@ -74,7 +74,7 @@ def simulate(prepared: Prepared, config: ControllerConfig,
     run_end = sc.duration + (sc.settle if sc.kind == 'track' else 0.0)
     n_cycles = int(round(run_end * sc.rate_hz)) + 1
     q = prepared.q0.astype(float).copy()
-    t = np.arange(n_cycles) * dt
+    t = np.arange(n_cycles, dtype=float) * dt
     desired = np.array([sc.desired(tk) for tk in t])
     actual = np.empty((n_cycles, 3))
     qs = np.empty((n_cycles, chain.n))

@@ -27,6 +27,7 @@ def solve(chain: Chain, position: Array, rotation: Array | None = None,
     Raises:
         NotConverged: the error did not fall below tolerance within max_cycles (out of reach,
             say); the exception carries the best Solution found.
+
     """
     config = config or ControllerConfig(task=chain.task)
     config = replace(config, converged_tolerance=tolerance, task=config.task or chain.task)
