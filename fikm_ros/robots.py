@@ -1,4 +1,5 @@
 """Finding robots: bundled names in config/robots/, DH YAML paths, URDF files or strings."""
+from dataclasses import replace
 from pathlib import Path
 
 from fikm_ros.errors import RobotFileError
@@ -33,7 +34,5 @@ def load_robot(robot: str, base_link: str = 'base_link', tip_link: str = 'tool0'
                                  f'({", ".join(bundled_robots())}) or a .yaml/.urdf path')
         chain = load_dh(bundled)
     if task is not None and task != chain.task:
-        from dataclasses import replace
-
         chain = replace(chain, task=task)
     return chain

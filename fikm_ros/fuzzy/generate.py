@@ -98,7 +98,6 @@ def generate(kind: str, j_max: float, config: GenerationConfig = GenerationConfi
     history: list[str] = []
     e_old = np.inf
     iterations = 0
-    blocked: set[tuple[int, int]] = set()
     while True:
         w = _odd(_sweep(dr_b, j_b, w, data, config.c_w))
         iterations += 1
@@ -107,16 +106,16 @@ def generate(kind: str, j_max: float, config: GenerationConfig = GenerationConfi
         if e_inf < config.e_max or iterations >= config.max_iterations:
             break
         if e_inf - e_old > 0 or abs(e_inf - e_old) < config.de_max:  # Eq. 18, Fig. 3
-            split = _split(dr_b, j_b, data, err, blocked, config.max_functions)
+            split = _split(dr_b, j_b, data, err, config.max_functions)
             if split is None:
                 break
             where, frac = split
+            peak = abs(j_b[where] + frac * (j_b[where + 1] - j_b[where]))
             j_b, w = _insert(j_b, w, where, frac)
             history.append(f'pass {iterations}: e_inf {e_inf:.6f}, new J_ij functions at '
-                           f'+-{abs(j_b[where + 1]):.4f} ({len(j_b)} in all)')
+                           f'+-{peak:.4f} ({len(j_b)} in all)')
             if progress:
                 progress(history[-1])
-            blocked.clear()
         e_old = e_inf
     return RuleBase(kind, dr_b, j_b, w, float(j_max), e_inf, iterations,
                     time.perf_counter() - start, history)
@@ -150,7 +149,7 @@ def _sweep(dr_b: Array, j_b: Array, w: Array, data: DataTable, c_w: float) -> Ar
 
 
 def _split(dr_b: Array, j_b: Array, data: DataTable, err: Array,
-           blocked: set[tuple[int, int]], max_functions: int) -> tuple[int, float] | None:
+           max_functions: int) -> tuple[int, float] | None:
     """Choose the region of largest summed error and where to split it along J (Fig. 4).
 
     Returns (index of the region's lower J function, fraction of the region at which the
@@ -164,13 +163,12 @@ def _split(dr_b: Array, j_b: Array, data: DataTable, err: Array,
     cell = kq * n_j + kr
     region_err = np.bincount(cell, weights=np.abs(err), minlength=(len(dr_b) - 1) * n_j)
     for flat in np.argsort(-region_err):
-        q, r = divmod(int(flat), n_j)
-        if region_err[flat] <= 0 or (q, r) in blocked:
-            continue
+        r = int(flat) % n_j
+        if region_err[flat] <= 0:
+            break
         frac = _split_fraction(j_b[r], j_b[r + 1], data.jac[cell == flat])
         if frac is not None:
             return r, frac
-        blocked.add((q, r))
     return None
 
 
