@@ -11,9 +11,10 @@ from fikm_ros.kinematics.transforms import Array
 #: Table I: K for error S/M/B (columns) with oscillation OFF/ON (rows).
 TABLE_I = np.array([[1.00, 2.60, 0.80],
                     [0.10, 0.40, 0.03]])
-#: Fig. 5 (our shapes; the paper gives none): peaks of S, M, B on x = e / d_avg. The
-#: functions are triangles summing to one, so x >= 1 (error above its recent average) is B.
-ERROR_PEAKS = np.array([0.5, 0.8, 1.0])
+#: Fig. 5 (our shapes; the paper gives none): peaks of S, M, B on x = e / d_avg, triangles
+#: summing to one. B is non-zero exactly when the present error is above its ten-cycle average
+#: (the paper's rule) and full at twice it; M is full at the average, S at half of it.
+ERROR_PEAKS = np.array([0.5, 1.0, 2.0])
 HISTORY = 10  #: cycles of error and dθ history (Sec. II-F)
 SIGN_CHANGES_ON = 4  #: Fig. 6: oscillation ON at 4 or more sign changes in the last ten dθ_j
 

@@ -10,9 +10,10 @@ def test_table_i_consequents():
     for _ in range(10):
         g.errors.append(1.0)
     assert g.k_fuzzy(0.1, False) == pytest.approx(1.00)  # S
-    assert g.k_fuzzy(0.8, False) == pytest.approx(2.60)  # M
-    assert g.k_fuzzy(2.0, False) == pytest.approx(0.80)  # B: above the average
-    assert g.k_fuzzy(2.0, True) == pytest.approx(0.03)
+    assert g.k_fuzzy(1.0, False) == pytest.approx(2.60)  # M: at the average
+    assert g.k_fuzzy(2.5, False) == pytest.approx(0.80)  # B: well above the average
+    assert g.k_fuzzy(2.5, True) == pytest.approx(0.03)
+    assert g.k_fuzzy(1.5, False) < 2.6  # B starts as soon as the error exceeds the average
     assert TABLE_I.shape == (2, 3)
 
 
