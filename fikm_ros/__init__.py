@@ -1,7 +1,7 @@
 """fikm_ros: teleoperation inverse kinematics by the Fuzzy Inverse Kinematic Mapping (FIKM).
 
 The core (kinematics, fuzzy, mapping, gain, controller, sim) imports numpy, PyYAML and yourdfpy
-only; the ROS nodes in ``fikm_ros.nodes`` are thin drivers over
+only. Every driver (the simulator, ``fikm solve``, and the ROS nodes still to come) steps
 :class:`fikm_ros.controller.Controller`.
 """
 
