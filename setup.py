@@ -36,6 +36,9 @@ setup(
     entry_points={
         'console_scripts': [
             'fikm = fikm_ros.cli.main:main',
+            'fikm_node = fikm_ros.nodes.fikm_node:main',
+            'sim_arm_node = fikm_ros.nodes.sim_arm_node:main',
+            'target_player = fikm_ros.nodes.target_player:main',
         ],
     },
 )

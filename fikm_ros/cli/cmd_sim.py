@@ -1,10 +1,10 @@
-"""``fikm sim``, ``fikm paper`` and ``fikm demo``: the paper's simulations (Sec. IV-C/D)."""
+"""``fikm sim`` and ``fikm paper``: the paper's simulations (Sec. IV-C/D)."""
 import argparse
 from typing import Any
 
 from fikm_ros.cli.table import dumps, table
 from fikm_ros.controller import ControllerConfig
-from fikm_ros.fuzzy.robot_rules import robot_rulebases
+from fikm_ros.fuzzy.robot_rules import rulebases_for
 from fikm_ros.gain import GainConfig
 from fikm_ros.mapping import METHODS
 from fikm_ros.sim.scenario import scenario_names
@@ -15,7 +15,7 @@ PAPER_METHODS = (('fikm', 'fikm', False), ('fikm+ff', 'fikm', True), ('dls', 'dl
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
-    """Register sim, paper and demo."""
+    """Register sim and paper."""
     p = sub.add_parser('sim', help='simulate one scenario closed loop',
                        description='Simulate a scenario of Sec. IV at f_c = 50 Hz with the arm '
                                    'following the commanded joints, and print its metrics.')
@@ -34,11 +34,6 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
                                    'FIKM with feed-forward and DLS; print ours beside the paper.')
     q.add_argument('--json', action='store_true', help='print JSON')
     q.set_defaults(run=run_paper)
-    d = sub.add_parser('demo', help='simulate one scenario and print it beside the paper',
-                       description='The offline demo: one scenario, FIKM as in the paper and '
-                                   "with feed-forward, beside the paper's figures.")
-    d.add_argument('--scenario', default='arm7_line_10s', help='scenario name')
-    d.set_defaults(run=run_demo)
 
 
 def _config(method: str, feedforward: bool, gain: GainConfig = GainConfig()) -> ControllerConfig:
@@ -48,10 +43,7 @@ def _config(method: str, feedforward: bool, gain: GainConfig = GainConfig()) -> 
 
 def row(prep: Prepared, label: str, config: ControllerConfig) -> dict[str, Any]:
     """Simulate and return one result row in the JSON form of ``fikm paper``."""
-    rbs = None
-    if config.method in ('fikm-direct', 'fikm-rules'):
-        kind = 'direct' if config.method == 'fikm-direct' else 'indirect'
-        rbs = robot_rulebases(prep.chain, prep.chain.task, kind)
+    rbs = rulebases_for(prep.chain, prep.chain.task, config.method)
     m = simulate(prep, config, rbs).metrics
     sc = prep.scenario
     cm = (lambda v: None if v is None else round(v * 100, 4))
@@ -97,17 +89,4 @@ def run_paper(args: argparse.Namespace) -> int:
     else:
         print(table(HEADERS, [_line(r) for r in rows]))
         print('(errors in cm; "paper" columns from Eq. 33-41 and Table III; - where none)')
-    return 0
-
-
-def run_demo(args: argparse.Namespace) -> int:
-    """Simulate one scenario with FIKM as in the paper and with feed-forward."""
-    prep = prepare(args.scenario)
-    sc = prep.scenario
-    print(f'{sc.name}: {sc.description}')
-    print(f'robot {prep.chain.name}, path {sc.length:.3f} m in {sc.duration:g} s at '
-          f'{sc.rate_hz:g} Hz\n')
-    rows = [_line(row(prep, label, _config(method, ff))) for label, method, ff in PAPER_METHODS]
-    print(table(HEADERS, rows))
-    print('(errors in cm)')
     return 0

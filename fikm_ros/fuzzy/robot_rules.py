@@ -1,8 +1,9 @@
 """Rule bases for a robot: one per Jacobian row, by that row's Eq. 8 bound."""
 from functools import lru_cache
 
+from fikm_ros.errors import ConfigError
 from fikm_ros.fuzzy.generate import GenerationConfig, generate
-from fikm_ros.fuzzy.rulebase import RuleBase
+from fikm_ros.fuzzy.rulebase import RuleBase, load_rulebases
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import task_rows
 
@@ -28,3 +29,33 @@ def robot_rulebases(chain: Chain, task: str, kind: str = 'direct',
                     config: GenerationConfig = GenerationConfig()) -> tuple[RuleBase, ...]:
     """Return the rule base of each task row (rows with equal bounds share one)."""
     return tuple(_cached(kind, round(b, 9), config) for b in row_bounds(chain, task))
+
+
+#: Rule-base kind each method evaluates (the closed-form ``fikm`` and baselines need none).
+METHOD_KIND = {'fikm-direct': 'direct', 'fikm-rules': 'indirect'}
+
+
+def rulebases_for(chain: Chain, task: str, method: str,
+                  rules_path: str = '') -> tuple[RuleBase, ...] | None:
+    """Return the rule bases method needs: generated, or read from a ``fikm rules -o`` file.
+
+    Raises:
+        ConfigError: the file cannot be read, or has no rule base for a row's bound.
+
+    """
+    kind = METHOD_KIND.get(method)
+    if kind is None:
+        return None
+    if not rules_path:
+        return robot_rulebases(chain, task, kind)
+    named = load_rulebases(rules_path)
+    out = []
+    for bound in row_bounds(chain, task):
+        rb = named.get(f'j_max_{bound:g}')
+        if rb is None:
+            raise ConfigError(f'{rules_path}: no rule base j_max_{bound:g} for this robot '
+                              f'(has {sorted(named)}); write one with fikm rules -o')
+        if rb.kind != kind:
+            raise ConfigError(f'{rules_path}: j_max_{bound:g} is {rb.kind}, {method} needs {kind}')
+        out.append(rb)
+    return tuple(out)

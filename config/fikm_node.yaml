@@ -1,0 +1,41 @@
+# fikm_node parameters: the defaults the node declares, and their documentation.
+# Use with: ros2 run fikm_ros fikm_node --ros-args --params-file config/fikm_node.yaml
+fikm_node:
+  ros__parameters:
+    # Robot: a bundled name (arm_7dof, planar_2dof, planar_4dof, puma560) or a DH .yaml path,
+    # or leave it empty and set robot_description (URDF XML) with base_link and tip_link.
+    robot: arm_7dof
+    robot_description: ''
+    base_link: base_link
+    tip_link: tool0
+    task: ''                    # xy | xyz | pose; empty: the robot's default
+    rules_path: ''              # a `fikm rules -o` file; empty: generate at start-up
+    # Loop
+    rate_hz: 50.0               # control rate f_c [Hz] (Eq. 31)
+    mode: indirect              # indirect (Eq. 28-30) | direct (Eq. 14-15) | indirect-rules | dls | pinv | transpose
+    adaptive_gain: true         # Sec. II-F gain (Table I)
+    oscillation_suppression: true   # Fig. 6
+    filters: true               # Eq. 26-27 low-pass filters
+    feedforward: false          # beyond the paper: the target's velocity as feed-forward
+    position_limits: true       # keep commands inside the joint limits less limit_margin
+    velocity_limits: true       # scale steps under each joint's velocity limit, keeping direction
+    limit_margin: 0.01          # [rad] or [m]
+    converged_tolerance: 0.0005 # [m]: below this the status says CONVERGED
+    damping: 0.05               # lambda of the dls mode
+    # Inputs
+    target_timeout_s: 0.5       # a pose, twist or joystick target older than this holds [s]
+    joint_state_timeout_s: 0.5  # joint states older than this stop the commands [s]
+    twist_max_lead_m: 0.05      # an integrated twist target stays this close to the arm [m]
+    # Outputs
+    commands_topic: ''          # also publish positions as std_msgs/Float64MultiArray here
+    record_path: ''             # MCAP file or directory to record the run to; empty: off
+    # Joystick (sensor_msgs/Joy), like teleop_twist_joy; -1 = not used. Xbox-style layout.
+    joy:
+      axis_linear: {x: 1, y: 0, z: 4}
+      axis_angular: {roll: 6, pitch: 7, yaw: 3}
+      scale_linear: 0.2         # [m/s] at full deflection
+      scale_angular: 0.5        # [rad/s]
+      scale_linear_turbo: 0.6
+      scale_angular_turbo: 1.5
+      enable_button: 4          # deadman (LB): released means hold
+      enable_turbo_button: 5    # RB

@@ -1,0 +1,62 @@
+"""``fikm demo``: the live demo (three processes over DDS), or the offline one."""
+import argparse
+import os
+import sys
+
+from fikm_ros.cli.cmd_sim import HEADERS, PAPER_METHODS, _config, _line, row
+from fikm_ros.cli.table import table
+from fikm_ros.controller import ControllerConfig
+from fikm_ros.errors import FikmError
+from fikm_ros.sim.simulate import prepare
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register demo."""
+    d = sub.add_parser('demo', help='run a scenario live over DDS and compare with the paper',
+                       description='Start sim_arm_node, fikm_node and target_player as three '
+                                   'processes on a private ROS domain, play the scenario, and '
+                                   "print the live tracking beside the offline simulator's and "
+                                   "the paper's.")
+    d.add_argument('--scenario', default='arm7_line_10s', help='scenario name')
+    d.add_argument('--input', choices=('pose', 'twist', 'joy'), default='pose',
+                   help='what target_player sends (default pose)')
+    d.add_argument('--domain-id', type=int, help='ROS_DOMAIN_ID (default: from the pid)')
+    d.add_argument('--offline', action='store_true', help='simulate only, no processes')
+    d.set_defaults(run=run_demo)
+
+
+def run_demo(args: argparse.Namespace) -> int:
+    """Run the demo; exit 0 when every process ran and ended cleanly."""
+    prep = prepare(args.scenario)
+    sc = prep.scenario
+    print(f'{sc.name}: {sc.description}')
+    print(f'robot {prep.chain.name}, path {sc.length:.3f} m in {sc.duration:g} s at '
+          f'{sc.rate_hz:g} Hz\n')
+    if args.offline:
+        rows = [_line(row(prep, label, _config(m, ff))) for label, m, ff in PAPER_METHODS]
+        print(table(HEADERS, rows) + '\n(errors in cm)')
+        return 0
+    from fikm_ros.live.session import LiveRun  # imports rclpy
+    offline = row(prep, 'fikm (offline)', ControllerConfig())
+    domain = args.domain_id if args.domain_id is not None else 1 + os.getpid() % 100
+    print(f'starting sim_arm_node, fikm_node, target_player on ROS_DOMAIN_ID={domain} ...',
+          flush=True)
+    extra = {'pose': [], 'twist': ['--twist'], 'joy': ['--joy']}[args.input]
+    with LiveRun(prep, domain) as live:
+        live.wait_ready()
+        print(f'playing {sc.duration + 1.8:g} s of targets ({args.input}) ...', flush=True)
+        code = live.play(*extra)
+        if code != 0:
+            raise FikmError(f'target_player exited {code}:\n{live.procs.log("target_player")}')
+        m = live.metrics()
+        rate = live.command_rate(sc.duration)
+    bad = {k: v for k, v in live.codes.items() if v not in (0, -2)}
+    cm = (lambda v: None if v is None else round(v * 100, 4))
+    live_row = dict(offline, method=f'fikm (live, {args.input})', e_max_cm=cm(m.e_max),
+                    e_avg_cm=cm(m.e_avg), e_ss_cm=cm(m.e_ss), converge_1mm_s=m.converge_1mm)
+    print(table(HEADERS, [_line(live_row), _line(offline)]))
+    print(f'(errors in cm; joint_commands at {rate:.2f} Hz; logs in {live.procs.log_dir})')
+    if bad:
+        print(f'processes did not stop cleanly: {bad}', file=sys.stderr)
+        return 1
+    return 0

@@ -1,0 +1,1 @@
+"""Running the executables together: processes on a private DDS domain, and a monitor."""

@@ -1,0 +1,85 @@
+"""A node that watches fikm_node from outside: its commands, status, target and pose."""
+from collections.abc import Callable
+import time
+from typing import Any
+
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import PoseStamped
+import numpy as np
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from fikm_ros.kinematics.transforms import Array
+from fikm_ros.live.tracking import Tracking, pair_cycles
+from fikm_ros.nodes.convert import stamp_ns, status_values
+
+
+class Monitor(Node):
+    """Collects what fikm_node (named ``node``) publishes, with receive times [ns]."""
+
+    def __init__(self, node: str = 'fikm_node', name: str = 'fikm_monitor') -> None:
+        """Subscribe joint_commands, joint_states and node's ~/ee_pose, ~/target, ~/status."""
+        super().__init__(name)
+        self.commands: list[tuple[int, int, list[str], Array, Array]] = []
+        self.states: list[tuple[int, list[str], Array]] = []
+        self.ee: list[tuple[int, Array]] = []
+        self.targets: dict[int, Array] = {}
+        self.status: list[tuple[int, str, dict[str, str]]] = []
+        self.create_subscription(JointState, 'joint_commands', self._on_command, 100)
+        self.create_subscription(JointState, 'joint_states', self._on_state, 100)
+        self.create_subscription(PoseStamped, f'{node}/ee_pose', self._on_ee, 100)
+        self.create_subscription(PoseStamped, f'{node}/target', self._on_target, 100)
+        self.create_subscription(DiagnosticStatus, f'{node}/status', self._on_status, 100)
+
+    def _now(self) -> int:
+        return int(self.get_clock().now().nanoseconds)
+
+    def _on_command(self, msg: JointState) -> None:
+        self.commands.append((self._now(), stamp_ns(msg.header.stamp), list(msg.name),
+                              np.array(msg.position), np.array(msg.velocity)))
+
+    def _on_state(self, msg: JointState) -> None:
+        self.states.append((self._now(), list(msg.name), np.array(msg.position)))
+
+    def _on_ee(self, msg: PoseStamped) -> None:
+        p = msg.pose.position
+        self.ee.append((stamp_ns(msg.header.stamp), np.array([p.x, p.y, p.z])))
+
+    def _on_target(self, msg: PoseStamped) -> None:
+        p = msg.pose.position
+        self.targets[stamp_ns(msg.header.stamp)] = np.array([p.x, p.y, p.z])
+
+    def _on_status(self, msg: DiagnosticStatus) -> None:
+        self.status.append((self._now(), msg.message, status_values(msg)))
+
+    def clear(self) -> None:
+        """Forget everything collected so far."""
+        for store in (self.commands, self.states, self.ee, self.status):
+            store.clear()
+        self.targets.clear()
+
+    def spin_for(self, seconds: float) -> None:
+        """Process callbacks for seconds of wall time."""
+        self.spin_until(lambda: False, seconds)
+
+    def spin_until(self, done: Callable[[], bool], timeout: float) -> bool:
+        """Process callbacks until done() or timeout [s]; return done()."""
+        from rclpy import spin_once
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if done():
+                return True
+            spin_once(self, timeout_sec=0.01)
+        return done()
+
+    def tracking(self, rows: tuple[int, ...] = (0, 1, 2)) -> Tracking:
+        """Return target_k against ee_{k+1} over the cycles seen."""
+        return pair_cycles(self.targets, self.ee, rows)
+
+    def last_state(self) -> str:
+        """Return the newest status message ('' before any)."""
+        return self.status[-1][1] if self.status else ''
+
+    def publisher(self, kind: Any, topic: str) -> Any:
+        """Return a publisher (for tests that send inputs)."""
+        return self.create_publisher(kind, topic, 10)

@@ -1,0 +1,105 @@
+"""One live run: sim_arm_node, fikm_node and target_player as processes, watched by a Monitor.
+
+Used by ``fikm demo`` and the integration tests. Imports rclpy.
+"""
+from dataclasses import dataclass, field
+import os
+from pathlib import Path
+
+import numpy as np
+import rclpy
+
+from fikm_ros.errors import FikmError
+from fikm_ros.kinematics.fk import task_rows
+from fikm_ros.live.monitor import Monitor
+from fikm_ros.live.processes import Processes, private_env
+from fikm_ros.live.tracking import window_metrics
+from fikm_ros.sim.metrics import Metrics
+from fikm_ros.sim.simulate import Prepared
+
+LEAD_IN_S = 1.0
+HOLD_S = 0.8
+
+
+def ros_args(params: dict[str, object]) -> list[str]:
+    """Return ``--ros-args -p k:=v ...`` for params."""
+    out = ['--ros-args']
+    for key, value in params.items():
+        text = str(value).lower() if isinstance(value, bool) else str(value)
+        out += ['-p', f'{key}:={text}']
+    return out
+
+
+@dataclass
+class LiveRun:
+    """Three processes on a private domain and the monitor; a context manager."""
+
+    prep: Prepared
+    domain_id: int
+    node_params: dict[str, object] = field(default_factory=dict)
+    log_dir: Path | None = None
+
+    def __enter__(self) -> 'LiveRun':
+        """Start rclpy in this process on the domain, the arm and the IK node."""
+        env = private_env(self.domain_id)
+        os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+        rclpy.init()
+        self.monitor = Monitor()
+        self.procs = Processes(env, self.log_dir)
+        robot = self.prep.scenario.robot
+        q0 = '[' + ', '.join(f'{v:.12g}' for v in self.prep.q0) + ']'
+        self.procs.start('sim_arm_node', ['sim_arm_node', *ros_args(
+            {'robot': robot, 'initial_positions': q0})])
+        self.procs.start('fikm_node', ['fikm_node', *ros_args(
+            {'robot': robot, **self.node_params})])
+        return self
+
+    def wait_ready(self, timeout: float = 30.0) -> None:
+        """Wait until fikm_node reports a status with the arm's joint states known."""
+        ok = self.monitor.spin_until(
+            lambda: self.monitor.last_state() not in ('', 'NO_JOINT_STATES'), timeout)
+        if not ok:
+            raise FikmError('fikm_node did not come up with joint states in '
+                            f'{timeout:g} s:\n{self.procs.log("fikm_node")[-2000:]}')
+
+    def play(self, *extra: str, timeout: float | None = None) -> int:
+        """Run target_player for the scenario to its end; return its exit code."""
+        sc = self.prep.scenario
+        player = self.procs.start('target_player', [
+            'target_player', '--scenario', sc.name, '--lead-in', str(LEAD_IN_S),
+            '--hold', str(HOLD_S), *extra])
+        limit = timeout or LEAD_IN_S + sc.duration + HOLD_S + 30.0
+        self.monitor.spin_until(lambda: player.poll() is not None, limit)
+        self.monitor.spin_for(0.2)
+        if player.poll() is None:
+            raise FikmError(f'target_player did not finish in {limit:g} s')
+        return int(player.returncode)
+
+    def metrics(self) -> Metrics:
+        """Return the live tracking metrics over the scenario's motion."""
+        chain_task = 'xy' if self.prep.chain.task == 'xy' else 'xyz'
+        tr = self.monitor.tracking(task_rows(chain_task))
+        if len(tr.t) < 2:
+            raise FikmError('no tracking cycles were seen')
+        commands = {c[1]: c[3] for c in self.monitor.commands}
+        rows, last = [], self.prep.q0
+        for s in tr.stamps:  # a command lost on the way repeats the one before
+            last = commands.get(int(s), last)
+            rows.append(last)
+        q = np.array(rows)
+        return window_metrics(tr, q, LEAD_IN_S, self.prep.scenario.duration,
+                              self.prep.scenario.settle)
+
+    def command_rate(self, seconds: float) -> float:
+        """Return the joint_commands rate [Hz] over the last seconds of commands received."""
+        stamps = [c[0] for c in self.monitor.commands]
+        if len(stamps) < 2:
+            return 0.0
+        recent = [s for s in stamps if s >= stamps[-1] - seconds * 1e9]
+        return (len(recent) - 1) / ((recent[-1] - recent[0]) * 1e-9)
+
+    def __exit__(self, *exc: object) -> None:
+        """Stop the processes with SIGINT, then rclpy here."""
+        self.codes = self.procs.stop_all()
+        self.monitor.destroy_node()
+        rclpy.try_shutdown()

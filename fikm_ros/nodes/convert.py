@@ -1,0 +1,95 @@
+"""Messages <-> the core's plain values: the only place that knows both."""
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseStamped, TwistStamped
+import numpy as np
+from sensor_msgs.msg import JointState, Joy
+
+from fikm_ros.kinematics.fk import Pose
+from fikm_ros.kinematics.transforms import Array, matrix_to_quat
+from fikm_ros.teleop.inputs import JointStateIn, JoyIn, PoseIn, TwistIn
+from fikm_ros.teleop.session import CycleOutput
+
+
+def stamp_ns(stamp: Time) -> int:
+    """Return a builtin_interfaces/Time as integer nanoseconds."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def to_stamp(ns: int) -> Time:
+    """Return integer nanoseconds as a builtin_interfaces/Time."""
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def joint_state_in(msg: JointState, ns: int) -> JointStateIn:
+    """Return a received JointState as an event at receive time ns."""
+    return JointStateIn(ns * 1e-9, tuple(msg.name), tuple(float(p) for p in msg.position))
+
+
+def pose_in(msg: PoseStamped, ns: int) -> PoseIn:
+    """Return a received PoseStamped as an event."""
+    p, o = msg.pose.position, msg.pose.orientation
+    return PoseIn(ns * 1e-9, stamp_ns(msg.header.stamp) * 1e-9, msg.header.frame_id,
+                  (p.x, p.y, p.z), (o.x, o.y, o.z, o.w))
+
+
+def twist_in(msg: TwistStamped, ns: int) -> TwistIn:
+    """Return a received TwistStamped as an event."""
+    v, w = msg.twist.linear, msg.twist.angular
+    return TwistIn(ns * 1e-9, stamp_ns(msg.header.stamp) * 1e-9, msg.header.frame_id,
+                   (v.x, v.y, v.z), (w.x, w.y, w.z))
+
+
+def joy_in(msg: Joy, ns: int) -> JoyIn:
+    """Return a received Joy as an event."""
+    return JoyIn(ns * 1e-9, stamp_ns(msg.header.stamp) * 1e-9,
+                 tuple(float(a) for a in msg.axes), tuple(int(b) for b in msg.buttons))
+
+
+def joint_state(names: list[str], positions: Array, velocities: Array | None,
+                ns: int) -> JointState:
+    """Return a JointState stamped ns."""
+    msg = JointState()
+    msg.header.stamp = to_stamp(ns)
+    msg.name = list(names)
+    msg.position = [float(v) for v in positions]
+    msg.velocity = [] if velocities is None else [float(v) for v in velocities]
+    return msg
+
+
+def pose_stamped(pose: Pose | tuple[Array, Array], frame: str, ns: int) -> PoseStamped:
+    """Return a pose (position (3,), rotation (3, 3)) as a PoseStamped."""
+    position, rotation = pose
+    msg = PoseStamped()
+    msg.header.stamp = to_stamp(ns)
+    msg.header.frame_id = frame
+    msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = (float(v) for v in position)
+    q = matrix_to_quat(rotation)
+    o = msg.pose.orientation
+    o.x, o.y, o.z, o.w = (float(v) for v in q)
+    return msg
+
+
+def _fmt(v: float) -> str:
+    """Format a status value ('' when not known)."""
+    return '' if not np.isfinite(v) else f'{v:.6g}'
+
+
+def status(out: CycleOutput, name: str, hardware_id: str, cycle_time_us: float) -> DiagnosticStatus:
+    """Return a cycle's outcome as a DiagnosticStatus (message = the state)."""
+    msg = DiagnosticStatus()
+    msg.level = bytes([out.level])
+    msg.name = name
+    msg.message = out.state
+    msg.hardware_id = hardware_id
+    values = {'detail': out.detail, 'error_m': _fmt(out.error_m), 'gain': _fmt(out.gain),
+              'oscillating': str(out.oscillating).lower(),
+              'cycle_time_us': f'{cycle_time_us:.1f}',
+              'commanding': str(out.command is not None).lower()}
+    msg.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+    return msg
+
+
+def status_values(msg: DiagnosticStatus) -> dict[str, str]:
+    """Return a DiagnosticStatus's values as a dict."""
+    return {kv.key: kv.value for kv in msg.values}

@@ -1,0 +1,101 @@
+"""fikm_node's parameters: defaults from config/fikm_node.yaml, and the core options they make.
+
+ROS-free: the node declares each default and hands the values here as a flat dict.
+"""
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from fikm_ros.controller import ControllerConfig
+from fikm_ros.errors import ConfigError
+from fikm_ros.gain import GainConfig
+from fikm_ros.kinematics.chain import Chain
+from fikm_ros.kinematics.urdf import load_urdf
+from fikm_ros.paths import config_dir
+from fikm_ros.robots import load_robot
+from fikm_ros.teleop.joy import ANGULAR, LINEAR, JoyConfig
+from fikm_ros.teleop.session import TeleopConfig
+
+#: The ``mode`` parameter -> a method of :data:`fikm_ros.mapping.METHODS`.
+MODES = {'indirect': 'fikm', 'direct': 'fikm-direct', 'indirect-rules': 'fikm-rules',
+         'dls': 'dls', 'pinv': 'pinv', 'transpose': 'transpose'}
+
+
+def flatten(tree: dict[str, Any], prefix: str = '') -> dict[str, Any]:
+    """Return a nested mapping as {'a.b.c': value}."""
+    out: dict[str, Any] = {}
+    for key, value in tree.items():
+        name = f'{prefix}{key}'
+        if isinstance(value, dict):
+            out.update(flatten(value, name + '.'))
+        else:
+            out[name] = value
+    return out
+
+
+def default_parameters(node: str = 'fikm_node', path: Path | None = None) -> dict[str, Any]:
+    """Return the documented defaults of node's parameters, flattened."""
+    path = path or config_dir() / f'{node}.yaml'
+    data = yaml.safe_load(path.read_text())
+    return flatten(data[node]['ros__parameters'])
+
+
+def load_chain(p: dict[str, Any]) -> Chain:
+    """Return the robot the parameters name (robot, or robot_description with the links)."""
+    task = p['task'] or None
+    if p['robot_description']:
+        return load_urdf(p['robot_description'], p['base_link'], p['tip_link'], task or 'pose',
+                         from_string=True)
+    if not p['robot']:
+        raise ConfigError('set robot (a bundled name or a .yaml/.urdf path) or robot_description')
+    return load_robot(p['robot'], p['base_link'], p['tip_link'], task)
+
+
+def teleop_config(p: dict[str, Any], chain: Chain) -> TeleopConfig:
+    """Return the loop options of the parameters; raises ConfigError naming a bad one."""
+    if p['mode'] not in MODES:
+        raise ConfigError(f'mode {p["mode"]!r}: use one of {", ".join(MODES)}')
+    gain = GainConfig(bool(p['adaptive_gain']), bool(p['oscillation_suppression']),
+                      bool(p['filters']))
+    controller = ControllerConfig(
+        task=chain.task, method=MODES[p['mode']], rate_hz=float(p['rate_hz']), gain=gain,
+        feedforward=bool(p['feedforward']), position_limits=bool(p['position_limits']),
+        velocity_limits=bool(p['velocity_limits']), limit_margin=float(p['limit_margin']),
+        converged_tolerance=float(p['converged_tolerance']), damping=float(p['damping']))
+    joy = JoyConfig(
+        axis_linear=tuple(int(p[f'joy.axis_linear.{a}']) for a in LINEAR),  # type: ignore
+        axis_angular=tuple(int(p[f'joy.axis_angular.{a}']) for a in ANGULAR),  # type: ignore
+        scale_linear=float(p['joy.scale_linear']), scale_angular=float(p['joy.scale_angular']),
+        scale_linear_turbo=float(p['joy.scale_linear_turbo']),
+        scale_angular_turbo=float(p['joy.scale_angular_turbo']),
+        enable_button=int(p['joy.enable_button']),
+        enable_turbo_button=int(p['joy.enable_turbo_button']))
+    config = TeleopConfig(controller, chain.base_frame, float(p['target_timeout_s']),
+                          float(p['joint_state_timeout_s']), float(p['twist_max_lead_m']), joy)
+    config.validate()
+    return config
+
+
+def coerce(values: dict[str, Any], defaults: dict[str, Any]) -> dict[str, Any]:
+    """Return values with each converted to its default's type; ConfigError names a bad one.
+
+    An integer is accepted for a float; a list default takes a list of numbers.
+    """
+    out = {}
+    for name, default in defaults.items():
+        value = values.get(name, default)
+        kind = type(default)
+        ok = isinstance(value, kind) and not (kind is int and isinstance(value, bool))
+        if kind is float and isinstance(value, int) and not isinstance(value, bool):
+            value, ok = float(value), True
+        if kind is list and isinstance(value, (list, tuple)):
+            try:
+                value, ok = [float(v) for v in value], True
+            except (TypeError, ValueError):
+                ok = False
+        if not ok:
+            raise ConfigError(f'parameter {name} = {value!r} must be a {kind.__name__} '
+                              f'(default {default!r})')
+        out[name] = value
+    return out

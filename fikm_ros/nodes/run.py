@@ -1,0 +1,52 @@
+"""``main()`` the Jazzy way, shared by the executables: --help, spin, clean shutdown."""
+from collections.abc import Callable
+import sys
+from typing import Any
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.utilities import remove_ros_args
+
+from fikm_ros.errors import FikmError
+
+
+def wants_help(argv: list[str]) -> bool:
+    """Return whether the non-ROS arguments ask for --help."""
+    return any(a in ('-h', '--help') for a in remove_ros_args(argv)[1:])
+
+
+def parameter_help(name: str, summary: str, defaults: dict[str, Any]) -> str:
+    """Return a --help text listing the node's parameters and their defaults."""
+    lines = [f'usage: {name} [--ros-args -p NAME:=VALUE ... --params-file FILE -r FROM:=TO]',
+             '', summary, '', 'parameters (defaults; documented in config/'
+             f'{name}.yaml):']
+    lines += [f'  {k:<32} {v!r}' for k, v in defaults.items()]
+    return '\n'.join(lines)
+
+
+def spin_node(name: str, factory: Callable[[], Node], argv: list[str] | None = None) -> int:
+    """Create the node and spin it until Ctrl-C or SIGTERM; a FikmError is one line, exit 1.
+
+    The node's ``close()`` (if any) runs before it is destroyed, so recordings are finished
+    and the arm is left holding.
+    """
+    rclpy.init(args=argv if argv is not None else sys.argv)
+    node = None
+    code = 0
+    try:
+        node = factory()
+        rclpy.spin(node)
+    except FikmError as exc:
+        print(f'{name}: error: {exc}', file=sys.stderr)
+        code = 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            close = getattr(node, 'close', None)
+            if close is not None:
+                close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code

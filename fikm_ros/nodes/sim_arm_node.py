@@ -1,0 +1,97 @@
+"""sim_arm_node: a simulated arm that follows joint_commands and publishes joint_states."""
+import sys
+from typing import Any
+
+from geometry_msgs.msg import Point, PoseStamped
+import numpy as np
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from visualization_msgs.msg import Marker, MarkerArray
+
+from fikm_ros.errors import FikmError
+from fikm_ros.kinematics.fk import Kinematics
+from fikm_ros.nodes import convert
+from fikm_ros.nodes.params import coerce, default_parameters, load_chain
+from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
+from fikm_ros.sim.arm import SimArm
+
+
+class SimArmNode(Node):
+    """Joint states at rate_hz from a :class:`SimArm`; markers of the arm and the target."""
+
+    def __init__(self) -> None:
+        """Declare the parameters, build the arm, connect the topics."""
+        super().__init__('sim_arm_node')
+        defaults = default_parameters('sim_arm_node')
+        for name, value in defaults.items():
+            self.declare_parameter(name, value, ParameterDescriptor(dynamic_typing=True))
+        p = coerce({n: self.get_parameter(n).value for n in defaults}, defaults)
+        p['task'] = ''
+        self.chain = load_chain(p)
+        q0 = np.array(p['initial_positions']) if p['initial_positions'] else self.chain.home
+        if not p['rate_hz'] > 0:
+            raise FikmError(f'rate_hz = {p["rate_hz"]} must be > 0')
+        self.arm = SimArm(self.chain, q0, p['dynamics'], p['tau_s'])
+        self.kinematics = Kinematics(self.chain)
+        self.dt = 1.0 / p['rate_hz']
+        self.target: PoseStamped | None = None
+        self.pub_states = self.create_publisher(JointState, 'joint_states', 10)
+        self.pub_markers = self.create_publisher(MarkerArray, '~/markers', 10) \
+            if p['markers'] else None
+        self.create_subscription(JointState, 'joint_commands', self._on_command, 10)
+        self.create_subscription(PoseStamped, 'target_pose', self._on_target, 10)
+        self.create_timer(self.dt, self._on_timer)
+        self.get_logger().info(f'{self.chain.name} at {[round(float(v), 4) for v in self.arm.q]}, '
+                               f'{p["dynamics"]}, {p["rate_hz"]:g} Hz')
+
+    def _on_command(self, msg: JointState) -> None:
+        try:
+            self.arm.command(list(msg.name), list(msg.position))
+        except FikmError as exc:
+            self.get_logger().warning(f'command ignored: {exc}', throttle_duration_sec=1.0)
+
+    def _on_target(self, msg: PoseStamped) -> None:
+        self.target = msg
+
+    def _on_timer(self) -> None:
+        ns = int(self.get_clock().now().nanoseconds)
+        q = self.arm.advance(self.dt)
+        self.pub_states.publish(convert.joint_state(self.chain.joint_names, q, None, ns))
+        if self.pub_markers is not None:
+            self.pub_markers.publish(self._markers(q, ns))
+
+    def _markers(self, q: Any, ns: int) -> MarkerArray:
+        """Return the arm as a line strip through its joint frames, and the target sphere."""
+        arm = Marker(ns='arm', id=0, type=Marker.LINE_STRIP, action=Marker.ADD)
+        arm.header.frame_id = self.chain.base_frame
+        arm.header.stamp = convert.to_stamp(ns)
+        arm.scale.x = 0.03
+        arm.color.r, arm.color.g, arm.color.b, arm.color.a = 0.2, 0.5, 0.9, 1.0
+        arm.pose.orientation.w = 1.0
+        tip, origins, _axes = self.kinematics.frames(q)
+        arm.points = [Point(x=float(x), y=float(y), z=float(z))
+                      for x, y, z in [(0.0, 0.0, 0.0), *origins, tip.position]]
+        out = MarkerArray(markers=[arm])
+        if self.target is not None:
+            ball = Marker(ns='target', id=1, type=Marker.SPHERE, action=Marker.ADD)
+            ball.header = arm.header
+            ball.pose = self.target.pose
+            ball.scale.x = ball.scale.y = ball.scale.z = 0.05
+            ball.color.r, ball.color.g, ball.color.b, ball.color.a = 0.9, 0.3, 0.2, 0.8
+            out.markers.append(ball)
+        return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run sim_arm_node."""
+    argv = sys.argv if argv is None else argv
+    if wants_help(argv):
+        print(parameter_help('sim_arm_node', 'A simulated arm: joint_commands in, joint_states '
+                             'and ~/markers out.', default_parameters('sim_arm_node')))
+        return 0
+    return spin_node('sim_arm_node', SimArmNode, argv)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""ROS-free teleoperation loop: inputs, joystick mapping, and the one Teleop object."""

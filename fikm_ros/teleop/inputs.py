@@ -1,0 +1,104 @@
+"""The inputs of a teleoperation cycle, as plain values, and their validation.
+
+The node turns each received message into one of these events; a recording holds the same
+messages, so replaying it rebuilds the same events. Times are seconds on the node's clock,
+always derived from integer nanoseconds as ``ns * 1e-9`` so that a replay gets the same floats.
+"""
+from typing import NamedTuple
+
+import numpy as np
+
+from fikm_ros.errors import InputError
+from fikm_ros.kinematics.transforms import Array
+
+
+class JointStateIn(NamedTuple):
+    """A sensor_msgs/JointState: names and positions, any order, extra joints allowed."""
+
+    t: float  # receive time [s]
+    names: tuple[str, ...]
+    positions: tuple[float, ...]  # [rad] or [m]
+
+
+class PoseIn(NamedTuple):
+    """A geometry_msgs/PoseStamped absolute target."""
+
+    t: float  # receive time [s]
+    stamp: float  # header stamp [s]; 0 means "now"
+    frame: str
+    position: tuple[float, float, float]  # [m]
+    orientation: tuple[float, float, float, float]  # quaternion (x, y, z, w)
+
+
+class TwistIn(NamedTuple):
+    """A geometry_msgs/TwistStamped Cartesian velocity of the end-effector."""
+
+    t: float
+    stamp: float
+    frame: str
+    linear: tuple[float, float, float]  # [m/s]
+    angular: tuple[float, float, float]  # [rad/s]
+
+
+class JoyIn(NamedTuple):
+    """A sensor_msgs/Joy."""
+
+    t: float
+    stamp: float
+    axes: tuple[float, ...]
+    buttons: tuple[int, ...]
+
+
+class PauseIn(NamedTuple):
+    """The ``~/pause`` service: True holds, False resumes."""
+
+    t: float
+    paused: bool
+
+
+class ResetIn(NamedTuple):
+    """The ``~/reset`` service: target := current pose, filters cleared."""
+
+    t: float
+
+
+Event = JointStateIn | PoseIn | TwistIn | JoyIn | PauseIn | ResetIn
+
+
+def check_finite(what: str, values: tuple[float, ...] | Array) -> Array:
+    """Return values as an array; raise InputError naming what if any is NaN or infinite."""
+    a = np.asarray(values, dtype=float)
+    if not np.all(np.isfinite(a)):
+        bad = [i for i, v in enumerate(a.ravel()) if not np.isfinite(v)]
+        raise InputError(f'{what} has a non-finite value at index {bad[0]}: {a.ravel()[bad[0]]}')
+    return a
+
+
+def check_frame(what: str, frame: str, base_frame: str) -> None:
+    """Accept an empty frame or the base frame; raise InputError naming both otherwise."""
+    if frame not in ('', base_frame):
+        raise InputError(f'{what} is in frame {frame!r}, not the base frame {base_frame!r}')
+
+
+def unit_quaternion(q: tuple[float, float, float, float]) -> Array:
+    """Return q (x, y, z, w) normalised; raise InputError for a (near) zero quaternion."""
+    a = check_finite('target_pose orientation', q)
+    norm = float(np.linalg.norm(a))
+    if norm < 1e-6:
+        raise InputError('target_pose orientation is a zero quaternion')
+    return a / norm
+
+
+def check_joint_state(msg: JointStateIn) -> None:
+    """Raise InputError for a names/positions length mismatch or a non-finite position."""
+    if len(msg.names) != len(msg.positions):
+        raise InputError(f'joint_states has {len(msg.names)} names but '
+                         f'{len(msg.positions)} positions')
+    for name, p in zip(msg.names, msg.positions):
+        if not np.isfinite(p):
+            raise InputError(f'joint_states position of {name!r} is {p}')
+
+
+def stamp_or(t: float, stamp: float) -> float:
+    """Return the message stamp, or the receive time t for a zero stamp."""
+    return stamp if stamp > 0.0 else t

@@ -1,0 +1,287 @@
+"""The teleoperation loop: inputs in, one deterministic cycle, command and status out.
+
+:class:`Teleop` is the single controller object every driver shares: the live node feeds it
+the messages it receives and calls :meth:`Teleop.cycle` on its timer; ``fikm replay`` feeds it
+the same messages from a bag. It owns all the state of the loop: the latest joint states,
+the target and where it came from, the twist integration, pause, and the
+:class:`~fikm_ros.controller.Controller` with its filters and gain history.
+"""
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from fikm_ros.controller import Controller, ControllerConfig, Target
+from fikm_ros.errors import ConfigError, InputError
+from fikm_ros.fuzzy.rulebase import RuleBase
+from fikm_ros.kinematics.chain import Chain
+from fikm_ros.kinematics.fk import Pose
+from fikm_ros.kinematics.transforms import Array, axis_angle_matrix, quat_to_matrix
+from fikm_ros.teleop.inputs import (
+    Event,
+    JointStateIn,
+    JoyIn,
+    PauseIn,
+    PoseIn,
+    ResetIn,
+    TwistIn,
+    check_finite,
+    check_frame,
+    check_joint_state,
+    stamp_or,
+    unit_quaternion,
+)
+from fikm_ros.teleop.joy import JoyConfig, joy_to_twist
+
+NO_TARGET = 'NO_TARGET'
+STALE_TARGET = 'STALE_TARGET'
+NO_JOINT_STATES = 'NO_JOINT_STATES'
+STALE_JOINT_STATES = 'STALE_JOINT_STATES'
+INPUT_REJECTED = 'INPUT_REJECTED'
+PAUSED = 'PAUSED'
+
+OK, WARN, ERROR = 0, 1, 2  #: diagnostic_msgs/DiagnosticStatus levels
+LEVELS = {NO_JOINT_STATES: ERROR, STALE_JOINT_STATES: ERROR, STALE_TARGET: WARN,
+          INPUT_REJECTED: WARN, 'UNREACHABLE': WARN, 'JOINT_LIMIT': WARN}
+
+
+@dataclass(frozen=True)
+class TeleopConfig:
+    """Options of the teleoperation loop around the controller.
+
+    Attributes:
+        controller: The FIKM loop options (task, method, gain, limits, rate).
+        base_frame: The frame targets must be given in (an empty frame_id means this one).
+        target_timeout_s: A target (pose, twist or joystick) older than this holds [s].
+        joint_state_timeout_s: Joint states older than this stop the commands [s].
+        twist_max_lead_m: An integrated twist target stays within this of the end-effector [m].
+        joy: The joystick mapping.
+
+    """
+
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
+    base_frame: str = 'base_link'
+    target_timeout_s: float = 0.5
+    joint_state_timeout_s: float = 0.5
+    twist_max_lead_m: float = 0.05
+    joy: JoyConfig = field(default_factory=JoyConfig)
+
+    def validate(self) -> None:
+        """Raise ConfigError naming the first bad value."""
+        self.controller.validate()
+        self.joy.validate()
+        for name in ('target_timeout_s', 'joint_state_timeout_s', 'twist_max_lead_m'):
+            if not getattr(self, name) > 0:
+                raise ConfigError(f'{name} = {getattr(self, name)!r} must be > 0')
+
+
+class CycleOutput(NamedTuple):
+    """What one cycle produced; ``command`` None means publish no command."""
+
+    t: float  # cycle time [s]
+    state: str
+    level: int  # OK, WARN or ERROR
+    detail: str  # why, in words
+    command: Array | None  # (n,) joint positions
+    velocity: Array | None  # (n,) [/s]
+    ee_pose: Pose | None  # end-effector at the measured joints
+    target: Target | None
+    error_m: float  # |task error| before the step (NaN without one)
+    gain: float  # K_applied (NaN when not tracking)
+    oscillating: bool
+
+
+class Teleop:
+    """FIKM teleoperation: validated inputs, holding rules and the controller's step."""
+
+    def __init__(self, chain: Chain, config: TeleopConfig,
+                 rulebases: tuple[RuleBase, ...] | None = None) -> None:
+        """Set up the loop; raises ConfigError for a bad option."""
+        config.validate()
+        self.chain = chain
+        self.config = config
+        self.controller = Controller(chain, config.controller, rulebases)
+        self.kinematics = self.controller.kinematics
+        self._joints: dict[str, tuple[float, float]] = {}  # name -> (position, receive time)
+        self._source: str | None = None  # 'pose', 'twist', 'joy' or 'reset'
+        self._target: Target | None = None
+        self._target_time = 0.0  # stamp of the newest input of the source [s]
+        self._twist = (np.zeros(3), np.zeros(3))
+        self._joy_enabled = False
+        self._paused = False
+        self._reset_pending = False
+        self._held = False  # the hold command was sent
+        self._active = False  # the last cycle stepped the controller
+        self._rejected: tuple[float, str] | None = None
+        self._last_t: float | None = None
+
+    # -- inputs ----------------------------------------------------------------------------
+
+    def handle(self, event: Event) -> str | None:
+        """Take one input; return why it was rejected, or None when accepted."""
+        try:
+            self._handle(event)
+        except InputError as exc:
+            self._rejected = (event.t, str(exc))
+            return str(exc)
+        return None
+
+    def _handle(self, event: Event) -> None:
+        """Dispatch one event; raise InputError to reject it whole."""
+        base = self.config.base_frame
+        if isinstance(event, JointStateIn):
+            check_joint_state(event)
+            for name, p in zip(event.names, event.positions):
+                self._joints[name] = (float(p), event.t)
+        elif isinstance(event, PoseIn):
+            check_frame('target_pose', event.frame, base)
+            position = check_finite('target_pose position', event.position)
+            rotation = quat_to_matrix(unit_quaternion(event.orientation))
+            self._set_source('pose', stamp_or(event.t, event.stamp))
+            self._target = Target(position, rotation)
+        elif isinstance(event, TwistIn):
+            check_frame('target_twist', event.frame, base)
+            linear = check_finite('target_twist linear', event.linear)
+            angular = check_finite('target_twist angular', event.angular)
+            self._set_source('twist', stamp_or(event.t, event.stamp))
+            self._twist = (linear, angular)
+        elif isinstance(event, JoyIn):
+            joy = joy_to_twist(self.config.joy, event)
+            if joy.enabled and not self._joy_enabled:
+                self._target = None  # start again from the end-effector
+            self._joy_enabled = joy.enabled
+            self._set_source('joy', stamp_or(event.t, event.stamp))
+            self._twist = (joy.linear, joy.angular)
+        elif isinstance(event, PauseIn):
+            if self._paused and not event.paused:
+                self._resume()
+            self._paused = event.paused
+        elif isinstance(event, ResetIn):
+            self._reset_pending = True
+
+    def _set_source(self, source: str, stamp: float) -> None:
+        """Switch the target's source; a new velocity source starts from the end-effector."""
+        if source != self._source:
+            self._target = None
+        self._source = source
+        self._target_time = stamp
+
+    def _resume(self) -> None:
+        """Leave pause from the measured state: a velocity target restarts at the arm."""
+        self.controller.reset()
+        if self._source in ('twist', 'joy'):
+            self._target = None
+
+    # -- the cycle -------------------------------------------------------------------------
+
+    def cycle(self, t: float) -> CycleOutput:
+        """Run the cycle at time t [s]: hold, stop, or one controller step.
+
+        A message rejected within the last ``target_timeout_s`` shows as INPUT_REJECTED
+        (with what was wrong) unless the joint states or a pause already stop the arm.
+        """
+        out = self._cycle(t)
+        recent = self._rejected is not None and t - self._rejected[0] <= \
+            self.config.target_timeout_s
+        if recent and self._rejected and out.state not in (
+                NO_JOINT_STATES, STALE_JOINT_STATES, PAUSED):
+            doing = 'tracking the previous target' if out.state in (
+                'TRACKING', 'CONVERGED', 'UNREACHABLE', 'JOINT_LIMIT') else 'holding'
+            out = out._replace(state=INPUT_REJECTED, level=WARN,
+                               detail=f'{self._rejected[1]}; {doing}')
+        return out
+
+    def _cycle(self, t: float) -> CycleOutput:
+        """Hold, stop, or step the controller once."""
+        dt = self.controller.dt
+        step_dt = dt if self._last_t is None else min(max(t - self._last_t, 0.0), 2 * dt)
+        self._last_t = t
+        q, why = self._measured(t)
+        if q is None:
+            self._held, self._active = False, False
+            state = NO_JOINT_STATES if why.startswith('no') else STALE_JOINT_STATES
+            return self._output(t, state, why, None, None, None)
+        ee = self.kinematics.fk(q)
+        if self._reset_pending:
+            self._reset_pending = False
+            self.controller.reset()
+            self._source, self._target_time = 'reset', t
+            self._target = Target(ee.position.copy(), ee.rotation.copy())
+        if self._paused:
+            return self._hold(t, q, ee, PAUSED, 'paused by ~/pause; call it with false to resume')
+        target, state, why = self._current_target(t, ee, step_dt)
+        if target is None:
+            return self._hold(t, q, ee, state, why)
+        if not self._active:
+            self.controller.reset()
+        self._held, self._active = False, True
+        result = self.controller.step(q, target)
+        state, why = result.state, f'{self._source} target'
+        return CycleOutput(t, state, LEVELS.get(state, OK), why, result.command,
+                           result.velocity, ee, target, result.error_norm, result.gain,
+                           result.oscillating)
+
+    def _measured(self, t: float) -> tuple[Array | None, str]:
+        """Return the measured joints (n,), or None and why they are not usable."""
+        if not self._joints:
+            return None, 'no joint_states received'
+        missing = [n for n in self.chain.joint_names if n not in self._joints]
+        if missing:
+            return None, f'no position for joint {missing[0]!r} in joint_states'
+        ages = [t - self._joints[n][1] for n in self.chain.joint_names]
+        if max(ages) > self.config.joint_state_timeout_s:
+            return None, (f'joint_states are {max(ages):.3f} s old (joint_state_timeout_s '
+                          f'{self.config.joint_state_timeout_s:g})')
+        return np.array([self._joints[n][0] for n in self.chain.joint_names]), ''
+
+    def _current_target(self, t: float, ee: Pose,
+                        dt: float) -> tuple[Target | None, str, str]:
+        """Return this cycle's target, or None with the holding state and why."""
+        if self._source is None:
+            return None, NO_TARGET, 'no target received yet'
+        age = t - self._target_time
+        if self._source != 'reset' and age > self.config.target_timeout_s:
+            if self._source in ('twist', 'joy'):
+                self._target = None
+            return None, STALE_TARGET, (f'{self._source} target is {age:.3f} s old '
+                                        f'(target_timeout_s {self.config.target_timeout_s:g})')
+        if self._source == 'joy' and not self._joy_enabled:
+            self._target = None
+            return None, NO_TARGET, f'joy: deadman button {self.config.joy.enable_button} released'
+        if self._source in ('twist', 'joy'):
+            return self._integrate(ee, dt), '', ''
+        return self._target, '', ''
+
+    def _integrate(self, ee: Pose, dt: float) -> Target:
+        """Move the twist target by v dt from where it was (or from the end-effector)."""
+        linear, angular = self._twist
+        if self._target is None:
+            self._target = Target(ee.position.copy(), ee.rotation.copy())
+        rotation = self._target.rotation if self._target.rotation is not None else ee.rotation
+        position = self._target.position + linear * dt
+        lead = position - ee.position
+        norm = float(np.linalg.norm(lead))
+        if norm > self.config.twist_max_lead_m:
+            position = ee.position + lead * (self.config.twist_max_lead_m / norm)
+        speed = float(np.linalg.norm(angular))
+        if speed > 0:
+            rotation = axis_angle_matrix(angular / speed, speed * dt) @ rotation
+        task = self.config.controller.task
+        velocity = {'xy': linear[:2], 'xyz': linear,
+                    'pose': np.concatenate([linear, angular])}[task]
+        self._target = Target(position, rotation, velocity)
+        return self._target
+
+    def _hold(self, t: float, q: Array, ee: Pose, state: str, why: str) -> CycleOutput:
+        """Command the measured position once, then nothing."""
+        command = None if self._held else q.copy()
+        velocity = None if self._held else np.zeros_like(q)
+        self._held, self._active = True, False
+        return CycleOutput(t, state, LEVELS.get(state, OK), why, command, velocity, ee,
+                           self._target, float('nan'), float('nan'), False)
+
+    def _output(self, t: float, state: str, why: str, command: Array | None,
+                velocity: Array | None, ee: Pose | None) -> CycleOutput:
+        """Build an output of a cycle that did not step."""
+        return CycleOutput(t, state, LEVELS.get(state, OK), why, command, velocity, ee,
+                           self._target, float('nan'), float('nan'), False)
