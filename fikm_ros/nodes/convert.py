@@ -75,7 +75,8 @@ def _fmt(v: float) -> str:
     return '' if not np.isfinite(v) else f'{v:.6g}'
 
 
-def status(out: CycleOutput, name: str, hardware_id: str, cycle_time_us: float) -> DiagnosticStatus:
+def status(out: CycleOutput, name: str, hardware_id: str,
+           cycle_time_us: float) -> DiagnosticStatus:
     """Return a cycle's outcome as a DiagnosticStatus (message = the state)."""
     msg = DiagnosticStatus()
     msg.level = bytes([out.level])

@@ -1,0 +1,61 @@
+"""Helpers of the integration tests: streaming inputs at 50 Hz while the monitor listens."""
+import os
+import time
+
+from geometry_msgs.msg import PoseStamped, TwistStamped
+import numpy as np
+from sensor_msgs.msg import Joy
+
+from fikm_ros.nodes.convert import to_stamp
+
+#: This test run's private DDS domain (tests started by another run never hear it).
+DOMAIN_ID = 1 + os.getpid() % 100
+
+
+def pose_msg(monitor, position, frame='base_link', quat=(0.0, 0.0, 0.0, 1.0)):
+    """Return a PoseStamped stamped now."""
+    msg = PoseStamped()
+    msg.header.stamp = to_stamp(int(monitor.get_clock().now().nanoseconds))
+    msg.header.frame_id = frame
+    msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = (float(v) for v in position)
+    o = msg.pose.orientation
+    o.x, o.y, o.z, o.w = quat
+    return msg
+
+
+def twist_msg(monitor, linear):
+    """Return a TwistStamped in the base frame, stamped now."""
+    msg = TwistStamped()
+    msg.header.stamp = to_stamp(int(monitor.get_clock().now().nanoseconds))
+    msg.header.frame_id = 'base_link'
+    msg.twist.linear.x, msg.twist.linear.y, msg.twist.linear.z = (float(v) for v in linear)
+    return msg
+
+
+def joy_msg(monitor, axes, buttons):
+    """Return a Joy stamped now."""
+    msg = Joy(axes=[float(a) for a in axes], buttons=[int(b) for b in buttons])
+    msg.header.stamp = to_stamp(int(monitor.get_clock().now().nanoseconds))
+    return msg
+
+
+def stream(monitor, pub, make, seconds, rate=50.0):
+    """Publish make() at rate for seconds while the monitor spins."""
+    end = time.monotonic() + seconds
+    nxt = time.monotonic()
+    while time.monotonic() < end:
+        if time.monotonic() >= nxt:
+            pub.publish(make())
+            nxt += 1.0 / rate
+        monitor.spin_until(lambda: False, min(0.005, max(end - time.monotonic(), 0.0)))
+
+
+def ee_now(monitor):
+    """Return the newest end-effector position (3,)."""
+    return monitor.ee[-1][1].copy()
+
+
+def all_commands_finite(monitor):
+    """Return whether every joint command seen had finite positions and velocities."""
+    return all(np.all(np.isfinite(c[3])) and np.all(np.isfinite(c[4]))
+               for c in monitor.commands)

@@ -1,0 +1,183 @@
+"""fikm_node, sim_arm_node and target_player as real processes over DDS."""
+import numpy as np
+import pytest
+
+pytest.importorskip('rclpy')
+
+from geometry_msgs.msg import PoseStamped, TwistStamped  # noqa: E402
+from live_helpers import (DOMAIN_ID, all_commands_finite, ee_now, joy_msg, pose_msg,  # noqa: E402
+                          stream, twist_msg)
+from sensor_msgs.msg import JointState, Joy  # noqa: E402
+from std_srvs.srv import SetBool  # noqa: E402
+
+from fikm_ros.cli.cmd_sim import row  # noqa: E402
+from fikm_ros.controller import ControllerConfig  # noqa: E402
+from fikm_ros.live.session import LiveRun  # noqa: E402
+from fikm_ros.sim.simulate import prepare  # noqa: E402
+from fikm_ros.teleop.joy import JoyConfig, twist_to_joy  # noqa: E402
+
+REACHABLE = np.array([0.45, -0.45, 0.35])
+
+
+@pytest.fixture(scope='module')
+def live():
+    """sim_arm_node and fikm_node for arm_7dof on this run's private domain."""
+    with LiveRun(prepare('arm7_line_10s'), DOMAIN_ID) as run:
+        run.wait_ready()
+        yield run
+    assert all(code in (0, -2) for code in run.codes.values()), run.codes
+
+
+def test_commands_at_50_hz(live):
+    """While tracking, joint_commands come at 50 Hz within 2 % over 5 s."""
+    m = live.monitor
+    pub = m.publisher(PoseStamped, 'target_pose')
+    here = ee_now(m) if m.ee else REACHABLE
+    stream(m, pub, lambda: pose_msg(m, here), 1.0)
+    m.clear()
+    stream(m, pub, lambda: pose_msg(m, here), 5.0)
+    stamps = np.array([c[1] for c in m.commands]) * 1e-9
+    rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
+    assert abs(rate - 50.0) <= 1.0, rate
+    assert abs(len(stamps) - 250) <= 5
+
+
+def test_pose_target_reached_within_2_s(live):
+    """A reachable pose target is reached within 1 mm in 2 s."""
+    m = live.monitor
+    pub = m.publisher(PoseStamped, 'target_pose')
+    m.clear()
+    stream(m, pub, lambda: pose_msg(m, REACHABLE), 2.0)
+    assert np.linalg.norm(ee_now(m) - REACHABLE) < 1e-3
+
+
+def test_target_in_another_frame_is_rejected(live):
+    """A target in a frame other than the base frame is rejected, naming both frames."""
+    m = live.monitor
+    pub = m.publisher(PoseStamped, 'target_pose')
+    m.clear()
+    stream(m, pub, lambda: pose_msg(m, REACHABLE + 0.1, frame='world'), 0.5)
+    rejected = [s for s in m.status if s[1] == 'INPUT_REJECTED']
+    assert rejected and "'world'" in rejected[-1][2]['detail']
+    assert "'base_link'" in rejected[-1][2]['detail']
+    assert np.linalg.norm(ee_now(m) - REACHABLE) < 2e-3  # the arm did not go there
+
+
+def test_nan_target_is_rejected_and_nothing_nan_published(live):
+    """A NaN target is rejected; no NaN ever appears in a command."""
+    m = live.monitor
+    pub = m.publisher(PoseStamped, 'target_pose')
+    m.clear()
+    stream(m, pub, lambda: pose_msg(m, (float('nan'), 0.0, 0.4)), 0.5)
+    assert any(s[1] == 'INPUT_REJECTED' and 'non-finite' in s[2]['detail'] for s in m.status)
+    assert all_commands_finite(m)
+
+
+def test_stale_target_holds(live):
+    """A target that stops coming goes stale after 0.5 s and the commands stop."""
+    m = live.monitor
+    pub = m.publisher(PoseStamped, 'target_pose')
+    stream(m, pub, lambda: pose_msg(m, REACHABLE), 0.5)
+    m.clear()
+    m.spin_for(1.5)
+    assert m.last_state() == 'STALE_TARGET'
+    late = [c for c in m.commands if c[0] > m.status[-1][0] - 0.8e9]
+    assert late == []
+
+
+def test_twist_moves_along_it(live):
+    """A twist along -y moves the end-effector along -y."""
+    m = live.monitor
+    pub = m.publisher(TwistStamped, 'target_twist')
+    start = ee_now(m)
+    stream(m, pub, lambda: twist_msg(m, (0.0, -0.05, 0.0)), 1.5)
+    moved = ee_now(m) - start
+    assert moved[1] < -0.05 and np.linalg.norm(moved[[0, 2]]) < 0.01, moved
+
+
+def test_joystick_moves_and_deadman_release_holds(live):
+    """The stick with the deadman held moves the arm along z; released, the arm holds."""
+    m = live.monitor
+    pub = m.publisher(Joy, 'joy')
+    axes, buttons = twist_to_joy(JoyConfig(), np.array([0.0, 0.0, 0.1]), np.zeros(3))
+    start = ee_now(m)
+    stream(m, pub, lambda: joy_msg(m, axes, buttons), 1.0)
+    moved = ee_now(m) - start
+    assert moved[2] > 0.05 and np.linalg.norm(moved[:2]) < 0.01, moved
+    stream(m, pub, lambda: joy_msg(m, axes, [0] * len(buttons)), 0.3)
+    held = ee_now(m)
+    m.clear()
+    stream(m, pub, lambda: joy_msg(m, axes, [0] * len(buttons)), 1.0)
+    assert np.linalg.norm(ee_now(m) - held) < 1e-6
+    assert m.last_state() == 'NO_TARGET' and 'deadman' in m.status[-1][2]['detail']
+
+
+def test_pause_and_resume_without_jump(live):
+    """Pausing holds the arm; resuming continues from it with no step above the limits."""
+    m = live.monitor
+    pub = m.publisher(PoseStamped, 'target_pose')
+    client = m.create_client(SetBool, 'fikm_node/pause')
+    assert client.wait_for_service(timeout_sec=5.0)
+    far = REACHABLE + np.array([-0.15, 0.1, 0.1])
+    m.clear()
+    stream(m, pub, lambda: pose_msg(m, far), 0.3)
+    for paused, seconds in ((True, 0.6), (False, 0.6)):
+        future = client.call_async(SetBool.Request(data=paused))
+        m.spin_until(future.done, 5.0)
+        assert future.result().success
+        stream(m, pub, lambda: pose_msg(m, far), seconds)
+        if paused:
+            assert m.last_state() == 'PAUSED'
+    q = np.array([c[3] for c in m.commands])
+    limit = live.prep.chain.velocity * 0.02 * 1.05
+    assert np.all(np.abs(np.diff(q, axis=0)) <= limit)
+    assert m.last_state() in ('TRACKING', 'CONVERGED')
+
+
+def test_reordered_and_extra_joints(live):
+    """Joint states in another order with extra joints are matched by name."""
+    m = live.monitor
+    live.procs.start('fikm_node_b', ['fikm_node', '--ros-args', '-r', '__node:=fikm_node_b',
+                                     '-r', 'joint_states:=b/joint_states',
+                                     '-r', 'joint_commands:=b/joint_commands',
+                                     '-r', 'target_pose:=b/target_pose'])
+    got = []
+    m.create_subscription(JointState, 'b/joint_commands', got.append, 10)
+    states = m.publisher(JointState, 'b/joint_states')
+    targets = m.publisher(PoseStamped, 'b/target_pose')
+    chain = live.prep.chain
+    q = np.linspace(-0.3, 0.3, chain.n)
+    order = list(range(chain.n))[::-1]
+
+    def reordered():
+        msg = JointState(name=['finger'] + [chain.joint_names[k] for k in order],
+                         position=[0.5] + [float(q[k]) for k in order])
+        msg.header.stamp = pose_msg(m, (0, 0, 0)).header.stamp
+        return msg
+
+    end = m.get_clock().now().nanoseconds + 8e9
+    while not got and m.get_clock().now().nanoseconds < end:
+        states.publish(reordered())
+        targets.publish(pose_msg(m, REACHABLE))
+        m.spin_for(0.02)
+    assert got, live.procs.log('fikm_node_b')
+    cmd = dict(zip(got[-1].name, got[-1].position))
+    step = np.array([cmd[n] for n in chain.joint_names]) - q
+    assert np.all(np.abs(step) <= chain.velocity * 0.02 + 1e-9)
+    live.procs.stop('fikm_node_b')
+
+
+def test_straight_line_tracked_live_like_offline(live):
+    """Table III's 10 s line played live is tracked with ē within 1.5x the simulator's."""
+    m = live.monitor
+    # Bring the arm back to the line's start, then play the scenario from there.
+    pub = m.publisher(PoseStamped, 'target_pose')
+    start = live.prep.scenario.points[0]
+    stream(m, pub, lambda: pose_msg(m, start), 3.0)
+    assert np.linalg.norm(ee_now(m) - start) < 1e-3
+    m.clear()
+    assert live.play() == 0
+    live_avg = live.metrics().e_avg
+    offline = row(live.prep, 'fikm', ControllerConfig())['e_avg_cm'] / 100
+    assert live_avg <= 1.5 * offline, (live_avg, offline)
+    assert all_commands_finite(m)
