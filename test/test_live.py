@@ -5,8 +5,15 @@ import pytest
 pytest.importorskip('rclpy')
 
 from geometry_msgs.msg import PoseStamped, TwistStamped  # noqa: E402
-from live_helpers import (DOMAIN_ID, all_commands_finite, ee_now, joy_msg, pose_msg,  # noqa: E402
-                          stream, twist_msg)
+from live_helpers import (  # noqa: E402
+    DOMAIN_ID,
+    all_commands_finite,
+    ee_now,
+    joy_msg,
+    pose_msg,
+    stream,
+    twist_msg,
+)
 from sensor_msgs.msg import JointState, Joy  # noqa: E402
 from std_srvs.srv import SetBool  # noqa: E402
 

@@ -1,9 +1,12 @@
 """Messages <-> the core's plain values: the only place that knows both."""
+from typing import Any
+
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, TwistStamped
 import numpy as np
 from sensor_msgs.msg import JointState, Joy
+from std_msgs.msg import Float64MultiArray
 
 from fikm_ros.kinematics.fk import Pose
 from fikm_ros.kinematics.transforms import Array, matrix_to_quat
@@ -75,8 +78,8 @@ def _fmt(v: float) -> str:
     return '' if not np.isfinite(v) else f'{v:.6g}'
 
 
-def status(out: CycleOutput, name: str, hardware_id: str,
-           cycle_time_us: float) -> DiagnosticStatus:
+def status(out: CycleOutput, name: str, hardware_id: str, cycle_time_us: float,
+           extra: dict[str, str] | None = None) -> DiagnosticStatus:
     """Return a cycle's outcome as a DiagnosticStatus (message = the state)."""
     msg = DiagnosticStatus()
     msg.level = bytes([out.level])
@@ -86,7 +89,7 @@ def status(out: CycleOutput, name: str, hardware_id: str,
     values = {'detail': out.detail, 'error_m': _fmt(out.error_m), 'gain': _fmt(out.gain),
               'oscillating': str(out.oscillating).lower(),
               'cycle_time_us': f'{cycle_time_us:.1f}',
-              'commanding': str(out.command is not None).lower()}
+              'commanding': str(out.command is not None).lower(), **(extra or {})}
     msg.values = [KeyValue(key=k, value=v) for k, v in values.items()]
     return msg
 
@@ -94,3 +97,24 @@ def status(out: CycleOutput, name: str, hardware_id: str,
 def status_values(msg: DiagnosticStatus) -> dict[str, str]:
     """Return a DiagnosticStatus's values as a dict."""
     return {kv.key: kv.value for kv in msg.values}
+
+
+def cycle_messages(out: CycleOutput, joint_names: list[str], base_frame: str,
+                   commands_topic: bool, ns: int) -> dict[str, Any]:
+    """Return one cycle's messages by role, as fikm_node publishes them and replay rebuilds them.
+
+    Roles: joint_commands, commands_topic, ee_pose, target. No command is built from a
+    non-finite value (the core never gives one).
+    """
+    msgs: dict[str, Any] = {}
+    if out.command is not None and out.velocity is not None and np.all(
+            np.isfinite(out.command)) and np.all(np.isfinite(out.velocity)):
+        msgs['joint_commands'] = joint_state(joint_names, out.command, out.velocity, ns)
+        if commands_topic:
+            msgs['commands_topic'] = Float64MultiArray(data=[float(v) for v in out.command])
+    if out.ee_pose is not None:
+        msgs['ee_pose'] = pose_stamped(out.ee_pose, base_frame, ns)
+    if out.target is not None and np.isfinite(out.error_m):  # a cycle that stepped
+        rotation = out.target.rotation if out.target.rotation is not None else np.eye(3)
+        msgs['target'] = pose_stamped((out.target.position, rotation), base_frame, ns)
+    return msgs

@@ -10,22 +10,31 @@ from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, TwistStamped
-import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.publisher import Publisher
 from sensor_msgs.msg import JointState, Joy
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Bool, Empty, Float64MultiArray
 from std_srvs.srv import SetBool, Trigger
 
+from fikm_ros.errors import FikmError
 from fikm_ros.fuzzy.robot_rules import rulebases_for
 from fikm_ros.nodes import convert
 from fikm_ros.nodes.params import coerce, default_parameters, load_chain, teleop_config
 from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
+from fikm_ros.record.context import run_metadata
+from fikm_ros.record.recorder import Recorder, resolve_path
 from fikm_ros.teleop.inputs import Event, PauseIn, ResetIn
 from fikm_ros.teleop.session import CycleOutput, Teleop
 
 QOS_DEPTH = 10
+#: Topic (or service) name of each role, before remapping.
+ROLE_NAMES = {'target_pose': 'target_pose', 'target_twist': 'target_twist', 'joy': 'joy',
+              'joint_states': 'joint_states', 'pause': '~/pause', 'reset': '~/reset',
+              'joint_commands': 'joint_commands', 'ee_pose': '~/ee_pose', 'target': '~/target',
+              'status': '~/status'}
 
 
 class FikmNode(Node):
@@ -48,29 +57,72 @@ class FikmNode(Node):
             self.get_logger().info(f'rule bases ready in {time.perf_counter() - started:.2f} s')
         self.teleop = Teleop(self.chain, self.config, rulebases)
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.recorder: Any = None
+        self.recorder: Recorder | None = None
+        self.recording = 'off'
         self._last_state = ''
         self._last_rejection = 0.0
 
         self.pub_commands = self.create_publisher(JointState, 'joint_commands', QOS_DEPTH)
-        self.pub_array = None
+        self.pub_array: Publisher | None = None
         if self.params['commands_topic']:
             self.pub_array = self.create_publisher(
                 Float64MultiArray, self.params['commands_topic'], QOS_DEPTH)
         self.pub_ee = self.create_publisher(PoseStamped, '~/ee_pose', QOS_DEPTH)
         self.pub_status = self.create_publisher(DiagnosticStatus, '~/status', QOS_DEPTH)
         self.pub_target = self.create_publisher(PoseStamped, '~/target', QOS_DEPTH)
+        self.publishers_by_role = {'joint_commands': self.pub_commands, 'ee_pose': self.pub_ee,
+                                   'target': self.pub_target, 'commands_topic': self.pub_array}
         self.create_subscription(PoseStamped, 'target_pose', self._on_pose, QOS_DEPTH)
         self.create_subscription(TwistStamped, 'target_twist', self._on_twist, QOS_DEPTH)
         self.create_subscription(Joy, 'joy', self._on_joy, QOS_DEPTH)
         self.create_subscription(JointState, 'joint_states', self._on_joints, QOS_DEPTH)
         self.create_service(SetBool, '~/pause', self._on_pause)
         self.create_service(Trigger, '~/reset', self._on_reset)
+        self._names = self._topics()
+        if self.params['record_path']:
+            self._start_recording(self.params['record_path'])
         self.timer = self.create_timer(1.0 / self.config.controller.rate_hz, self._on_timer)
         self.get_logger().info(
             f'{self.chain.name}: {self.chain.n} joints {self.chain.joint_names}, task '
             f'{self.chain.task}, mode {self.params["mode"]}, {self.config.controller.rate_hz:g} '
             f'Hz, base frame {self.chain.base_frame!r}')
+
+    def _start_recording(self, path: str) -> None:
+        """Open the recording; a failure is logged and shown in ~/status, never fatal."""
+        try:
+            target = resolve_path(path)
+            self.recorder = Recorder(target, run_metadata(
+                self.chain.name, self.params, self.get_fully_qualified_name(), self._names))
+        except FikmError as exc:
+            self._recording_failed(str(exc))
+            return
+        self.recording = f'recording to {target}'
+        self.get_logger().info(self.recording)
+
+    def _topics(self) -> dict[str, str]:
+        """Return the resolved name of each topic role of the run."""
+        names = {role: self._resolve(role) for role in ROLE_NAMES}
+        if self.params['commands_topic']:
+            names['commands_topic'] = self._resolve('commands_topic')
+        return names
+
+    def _resolve(self, role: str) -> str:
+        """Return the resolved name of a role's topic (or service, for pause and reset)."""
+        name = self.params['commands_topic'] if role == 'commands_topic' else ROLE_NAMES[role]
+        if name in ('~/pause', '~/reset'):
+            return self.resolve_service_name(name)
+        return self.resolve_topic_name(name)
+
+    def _recording_failed(self, why: str) -> None:
+        """Stop recording, keep controlling, and say why."""
+        self.recording = f'failed: {why}'
+        self.get_logger().error(f'recording {self.recording}; the arm is still controlled')
+        if self.recorder is not None:
+            try:
+                self.recorder.close()
+            except OSError:
+                pass
+        self.recorder = None
 
     # -- inputs ----------------------------------------------------------------------------
 
@@ -80,8 +132,7 @@ class FikmNode(Node):
 
     def _take(self, topic: str, msg: Any, event: Event, ns: int) -> None:
         """Record an input and hand it to the loop; log a rejection (at most once a second)."""
-        if self.recorder is not None:
-            self.recorder.write(topic, msg, ns)
+        self._record(topic, msg, ns)
         why = self.teleop.handle(event)
         if why is not None and time.monotonic() - self._last_rejection > 1.0:
             self._last_rejection = time.monotonic()
@@ -105,8 +156,7 @@ class FikmNode(Node):
 
     def _on_pause(self, request: SetBool.Request, response: SetBool.Response) -> Any:
         ns = self._now_ns()
-        if self.recorder is not None:
-            self.recorder.write_call('~/pause', {'data': bool(request.data)}, ns)
+        self._record('pause', Bool(data=bool(request.data)), ns)
         self.teleop.handle(PauseIn(ns * 1e-9, bool(request.data)))
         response.success = True
         response.message = 'paused: holding' if request.data else 'resumed'
@@ -115,8 +165,7 @@ class FikmNode(Node):
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Any:
         ns = self._now_ns()
-        if self.recorder is not None:
-            self.recorder.write_call('~/reset', {}, ns)
+        self._record('reset', Empty(), ns)
         self.teleop.handle(ResetIn(ns * 1e-9))
         response.success = True
         response.message = 'target set to the current pose; filters and gain history cleared'
@@ -140,31 +189,20 @@ class FikmNode(Node):
         self._publish(out, ns, cycle_us)
 
     def _publish(self, out: CycleOutput, ns: int, cycle_us: float) -> None:
-        """Publish one cycle's command (if any), end-effector pose and status."""
-        if out.command is not None and out.velocity is not None:
-            if np.all(np.isfinite(out.command)) and np.all(np.isfinite(out.velocity)):
-                msg = convert.joint_state(self.chain.joint_names, out.command, out.velocity, ns)
-                self.pub_commands.publish(msg)
-                self._record('joint_commands', msg, ns)
-                if self.pub_array is not None:
-                    array = Float64MultiArray(data=[float(v) for v in out.command])
-                    self.pub_array.publish(array)
-                    self._record(self.params['commands_topic'], array, ns)
-            else:  # the core never does this; the node would rather hold than publish NaN
-                self.get_logger().error('non-finite command withheld')
-        if out.ee_pose is not None:
-            pose = convert.pose_stamped(out.ee_pose, self.chain.base_frame, ns)
-            self.pub_ee.publish(pose)
-            self._record('~/ee_pose', pose, ns)
-        if out.target is not None and np.isfinite(out.error_m):  # a cycle that stepped
-            rotation = out.target.rotation if out.target.rotation is not None else np.eye(3)
-            target = convert.pose_stamped((out.target.position, rotation),
-                                          self.chain.base_frame, ns)
-            self.pub_target.publish(target)
-            self._record('~/target', target, ns)
-        status = convert.status(out, self.get_fully_qualified_name(), self.chain.name, cycle_us)
+        """Publish one cycle's command (if any), end-effector pose, target and status."""
+        msgs = convert.cycle_messages(out, self.chain.joint_names, self.chain.base_frame,
+                                      self.pub_array is not None, ns)
+        if out.command is not None and 'joint_commands' not in msgs:
+            self.get_logger().error('non-finite command withheld')  # the core never does this
+        for role, msg in msgs.items():
+            publisher = self.publishers_by_role[role]
+            if publisher is not None:
+                publisher.publish(msg)
+            self._record(role, msg, ns)
+        status = convert.status(out, self.get_fully_qualified_name(), self.chain.name, cycle_us,
+                                {'recording': self.recording})
         self.pub_status.publish(status)
-        self._record('~/status', status, ns)
+        self._record('status', status, ns)
         if out.state != self._last_state:
             if out.level == 0:
                 self.get_logger().info(f'{out.state}: {out.detail}')
@@ -173,13 +211,24 @@ class FikmNode(Node):
             self._last_state = out.state
 
     def _record(self, topic: str, msg: Any, ns: int) -> None:
-        if self.recorder is not None:
-            self.recorder.write(topic, msg, ns)
+        """Write msg under topic's resolved name; a write error stops only the recording."""
+        if self.recorder is None:
+            return
+        try:
+            self.recorder.write(self._names[topic], msg, ns)
+        except OSError as exc:
+            self._recording_failed(f'writing {self.recorder.path}: {exc.strerror or exc}')
 
     def close(self) -> None:
         """Finish the recording (safe to call twice)."""
         if self.recorder is not None:
-            self.recorder.close()
+            log = get_logger(self.get_name())  # rosout is gone after a shutdown signal
+            try:
+                self.recorder.close()
+                log.info(f'recorded {self.recorder.count} messages to '
+                                       f'{self.recorder.path}')
+            except OSError as exc:
+                log.error(f'finishing {self.recorder.path}: {exc}')
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,126 @@
+"""Reading bags: every record in file order, strictly or (for recovery) as far as it goes."""
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+import importlib
+from pathlib import Path
+from typing import Any, NamedTuple
+
+from mcap.exceptions import McapError
+from mcap.records import Channel, DataEnd, Footer, Header, Message, Metadata, Schema
+from mcap.stream_reader import StreamReader
+from rclpy.serialization import deserialize_message
+
+from fikm_ros.errors import FikmError
+from fikm_ros.record.recorder import METADATA_NAME
+
+MAGIC = b'\x89MCAP0\r\n'
+
+
+class BagError(FikmError):
+    """A file is not an MCAP bag, is truncated, or lacks what a command needs."""
+
+
+class Raw(NamedTuple):
+    """One message as stored."""
+
+    topic: str
+    schema: str  # pkg/msg/Type
+    log_time: int  # [ns]
+    sequence: int
+    data: bytes  # CDR
+
+
+@dataclass
+class Bag:
+    """Everything read from a file."""
+
+    path: Path
+    profile: str = ''
+    schemas: dict[int, Schema] = field(default_factory=dict)
+    channels: dict[int, Channel] = field(default_factory=dict)
+    messages: list[Raw] = field(default_factory=list)
+    metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+    complete: bool = False  # the file ends with its footer
+    problem: str = ''  # why reading stopped early
+
+    @property
+    def run(self) -> dict[str, str]:
+        """Return the run's metadata record (robot, parameters, version...)."""
+        return self.metadata.get(METADATA_NAME, {})
+
+    def topics(self) -> dict[str, str]:
+        """Return {topic: schema name} of the channels."""
+        return {c.topic: self.schemas[c.schema_id].name if c.schema_id in self.schemas else ''
+                for c in self.channels.values()}
+
+    def on(self, *topics: str) -> list[Raw]:
+        """Return the messages on any of topics, in the order written."""
+        return [m for m in self.messages if m.topic in topics]
+
+
+def read_bag(path: str | Path, strict: bool = True) -> Bag:
+    """Read every record of an MCAP file.
+
+    Raises:
+        BagError: not an MCAP file; or (strict) truncated or corrupt, naming where it stops.
+
+    """
+    bag = Bag(Path(path))
+    try:
+        stream = open(bag.path, 'rb')  # noqa: SIM115 - closed below
+    except OSError as exc:
+        raise BagError(f'{path}: cannot open ({exc.strerror})') from None
+    with stream:
+        if stream.read(len(MAGIC)) != MAGIC:
+            raise BagError(f'{path}: not an MCAP file (no MCAP magic at the start)')
+        stream.seek(0)
+        try:
+            for record in _records(stream):
+                _take(bag, record)
+        except (McapError, ValueError, EOFError, OSError) as exc:
+            bag.problem = f'{type(exc).__name__}: {exc}' if str(exc) else type(exc).__name__
+    if strict and not bag.complete:
+        why = bag.problem or 'no footer'
+        raise BagError(f'{path}: truncated or corrupt after {len(bag.messages)} messages '
+                       f'({why}); fikm bag recover can save what was written')
+    return bag
+
+
+def _records(stream: Any) -> Iterator[Any]:
+    """Yield the records of the stream, chunks broken up."""
+    yield from StreamReader(stream, validate_crcs=True).records
+
+
+def _take(bag: Bag, record: Any) -> None:
+    """Store one record in bag."""
+    if isinstance(record, Header):
+        bag.profile = record.profile
+    elif isinstance(record, Schema):
+        bag.schemas[record.id] = record
+    elif isinstance(record, Channel):
+        bag.channels[record.id] = record
+    elif isinstance(record, Message):
+        channel = bag.channels.get(record.channel_id)
+        if channel is None:
+            raise ValueError(f'message on unknown channel {record.channel_id}')
+        schema = bag.schemas[channel.schema_id].name if channel.schema_id in bag.schemas else ''
+        bag.messages.append(Raw(channel.topic, schema, record.log_time, record.sequence,
+                                bytes(record.data)))
+    elif isinstance(record, Metadata):
+        bag.metadata[record.name] = dict(record.metadata)
+    elif isinstance(record, (DataEnd, Footer)):
+        bag.complete = isinstance(record, Footer) or bag.complete
+
+
+def message_type(schema: str) -> Any:
+    """Return the Python class of ``pkg/msg/Type``."""
+    try:
+        pkg, kind, name = schema.split('/')
+        return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
+    except (ValueError, ImportError, AttributeError):
+        raise BagError(f'unknown message type {schema!r}') from None
+
+
+def decode(raw: Raw) -> Any:
+    """Return the ROS message of a stored one."""
+    return deserialize_message(raw.data, message_type(raw.schema))

@@ -1,0 +1,130 @@
+"""``fikm replay``: feed a bag's inputs through the core, cycle by cycle, and compare.
+
+The node writes, in the order it handles them, each input as it takes it and each cycle's
+outputs (all with the cycle's time as log time). Replaying therefore rebuilds the same
+events in the same order and calls :meth:`Teleop.cycle` at the same times; the commands it
+gives must equal the recorded ones exactly: every field, every float bit for bit (the
+messages are compared decoded, as CDR padding bytes are not defined).
+"""
+from dataclasses import dataclass
+import json
+from pathlib import Path
+import time
+from typing import Any
+
+from fikm_ros.fuzzy.robot_rules import rulebases_for
+from fikm_ros.nodes import convert
+from fikm_ros.nodes.params import coerce, default_parameters, load_chain, teleop_config
+from fikm_ros.record.bag import Bag, BagError, Raw, decode
+from fikm_ros.record.context import INPUT_ROLES
+from fikm_ros.record.recorder import Recorder
+from fikm_ros.teleop.inputs import Event, PauseIn, ResetIn
+from fikm_ros.teleop.session import Teleop
+
+#: Roles whose messages a replay regenerates and compares exactly.
+EXACT = ('joint_commands', 'commands_topic', 'ee_pose', 'target')
+
+
+@dataclass
+class ReplayResult:
+    """What a replay found."""
+
+    cycles: int
+    compared: int  # output messages compared field by field, floats exactly
+    mismatches: int
+    first_mismatch: str  # '' when none
+    seconds: float
+
+    @property
+    def matches(self) -> bool:
+        """Whether every compared output was identical."""
+        return self.mismatches == 0
+
+    @property
+    def cycles_per_s(self) -> float:
+        """Replay speed."""
+        return self.cycles / self.seconds if self.seconds > 0 else float('inf')
+
+
+def _event(role: str, msg: Any, ns: int) -> Event:
+    """Return the core event of an input message received at ns."""
+    t = ns * 1e-9
+    if role == 'target_pose':
+        return convert.pose_in(msg, ns)
+    if role == 'target_twist':
+        return convert.twist_in(msg, ns)
+    if role == 'joy':
+        return convert.joy_in(msg, ns)
+    if role == 'joint_states':
+        return convert.joint_state_in(msg, ns)
+    if role == 'pause':
+        return PauseIn(t, bool(msg.data))
+    return ResetIn(t)
+
+
+def build_teleop(bag: Bag) -> tuple[Teleop, dict[str, Any], dict[str, str]]:
+    """Return the loop the bag was recorded with, its parameters and topic names."""
+    run = bag.run
+    if 'parameters' not in run or 'topics' not in run:
+        raise BagError(f'{bag.path}: no fikm_ros run metadata (not recorded by fikm_ros?)')
+    defaults = default_parameters('fikm_node')
+    params = coerce({**defaults, **json.loads(run['parameters'])}, defaults)
+    chain = load_chain(params)
+    config = teleop_config(params, chain)
+    rbs = rulebases_for(chain, chain.task, config.controller.method, params['rules_path'])
+    return Teleop(chain, config, rbs), params, json.loads(run['topics'])
+
+
+def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
+    """Replay bag through the core as fast as it goes; optionally write the result as a bag."""
+    teleop, params, topics = build_teleop(bag)
+    role_of = {name: role for role, name in topics.items()}
+    recorded: dict[tuple[int, str], Raw] = {}
+    for raw in bag.messages:
+        role = role_of.get(raw.topic, '')
+        if role in EXACT:
+            recorded[(raw.log_time, role)] = raw
+    writer = None
+    if output is not None:
+        meta = dict(bag.run, source='fikm replay')
+        writer = Recorder(output, meta)
+    cycles = compared = mismatches = 0
+    first = ''
+    done: set[int] = set()
+    produced: set[tuple[int, str]] = set()
+    started = time.perf_counter()
+    for raw in sorted(bag.messages, key=lambda m: m.sequence):
+        role = role_of.get(raw.topic, '')
+        if role in INPUT_ROLES:
+            msg = decode(raw)
+            teleop.handle(_event(role, msg, raw.log_time))
+            if writer is not None:
+                writer.write(raw.topic, msg, raw.log_time)
+        elif role and raw.log_time not in done:
+            done.add(raw.log_time)
+            out = teleop.cycle(raw.log_time * 1e-9)
+            cycles += 1
+            msgs = convert.cycle_messages(out, teleop.chain.joint_names,
+                                          teleop.chain.base_frame,
+                                          bool(params['commands_topic']), raw.log_time)
+            msgs['status'] = convert.status(out, 'fikm replay', teleop.chain.name, 0.0)
+            for out_role, msg in msgs.items():
+                if writer is not None:
+                    writer.write(topics[out_role], msg, raw.log_time)
+                if out_role not in EXACT:
+                    continue
+                want = recorded.get((raw.log_time, out_role))
+                produced.add((raw.log_time, out_role))
+                compared += 1
+                if want is None or decode(want) != msg:
+                    mismatches += 1
+                    first = first or (f'cycle {cycles} at {raw.log_time} ns: {out_role} '
+                                      f'{"not recorded" if want is None else "differs"}')
+    seconds = time.perf_counter() - started
+    if writer is not None:
+        writer.close()
+    missing = [key for key in recorded if key[0] in done and key not in produced]
+    if missing:
+        mismatches += len(missing)
+        first = first or f'{len(missing)} recorded outputs were not produced ({missing[0][1]})'
+    return ReplayResult(cycles, compared, mismatches, first, seconds)
