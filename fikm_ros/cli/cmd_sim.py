@@ -1,5 +1,6 @@
 """``fikm sim`` and ``fikm paper``: the paper's simulations (Sec. IV-C/D)."""
 import argparse
+import sys
 from typing import Any
 
 from fikm_ros.cli.table import dumps, table
@@ -27,6 +28,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     for name in ('adaptive-gain', 'oscillation', 'filters'):
         p.add_argument(f'--no-{name}', action='store_true', help=f'switch off the {name} '
                        '(Sec. II-F), for the ablation of Sec. V-A')
+    p.add_argument('--record', metavar='FILE',
+                   help='also write the run as an MCAP bag like fikm_node records')
     p.add_argument('--json', action='store_true', help='print JSON')
     p.set_defaults(run=run_sim)
     q = sub.add_parser('paper', help="reproduce the paper's Sec. IV-C/D and Table III",
@@ -71,8 +74,13 @@ def _line(r: dict[str, Any]) -> list[Any]:
 def run_sim(args: argparse.Namespace) -> int:
     """Simulate one scenario."""
     gain = GainConfig(not args.no_adaptive_gain, not args.no_oscillation, not args.no_filters)
-    r = row(prepare(args.scenario), args.method + ('+ff' if args.feedforward else ''),
-            _config(args.method, args.feedforward, gain))
+    prep = prepare(args.scenario)
+    config = _config(args.method, args.feedforward, gain)
+    r = row(prep, args.method + ('+ff' if args.feedforward else ''), config)
+    if args.record:
+        from fikm_ros.record.sim_record import record_scenario
+        cycles = record_scenario(prep, config, args.record)
+        print(f'recorded {cycles} cycles to {args.record}', file=sys.stderr)
     print(dumps(r) if args.json else table(HEADERS, [_line(r)]) + '\n(errors in cm)')
     return 0
 

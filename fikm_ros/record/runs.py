@@ -1,0 +1,87 @@
+"""A recorded run as arrays: tracking error, commands and timing, and its metrics."""
+from dataclasses import dataclass
+import json
+
+import numpy as np
+
+from fikm_ros.kinematics.transforms import Array
+from fikm_ros.live.tracking import Tracking, pair_cycles
+from fikm_ros.record.bag import Bag, BagError, decode
+from fikm_ros.sim.metrics import Metrics, compute_metrics
+
+
+@dataclass
+class RunSeries:
+    """What a bag says about tracking and commanding."""
+
+    tracking: Tracking
+    command_stamps: Array  # (C,) [s] header stamps of joint_commands, from the first
+    commands: Array  # (C, n)
+    velocities: Array  # (C, n)
+    motion: tuple[float, float]  # first and last time the target moved [s], tracking times
+    command_ns: Array  # (C,) int64 header stamps of joint_commands [ns]
+    motion_start_ns: int  # stamp of the cycle the target first moved [ns]
+    metrics: Metrics
+
+
+def topic(bag: Bag, role: str) -> str:
+    """Return the topic of a role in bag (its metadata, or the default name)."""
+    topics = json.loads(bag.run.get('topics', '{}'))
+    defaults = {'joint_commands': '/joint_commands', 'ee_pose': '/fikm_node/ee_pose',
+                'target': '/fikm_node/target', 'status': '/fikm_node/status'}
+    return topics.get(role, defaults.get(role, role))
+
+
+def _positions(bag: Bag, role: str) -> dict[int, Array]:
+    """Return {stamp ns: position (3,)} of a PoseStamped topic."""
+    out = {}
+    for raw in bag.on(topic(bag, role)):
+        msg = decode(raw)
+        p = msg.pose.position
+        out[msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec] = np.array(
+            [p.x, p.y, p.z])
+    return out
+
+
+def series(bag: Bag, rows: tuple[int, ...] | None = None) -> RunSeries:
+    """Extract the run; raises BagError when the bag has no tracking in it."""
+    params = json.loads(bag.run.get('parameters', '{}'))
+    if rows is None:
+        rows = (0, 1) if params.get('robot', '').startswith('planar') else (0, 1, 2)
+    targets = _positions(bag, 'target')
+    ee = sorted(_positions(bag, 'ee_pose').items())
+    tr = pair_cycles(targets, ee, rows)
+    if len(tr.t) < 2:
+        raise BagError(f'{bag.path}: no tracking cycles (topics {topic(bag, "target")} and '
+                       f'{topic(bag, "ee_pose")} are needed)')
+    cmds = [decode(r) for r in bag.on(topic(bag, 'joint_commands'))]
+    stamp_ns = [c.header.stamp.sec * 1_000_000_000 + c.header.stamp.nanosec for c in cmds]
+    stamps = (np.array(stamp_ns, dtype=np.int64) - (stamp_ns[0] if cmds else 0)) * 1e-9
+    if not cmds:
+        raise BagError(f'{bag.path}: no joint commands on {topic(bag, "joint_commands")}')
+    commands = np.array([list(c.position) for c in cmds])
+    velocities = np.array([list(c.velocity) or [0.0] * len(c.position) for c in cmds])
+    moved = np.nonzero(np.linalg.norm(np.diff(tr.target, axis=0), axis=1) > 1e-9)[0]
+    start, end = (float(tr.t[moved[0]]), float(tr.t[moved[-1] + 1])) if moved.size else (
+        0.0, 0.0)
+    by_stamp = dict(zip(stamp_ns, commands))
+    q = np.array([by_stamp.get(int(s), commands[0]) for s in tr.stamps])
+    keep = tr.t >= start
+    metrics = compute_metrics(tr.t[keep] - start, tr.error[keep], q[keep], end - start)
+    start_ns = int(tr.stamps[moved[0]]) if moved.size else int(tr.stamps[0])
+    return RunSeries(tracking=tr, command_stamps=stamps, commands=commands,
+                     velocities=velocities, motion=(start, end),
+                     command_ns=np.array(stamp_ns, dtype=np.int64), motion_start_ns=start_ns,
+                     metrics=metrics)
+
+
+def timing(s: RunSeries) -> tuple[float, float]:
+    """Return the command rate [Hz] and the period jitter p99 [ms] of the joint commands."""
+    if len(s.command_stamps) < 3:
+        return 0.0, 0.0
+    period = np.diff(s.command_stamps)
+    nominal = float(np.median(period))
+    active = period[period < 1.5 * nominal]  # gaps while holding are not jitter
+    rate = 1.0 / float(np.mean(active))
+    jitter = float(np.percentile(np.abs(active - nominal), 99)) * 1e3
+    return rate, jitter

@@ -1,0 +1,80 @@
+"""``fikm sim --record``: the offline simulator's run written as a bag like the node's.
+
+The scenario is driven through the same :class:`Teleop` the node runs, fed the messages the
+node would receive (joint states of the ideal arm, the desired point as target_pose), and
+every message is written as the node writes it. ``fikm replay`` reproduces it exactly.
+"""
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fikm_ros.controller import ControllerConfig
+from fikm_ros.errors import ConfigError
+from fikm_ros.fuzzy.robot_rules import rulebases_for
+from fikm_ros.kinematics.fk import Kinematics
+from fikm_ros.nodes import convert
+from fikm_ros.nodes.params import MODES, default_parameters
+from fikm_ros.record.context import run_metadata
+from fikm_ros.record.recorder import Recorder
+from fikm_ros.sim.simulate import Prepared
+from fikm_ros.teleop.inputs import Event
+from fikm_ros.teleop.session import Teleop, TeleopConfig
+
+START_NS = 1_000_000_000  #: log time of the first cycle [ns]
+TOPICS = {'target_pose': '/target_pose', 'target_twist': '/target_twist', 'joy': '/joy',
+          'joint_states': '/joint_states', 'pause': '/fikm_node/pause',
+          'reset': '/fikm_node/reset', 'joint_commands': '/joint_commands',
+          'ee_pose': '/fikm_node/ee_pose', 'target': '/fikm_node/target',
+          'status': '/fikm_node/status'}
+
+
+def sim_parameters(prep: Prepared, config: ControllerConfig) -> dict[str, object]:
+    """Return the fikm_node parameters equivalent to a simulation's options."""
+    mode = {method: mode for mode, method in MODES.items()}[config.method]
+    return {**default_parameters('fikm_node'), 'robot': prep.scenario.robot, 'mode': mode,
+            'rate_hz': prep.scenario.rate_hz, 'adaptive_gain': config.gain.adaptive_gain,
+            'oscillation_suppression': config.gain.oscillation,
+            'filters': config.gain.filters}
+
+
+def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path) -> int:
+    """Simulate the scenario through Teleop and write it to path; return the cycles run."""
+    if config.feedforward:
+        raise ConfigError("--record runs the node's loop on pose targets, which carry no "
+                          'velocity: record without --feedforward')
+    sc, chain = prep.scenario, prep.chain
+    config = replace(config, rate_hz=sc.rate_hz, task=chain.task)
+    teleop = Teleop(chain, TeleopConfig(controller=config, base_frame=chain.base_frame),
+                    rulebases_for(chain, chain.task, config.method))
+    rotation = Kinematics(chain).fk(prep.q0).rotation
+    dt_ns = int(round(1e9 / sc.rate_hz))
+    run_end = sc.duration + (sc.settle if sc.kind == 'track' else 0.0)
+    cycles = int(round(run_end * sc.rate_hz)) + 1
+    meta = run_metadata(chain.name, sim_parameters(prep, config), 'fikm sim', TOPICS)
+    q = prep.q0.astype(float).copy()
+    with Recorder(path, meta) as rec:
+        for k in range(cycles):
+            ns = START_NS + k * dt_ns
+            for role, msg in (
+                    ('joint_states', convert.joint_state(chain.joint_names, q, None, ns)),
+                    ('target_pose', convert.pose_stamped(
+                        (sc.desired(k / sc.rate_hz), rotation), chain.base_frame, ns))):
+                rec.write(TOPICS[role], msg, ns)
+                teleop.handle(_event(role, msg, ns))
+            out = teleop.cycle(ns * 1e-9)
+            msgs = convert.cycle_messages(out, chain.joint_names, chain.base_frame, False, ns)
+            msgs['status'] = convert.status(out, '/fikm_node', chain.name, 0.0)
+            for role, msg in msgs.items():
+                rec.write(TOPICS[role], msg, ns)
+            if out.command is not None:
+                q = np.asarray(out.command, dtype=float)
+    return cycles
+
+
+def _event(role: str, msg: Any, ns: int) -> Event:
+    """Return the core event of a message the simulated node receives."""
+    if role == 'joint_states':
+        return convert.joint_state_in(msg, ns)
+    return convert.pose_in(msg, ns)
