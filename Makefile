@@ -7,7 +7,7 @@ SCENARIO ?= arm7_line_10s
 
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
-.PHONY: setup demo test lint typecheck pytest clean
+.PHONY: setup demo test lint typecheck pytest clean bags bench
 
 setup: $(STAMP)
 
@@ -36,3 +36,9 @@ pytest: setup
 
 clean:
 	rm -rf $(VENV) build install log *.egg-info .pytest_cache .mypy_cache .ruff_cache
+
+# The golden runs in bags/: three paper scenarios from the simulator, one live joystick session.
+GOLDEN_SIM := planar2_step planar4_curve arm7_line_5s
+bags: setup
+	for s in $(GOLDEN_SIM); do $(BIN)/fikm sim --scenario $$s --record bags/$$s.mcap; done
+	$(BIN)/fikm demo --scenario arm7_curve --input joy --record bags/arm7_joy_session.mcap

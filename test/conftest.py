@@ -12,3 +12,5 @@ DATA = Path(__file__).parent / 'data'
 def chain(request):
     """Each bundled robot in turn."""
     return load_robot(request.param)
+
+BAGS = Path(__file__).parent.parent / 'bags'

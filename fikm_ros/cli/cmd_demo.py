@@ -21,6 +21,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     d.add_argument('--input', choices=('pose', 'twist', 'joy'), default='pose',
                    help='what target_player sends (default pose)')
     d.add_argument('--domain-id', type=int, help='ROS_DOMAIN_ID (default: from the pid)')
+    d.add_argument('--record', metavar='FILE', help="fikm_node's record_path: keep the run")
     d.add_argument('--offline', action='store_true', help='simulate only, no processes')
     d.set_defaults(run=run_demo)
 
@@ -42,7 +43,8 @@ def run_demo(args: argparse.Namespace) -> int:
     print(f'starting sim_arm_node, fikm_node, target_player on ROS_DOMAIN_ID={domain} ...',
           flush=True)
     extra = {'pose': [], 'twist': ['--twist'], 'joy': ['--joy']}[args.input]
-    with LiveRun(prep, domain) as live:
+    params = {'record_path': args.record} if args.record else {}
+    with LiveRun(prep, domain, params) as live:
         live.wait_ready()
         print(f'playing {sc.duration + 1.8:g} s of targets ({args.input}) ...', flush=True)
         code = live.play(*extra)

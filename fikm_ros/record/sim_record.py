@@ -60,7 +60,7 @@ def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path) 
             for role, msg in (
                     ('joint_states', convert.joint_state(chain.joint_names, q, None, ns)),
                     ('target_pose', convert.pose_stamped(
-                        (sc.desired(k / sc.rate_hz), rotation), chain.base_frame, ns))):
+                        (sc.desired(k * (1.0 / sc.rate_hz)), rotation), chain.base_frame, ns))):
                 rec.write(TOPICS[role], msg, ns)
                 teleop.handle(_event(role, msg, ns))
             out = teleop.cycle(ns * 1e-9)

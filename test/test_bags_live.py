@@ -1,0 +1,97 @@
+"""Recording in the live node: valid files on SIGINT, recoverable on SIGKILL, played bags."""
+import json
+import signal
+import time
+
+from conftest import BAGS
+from geometry_msgs.msg import PoseStamped
+from live_helpers import DOMAIN_ID, pose_msg, stream
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+import numpy as np
+import pytest
+
+from fikm_ros.cli.main import main
+from fikm_ros.live.session import LiveRun
+from fikm_ros.record.bag import read_bag
+from fikm_ros.record.replay import replay
+from fikm_ros.sim.simulate import prepare
+
+GOLDEN = BAGS / 'arm7_line_5s.mcap'
+
+
+@pytest.fixture(scope='module')
+def live_recording(tmp_path_factory):
+    """The golden line's inputs played live into fikm_node recording to a folder."""
+    folder = tmp_path_factory.mktemp('rec')
+    with LiveRun(prepare('arm7_line_5s'), DOMAIN_ID, {'record_path': str(folder) + '/'}) as run:
+        run.wait_ready()
+        player = run.procs.start('fikm_play', ['fikm', 'play', str(GOLDEN)])
+        run.monitor.spin_until(lambda: player.poll() is not None, 30.0)
+        assert player.returncode == 0, run.procs.log('fikm_play')
+        run.monitor.spin_for(0.5)
+    assert run.codes['fikm_node'] == 0  # stopped by SIGINT, cleanly
+    files = list(folder.glob('fikm_*.mcap'))
+    assert len(files) == 1
+    return files[0]
+
+
+def test_live_recording_decodes_with_its_own_schemas(live_recording):
+    """Every message of the node's recording decodes with the schema stored in the file."""
+    with open(live_recording, 'rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        count = sum(1 for _ in reader.iter_decoded_messages())
+        assert count == reader.get_summary().statistics.message_count > 500
+        topics = {c.topic for c in reader.get_summary().channels.values()}
+        meta = {m.name: m.metadata for m in reader.iter_metadata()}
+    assert {'/target_pose', '/joint_states', '/joint_commands', '/fikm_node/ee_pose',
+            '/fikm_node/status'} <= topics
+    assert json.loads(meta['fikm_ros']['parameters'])['robot'] == 'arm_7dof'
+
+
+def test_live_recording_replays_exactly(live_recording):
+    """fikm replay of the live node's recording gives its commands exactly."""
+    r = replay(read_bag(live_recording))
+    assert r.matches and r.cycles > 200, r.first_mismatch
+
+
+def test_played_golden_inputs_track_like_the_recording(live_recording, capsys):
+    """The golden bag's targets played into a live node track within tolerance of it."""
+    assert main(['compare', str(GOLDEN), str(live_recording), '--tolerance-cm', '0.1']) == 0, \
+        capsys.readouterr().out
+
+
+def test_sigkill_leaves_a_recoverable_file(tmp_path, capsys):
+    """Killed outright after 10 s, the recording loses at most the last second."""
+    path = tmp_path / 'killed.mcap'
+    with LiveRun(prepare('arm7_line_5s'), DOMAIN_ID, {'record_path': str(path)}) as run:
+        run.wait_ready()
+        m = run.monitor
+        pub = m.publisher(PoseStamped, 'target_pose')
+        start = np.array([0.2, -0.6, 0.6])
+        t0 = time.monotonic()
+        stream(m, pub, lambda: pose_msg(m, start + 0.01 * np.sin(time.monotonic() - t0)), 10.0)
+        killed_ns = int(m.get_clock().now().nanoseconds)
+        run.procs.stop('fikm_node', signal.SIGKILL)
+    assert main(['bag', 'info', str(path)]) == 2
+    assert 'truncated' in capsys.readouterr().err
+    fixed = tmp_path / 'fixed.mcap'
+    assert main(['bag', 'recover', str(path), str(fixed)]) == 0
+    bag = read_bag(fixed)
+    last = max(msg.log_time for msg in bag.messages)
+    first = min(msg.log_time for msg in bag.messages)
+    assert killed_ns - last <= 1.0e9, (killed_ns - last) * 1e-9
+    assert last - first > 8.5e9
+
+
+def test_unwritable_recording_keeps_control(tmp_path):
+    """A record_path that cannot be written is reported in ~/status; the arm stays controlled."""
+    bad = tmp_path / 'no' / 'such' / 'dir' / 'run.mcap'
+    with LiveRun(prepare('arm7_line_5s'), DOMAIN_ID, {'record_path': str(bad)}) as run:
+        run.wait_ready()
+        m = run.monitor
+        pub = m.publisher(PoseStamped, 'target_pose')
+        stream(m, pub, lambda: pose_msg(m, (0.25, -0.55, 0.55)), 1.5)
+        assert m.status[-1][2]['recording'].startswith('failed: cannot record to')
+        assert m.commands and m.last_state() in ('TRACKING', 'CONVERGED')
+    assert 'recording failed' in run.procs.log('fikm_node')
