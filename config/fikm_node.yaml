@@ -22,6 +22,8 @@ fikm_node:
     limit_margin: 0.01          # [rad] or [m]
     converged_tolerance: 0.0005 # [m]: below this the status says CONVERGED
     damping: 0.05               # lambda of the dls mode
+    max_error_m: 0.1            # beyond the paper: error fed to the mapping capped at this [m] (0: off)
+    stall_cycles: 25            # beyond the paper: hold as UNREACHABLE after this many cycles without progress (0: off)
     # Inputs
     target_timeout_s: 0.5       # a pose, twist or joystick target older than this holds [s]
     joint_state_timeout_s: 0.5  # joint states older than this stop the commands [s]

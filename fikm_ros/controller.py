@@ -16,6 +16,7 @@ from fikm_ros.kinematics.fk import Kinematics, Pose, task_error, task_rows
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.limits import apply_limits
 from fikm_ros.mapping import METHODS, make_mapping
+from fikm_ros.stall import StallDetector
 
 # States a step reports (the node adds the ones about its inputs).
 TRACKING = 'TRACKING'
@@ -39,6 +40,13 @@ class ControllerConfig:
         limit_margin: Margin inside the position limits [rad] or [m].
         converged_tolerance: Error below which the state is CONVERGED [m] (or [rad]).
         damping: λ of the DLS baseline.
+        max_error: Beyond the paper (None there): the task error fed to the gain and the
+            mapping is scaled down to at most this norm [m], the fuzzified dr range of
+            Eq. 10, so a far target (out of reach, or a large step) is approached with
+            bounded steps instead of saturating every joint.
+        stall_cycles: Beyond the paper (None there): hold and report UNREACHABLE when the
+            error has not improved by ``stall_progress`` [m] over this many cycles
+            (:mod:`fikm_ros.stall`).
 
     """
 
@@ -52,6 +60,9 @@ class ControllerConfig:
     limit_margin: float = 0.01
     converged_tolerance: float = 5e-4
     damping: float = 0.05
+    max_error: float | None = None
+    stall_cycles: int | None = None
+    stall_progress: float = 1e-4
 
     def validate(self) -> None:
         """Raise ConfigError naming the first bad value."""
@@ -61,6 +72,10 @@ class ControllerConfig:
         for name in ('rate_hz', 'converged_tolerance', 'damping'):
             if not getattr(self, name) > 0:
                 raise ConfigError(f'{name} = {getattr(self, name)!r} must be > 0')
+        if self.max_error is not None and not self.max_error > 0:
+            raise ConfigError(f'max_error = {self.max_error!r} must be > 0')
+        if self.stall_cycles is not None and not self.stall_cycles >= 2:
+            raise ConfigError(f'stall_cycles = {self.stall_cycles!r} must be >= 2')
         if not self.limit_margin >= 0:
             raise ConfigError(f'limit_margin = {self.limit_margin!r} must be >= 0')
 
@@ -106,6 +121,8 @@ class Controller:
         gain_config = config.gain if fikm else GainConfig(False, False, False)
         self.gain = AdaptiveGain(gain_config)
         self.dt = 1.0 / config.rate_hz
+        self.stall = None if config.stall_cycles is None else StallDetector(
+            config.stall_cycles, config.stall_progress, 10 * config.converged_tolerance)
 
     def _feedforward(self, dr_ff: Array, jac: Array) -> Array:
         """Return the joint step that realises the target's motion dr_ff (m,) over one cycle.
@@ -119,8 +136,10 @@ class Controller:
         return d_theta
 
     def reset(self) -> None:
-        """Clear the filters and the gain history (a new target, a resume)."""
+        """Clear the filters, the gain history and a stall (a new target, a resume)."""
         self.gain.reset()
+        if self.stall is not None:
+            self.stall.reset()
 
     def step(self, q: Array, target: Target) -> StepResult:
         """Run one cycle: from the measured joints q (n,) toward target.
@@ -132,7 +151,14 @@ class Controller:
         pose, jac = self.kinematics.jacobian(q, cfg.task)
         error = task_error(pose, target.position, target.rotation, cfg.task)
         error_norm = float(np.linalg.norm(error))
-        shaped = self.gain.apply(error)
+        if self.stall is not None and self.stall.update(target.position, error_norm):
+            hold = np.zeros(self.chain.n)
+            return StepResult(q + hold, hold, hold, error, error_norm, 0.0, False, UNREACHABLE,
+                              pose)
+        dr = error
+        if cfg.max_error is not None and error_norm > cfg.max_error:
+            dr = error * (cfg.max_error / error_norm)
+        shaped = self.gain.apply(dr)
         d_theta = self.mapping(shaped.dr, jac)
         self.gain.record(d_theta)
         if cfg.feedforward and target.velocity is not None:

@@ -47,7 +47,7 @@ class LiveRun:
         self.monitor = Monitor()
         self.procs = Processes(env, self.log_dir)
         robot = self.prep.scenario.robot
-        q0 = '[' + ', '.join(f'{v:.12g}' for v in self.prep.q0) + ']'
+        q0 = '[' + ', '.join(repr(float(v)) for v in self.prep.q0) + ']'
         self.procs.start('sim_arm_node', ['sim_arm_node', *ros_args(
             {'robot': robot, 'initial_positions': q0})])
         self.procs.start('fikm_node', ['fikm_node', *ros_args(
@@ -55,9 +55,13 @@ class LiveRun:
         return self
 
     def wait_ready(self, timeout: float = 30.0) -> None:
-        """Wait until fikm_node reports a status with the arm's joint states known."""
+        """Wait until fikm_node has the arm's joint states and the monitor hears both nodes.
+
+        (DDS discovery between processes started together can take a few seconds.)
+        """
         ok = self.monitor.spin_until(
-            lambda: self.monitor.last_state() not in ('', 'NO_JOINT_STATES'), timeout)
+            lambda: self.monitor.last_state() not in ('', 'NO_JOINT_STATES')
+            and bool(self.monitor.states), timeout)
         if not ok:
             raise FikmError('fikm_node did not come up with joint states in '
                             f'{timeout:g} s:\n{self.procs.log("fikm_node")[-2000:]}')

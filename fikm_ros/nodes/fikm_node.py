@@ -30,6 +30,7 @@ from fikm_ros.teleop.inputs import Event, PauseIn, ResetIn
 from fikm_ros.teleop.session import CycleOutput, Teleop
 
 QOS_DEPTH = 10
+INPUT_DEPTH = 1000  #: inputs may come in bursts (1 kHz joint states): queue 1 s of them
 #: Topic (or service) name of each role, before remapping.
 ROLE_NAMES = {'target_pose': 'target_pose', 'target_twist': 'target_twist', 'joy': 'joy',
               'joint_states': 'joint_states', 'pause': '~/pause', 'reset': '~/reset',
@@ -72,10 +73,10 @@ class FikmNode(Node):
         self.pub_target = self.create_publisher(PoseStamped, '~/target', QOS_DEPTH)
         self.publishers_by_role = {'joint_commands': self.pub_commands, 'ee_pose': self.pub_ee,
                                    'target': self.pub_target, 'commands_topic': self.pub_array}
-        self.create_subscription(PoseStamped, 'target_pose', self._on_pose, QOS_DEPTH)
-        self.create_subscription(TwistStamped, 'target_twist', self._on_twist, QOS_DEPTH)
-        self.create_subscription(Joy, 'joy', self._on_joy, QOS_DEPTH)
-        self.create_subscription(JointState, 'joint_states', self._on_joints, QOS_DEPTH)
+        self.create_subscription(PoseStamped, 'target_pose', self._on_pose, INPUT_DEPTH)
+        self.create_subscription(TwistStamped, 'target_twist', self._on_twist, INPUT_DEPTH)
+        self.create_subscription(Joy, 'joy', self._on_joy, INPUT_DEPTH)
+        self.create_subscription(JointState, 'joint_states', self._on_joints, INPUT_DEPTH)
         self.create_service(SetBool, '~/pause', self._on_pause)
         self.create_service(Trigger, '~/reset', self._on_reset)
         self._names = self._topics()

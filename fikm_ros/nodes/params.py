@@ -62,7 +62,8 @@ def teleop_config(p: dict[str, Any], chain: Chain) -> TeleopConfig:
         task=chain.task, method=MODES[p['mode']], rate_hz=float(p['rate_hz']), gain=gain,
         feedforward=bool(p['feedforward']), position_limits=bool(p['position_limits']),
         velocity_limits=bool(p['velocity_limits']), limit_margin=float(p['limit_margin']),
-        converged_tolerance=float(p['converged_tolerance']), damping=float(p['damping']))
+        converged_tolerance=float(p['converged_tolerance']), damping=float(p['damping']),
+        max_error=float(p['max_error_m']) or None, stall_cycles=int(p['stall_cycles']) or None)
     joy = JoyConfig(
         axis_linear=tuple(int(p[f'joy.axis_linear.{a}']) for a in LINEAR),  # type: ignore
         axis_angular=tuple(int(p[f'joy.axis_angular.{a}']) for a in ANGULAR),  # type: ignore

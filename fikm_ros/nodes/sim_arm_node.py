@@ -1,5 +1,6 @@
 """sim_arm_node: a simulated arm that follows joint_commands and publishes joint_states."""
 import sys
+import time
 from typing import Any
 
 from geometry_msgs.msg import Point, PoseStamped
@@ -36,6 +37,7 @@ class SimArmNode(Node):
         self.kinematics = Kinematics(self.chain)
         self.dt = 1.0 / p['rate_hz']
         self.target: PoseStamped | None = None
+        self._last_tick: float | None = None
         self.pub_states = self.create_publisher(JointState, 'joint_states', 10)
         self.pub_markers = self.create_publisher(MarkerArray, '~/markers', 10) \
             if p['markers'] else None
@@ -55,6 +57,11 @@ class SimArmNode(Node):
         self.target = msg
 
     def _on_timer(self) -> None:
+        now = time.monotonic()
+        if self._last_tick is not None and now - self._last_tick > 10 * self.dt:
+            self.get_logger().warning(f'timer late: {(now - self._last_tick) * 1e3:.0f} ms '
+                                      'since the last joint_states')
+        self._last_tick = now
         ns = int(self.get_clock().now().nanoseconds)
         q = self.arm.advance(self.dt)
         self.pub_states.publish(convert.joint_state(self.chain.joint_names, q, None, ns))

@@ -36,7 +36,8 @@ def sim_parameters(prep: Prepared, config: ControllerConfig) -> dict[str, object
     return {**default_parameters('fikm_node'), 'robot': prep.scenario.robot, 'mode': mode,
             'rate_hz': prep.scenario.rate_hz, 'adaptive_gain': config.gain.adaptive_gain,
             'oscillation_suppression': config.gain.oscillation,
-            'filters': config.gain.filters}
+            'filters': config.gain.filters, 'max_error_m': config.max_error or 0.0,
+            'stall_cycles': config.stall_cycles or 0}
 
 
 def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path) -> int:

@@ -1,0 +1,80 @@
+"""Broken robot files and bad parameters: one clear line naming the problem, no traceback."""
+import subprocess
+
+from conftest import DATA
+from live_helpers import DOMAIN_ID
+import pytest
+
+from fikm_ros.cli.main import main
+from fikm_ros.live.processes import executable, private_env
+
+NO_LIMITS = ('<robot name="x"><link name="base_link"/><link name="tool0"/>'
+             '<joint name="j" type="revolute"><parent link="base_link"/><child link="tool0"/>'
+             '<axis xyz="0 0 1"/></joint></robot>')
+
+
+@pytest.fixture
+def files(tmp_path):
+    """Broken robot files, by kind."""
+    paths = {'missing': tmp_path / 'missing.urdf', 'malformed': tmp_path / 'malformed.urdf',
+             'no_limits': tmp_path / 'no_limits.urdf', 'dh_column': tmp_path / 'dh.yaml'}
+    paths['malformed'].write_text('<robot name="x"><link name="base_link"/>')
+    paths['no_limits'].write_text(NO_LIMITS)
+    paths['dh_column'].write_text('joints:\n  - {a: 1.0, alfa: 0.0}\n')
+    return paths
+
+
+CASES = [('missing', 'cannot read'), ('malformed', 'malformed XML'),
+         ('no_limits', 'no <limit'), ('dh_column', 'alfa')]
+
+
+@pytest.mark.parametrize('kind, words', CASES)
+def test_cli_robot_file_errors(files, kind, words, capsys):
+    """fikm solve on a broken robot file: exit 2, one line naming the file and the problem."""
+    assert main(['solve', '--robot', str(files[kind]), '--target', '0.1', '0', '0']) == 2
+    err = capsys.readouterr().err
+    assert err.count('\n') == 1 and words in err and files[kind].name in err
+
+
+def test_cli_tip_not_below_base(capsys):
+    """A chain whose tip is not below its base is named."""
+    assert main(['solve', '--urdf', str(DATA / 'ur_style_arm.urdf'), '--base', 'tool0',
+                 '--tip', 'base_link', '--target', '0.1', '0', '0']) == 2
+    assert 'not below' in capsys.readouterr().err
+
+
+def node_fails(*params):
+    """Start fikm_node with params; return (exit code, stderr+stdout)."""
+    args = [executable('fikm_node'), '--ros-args']
+    for p in params:
+        args += ['-p', p]
+    proc = subprocess.run(args, env=private_env(DOMAIN_ID), capture_output=True, text=True,
+                          timeout=60)
+    return proc.returncode, proc.stderr + proc.stdout
+
+
+@pytest.mark.parametrize('params, words', [
+    (['rate_hz:=0.0'], 'rate_hz = 0.0 must be > 0'),
+    (['mode:=fast'], "mode 'fast': use one of indirect"),
+    (['target_timeout_s:=-1.0'], 'target_timeout_s = -1.0 must be > 0'),
+    (['rate_hz:=fast'], 'parameter rate_hz'),
+    (['robot:=nope'], "no robot 'nope'"),
+])
+def test_node_bad_parameter_stops_with_one_line(params, words):
+    """A bad parameter stops fikm_node with exit code 1 and one line naming it."""
+    code, out = node_fails(*params)
+    assert code == 1 and words in out and 'Traceback' not in out, out
+    assert len([line for line in out.splitlines() if 'error' in line]) == 1, out
+
+
+@pytest.mark.parametrize('kind, words', CASES)
+def test_node_broken_robot_file(files, kind, words):
+    """fikm_node given a broken robot file exits 1 with one line naming the file."""
+    code, out = node_fails(f'robot:={files[kind]}')
+    assert code == 1 and words in out and files[kind].name in out and 'Traceback' not in out
+
+
+def test_node_broken_robot_description():
+    """A robot_description without joint limits is named."""
+    code, out = node_fails(f'robot_description:={NO_LIMITS}')
+    assert code == 1 and 'robot_description' in out and 'no <limit' in out

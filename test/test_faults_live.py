@@ -1,0 +1,101 @@
+"""Faults and load with real processes: the arm simulator restarted, 1 kHz inputs for 30 s."""
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+from geometry_msgs.msg import PoseStamped
+from live_helpers import DOMAIN_ID, ee_now, pose_msg, stream
+import numpy as np
+import pytest
+import rclpy
+
+from fikm_ros.live.monitor import Monitor
+from fikm_ros.live.processes import Processes, private_env
+from fikm_ros.live.session import LiveRun, ros_args
+from fikm_ros.record.bag import read_bag
+from fikm_ros.sim.simulate import prepare
+
+
+def rss_kib(pid):
+    """Return the resident memory of a process [KiB]."""
+    for line in Path(f'/proc/{pid}/status').read_text().splitlines():
+        if line.startswith('VmRSS:'):
+            return int(line.split()[1])
+    raise AssertionError('no VmRSS')
+
+
+def test_sim_arm_restart_holds_then_resumes_without_jump():
+    """With the arm's joint states gone the node commands nothing; it resumes without a jump."""
+    prep = prepare('arm7_line_10s')
+    with LiveRun(prep, DOMAIN_ID) as run:
+        run.wait_ready()
+        m = run.monitor
+        pub = m.publisher(PoseStamped, 'target_pose')
+        goal = np.array([0.35, -0.5, 0.45])
+        stream(m, pub, lambda: pose_msg(m, goal), 1.0)
+        run.procs.stop('sim_arm_node')
+        last_q = dict(zip(m.states[-1][1], m.states[-1][2]))
+        far = goal + np.array([0.1, 0.1, -0.1])  # a new target while the arm is gone
+        stream(m, pub, lambda: pose_msg(m, far), 1.0)
+        assert m.last_state() == 'STALE_JOINT_STATES'
+        stale_from = next(s[0] for s in m.status if s[1] == 'STALE_JOINT_STATES')
+        assert not [c for c in m.commands if c[0] > stale_from + 0.05e9]
+        q0 = '[' + ', '.join(repr(float(last_q[n])) for n in prep.chain.joint_names) + ']'
+        m.clear()
+        run.procs.start('sim_arm_node', ['sim_arm_node', *ros_args(
+            {'robot': 'arm_7dof', 'initial_positions': q0})])
+        for _ in range(50):  # the new process is discovered within a few seconds
+            stream(m, pub, lambda: pose_msg(m, far), 0.2)
+            if m.commands:
+                break
+        stream(m, pub, lambda: pose_msg(m, far), 3.0)
+        first = m.commands[0]
+        assert np.all(np.abs(first[3] - np.array([last_q[n] for n in first[2]]))
+                      <= prep.chain.velocity * 0.02 + 1e-9)
+        q = np.array([c[3] for c in m.commands])
+        assert np.all(np.abs(np.diff(q, axis=0)) <= prep.chain.velocity * 0.02 * 1.05)
+        assert np.linalg.norm(ee_now(m) - far) < 1e-3
+
+
+@pytest.mark.skipif(os.cpu_count() is not None and os.cpu_count() < 2, reason='needs 2 cores')
+def test_1khz_inputs_for_30_s(tmp_path):
+    """1 kHz target_pose and joint_states for 30 s: 50 Hz within 2 %, flat memory, all recorded."""
+    env = private_env(DOMAIN_ID)
+    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+    path = tmp_path / 'load.mcap'
+    rclpy.init()
+    monitor = Monitor()
+    try:
+        with Processes(env) as procs:
+            node = procs.start('fikm_node', ['fikm_node', '--ros-args', '-p',
+                                             f'record_path:={path}'])
+            load = subprocess.Popen([sys.executable, str(Path(__file__).parent /
+                                                         'load_publisher.py'), '1000', '30'],
+                                    env=env, stdout=subprocess.PIPE, text=True)
+            assert monitor.spin_until(lambda: len(monitor.commands) > 50, 30.0)
+            monitor.clear()
+            monitor.spin_for(4.0)
+            memory = [rss_kib(node.pid)]
+            window = time.monotonic()
+            monitor.spin_for(24.0)
+            memory.append(rss_kib(node.pid))
+            seconds = time.monotonic() - window
+            stamps = np.array([c[1] for c in monitor.commands]) * 1e-9
+            out, _ = load.communicate(timeout=60)
+            assert procs.stop('fikm_node', signal.SIGTERM) == 0
+    finally:
+        monitor.destroy_node()
+        rclpy.try_shutdown()
+    rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
+    assert abs(rate - 50.0) <= 1.0, rate
+    late = stamps[stamps > stamps[0] + 4.0 - 1e-3]
+    assert len(late) >= 0.98 * 50 * (seconds - 0.5)
+    assert memory[1] - memory[0] < 20_000, memory  # KiB
+    sent_poses, sent_states = (int(v) for v in out.split()[1:3])
+    assert sent_poses > 25_000
+    bag = read_bag(path)  # SIGTERM left a finished file
+    assert len(bag.on('/target_pose')) == sent_poses
+    assert len(bag.on('/joint_states')) == sent_states
