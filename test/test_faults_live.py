@@ -4,7 +4,6 @@ from pathlib import Path
 import signal
 import subprocess
 import sys
-import time
 
 from geometry_msgs.msg import PoseStamped
 from live_helpers import DOMAIN_ID, ee_now, pose_msg, stream
@@ -76,26 +75,25 @@ def test_1khz_inputs_for_30_s(tmp_path):
                                                          'load_publisher.py'), '1000', '30'],
                                     env=env, stdout=subprocess.PIPE, text=True)
             assert monitor.spin_until(lambda: len(monitor.commands) > 50, 30.0)
-            monitor.clear()
+            monitor.destroy_subscription(monitor.state_subscription)  # keep this one light
             monitor.spin_for(4.0)
             memory = [rss_kib(node.pid)]
-            window = time.monotonic()
             monitor.spin_for(24.0)
             memory.append(rss_kib(node.pid))
-            seconds = time.monotonic() - window
-            stamps = np.array([c[1] for c in monitor.commands]) * 1e-9
             out, _ = load.communicate(timeout=60)
             assert procs.stop('fikm_node', signal.SIGTERM) == 0
     finally:
         monitor.destroy_node()
         rclpy.try_shutdown()
-    rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
-    assert abs(rate - 50.0) <= 1.0, rate
-    late = stamps[stamps > stamps[0] + 4.0 - 1e-3]
-    assert len(late) >= 0.98 * 50 * (seconds - 0.5)
     assert memory[1] - memory[0] < 20_000, memory  # KiB
     sent_poses, sent_states = (int(v) for v in out.split()[1:3])
     assert sent_poses > 25_000
     bag = read_bag(path)  # SIGTERM left a finished file
-    assert len(bag.on('/target_pose')) == sent_poses
+    poses = np.array([m.log_time for m in bag.on('/target_pose')]) * 1e-9
+    commands = np.array([m.log_time for m in bag.on('/joint_commands')]) * 1e-9
+    loaded = commands[(commands > poses[0] + 1.0) & (commands < poses[-1] - 1.0)]
+    rate = (len(loaded) - 1) / (loaded[-1] - loaded[0])
+    assert abs(rate - 50.0) <= 1.0, rate  # under load, from the node's own publish times
+    assert np.max(np.diff(loaded)) < 0.1
+    assert len(poses) == sent_poses
     assert len(bag.on('/joint_states')) == sent_states

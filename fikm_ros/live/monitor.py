@@ -26,7 +26,8 @@ class Monitor(Node):
         self.targets: dict[int, Array] = {}
         self.status: list[tuple[int, str, dict[str, str]]] = []
         self.create_subscription(JointState, 'joint_commands', self._on_command, 100)
-        self.create_subscription(JointState, 'joint_states', self._on_state, 100)
+        self.state_subscription = self.create_subscription(JointState, 'joint_states',
+                                                           self._on_state, 100)
         self.create_subscription(PoseStamped, f'{node}/ee_pose', self._on_ee, 100)
         self.create_subscription(PoseStamped, f'{node}/target', self._on_target, 100)
         self.create_subscription(DiagnosticStatus, f'{node}/status', self._on_status, 100)
