@@ -23,4 +23,7 @@ def test_colcon_build_installs_what_ros2_run_needs(tmp_path):
             'fikm_ros').exists()
     assert (install / 'share' / 'fikm_ros' / 'package.xml').exists()
     assert (install / 'share' / 'fikm_ros' / 'config' / 'robots' / 'arm_7dof.yaml').exists()
-    assert os.access(install / 'lib' / 'fikm_ros' / 'fikm', os.X_OK)
+    for exe in ('fikm', 'fikm_node', 'sim_arm_node', 'target_player'):
+        assert os.access(install / 'lib' / 'fikm_ros' / exe, os.X_OK), exe
+    assert (install / 'share' / 'fikm_ros' / 'config' / 'fikm_node.yaml').exists()
+    assert (install / 'share' / 'fikm_ros' / 'bags' / 'arm7_line_5s.mcap').exists()
