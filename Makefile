@@ -25,6 +25,11 @@ demo: setup
 
 test: setup lint typecheck pytest
 
+# The benchmark (issue 5): Pinocchio is a benchmark-only dependency, installed here only.
+bench: setup
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements-bench.txt -c constraints.txt
+	$(BIN)/fikm bench
+
 lint: setup
 	$(BIN)/ruff check fikm_ros test setup.py
 

@@ -4,6 +4,7 @@ Every driver (the live node, the offline simulator, replay, the benchmark, ``fik
 calls :meth:`Controller.step`; none carries its own copy of the algorithm.
 """
 from dataclasses import dataclass, field
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -14,8 +15,8 @@ from fikm_ros.gain import AdaptiveGain, GainConfig
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Kinematics, Pose, task_error, task_rows
 from fikm_ros.kinematics.transforms import Array
-from fikm_ros.limits import apply_limits
-from fikm_ros.mapping import METHODS, make_mapping
+from fikm_ros.limits import limit_floats
+from fikm_ros.mapping import METHODS, fikm_indirect_floats, make_mapping
 from fikm_ros.stall import StallDetector
 
 # States a step reports (the node adds the ones about its inputs).
@@ -121,6 +122,9 @@ class Controller:
         gain_config = config.gain if fikm else GainConfig(False, False, False)
         self.gain = AdaptiveGain(gain_config)
         self.dt = 1.0 / config.rate_hz
+        self._closed_form = config.method == 'fikm'
+        self._lower, self._upper = chain.lower.tolist(), chain.upper.tolist()
+        self._vmax = chain.velocity.tolist()
         self.stall = None if config.stall_cycles is None else StallDetector(
             config.stall_cycles, config.stall_progress, 10 * config.converged_tolerance)
 
@@ -145,33 +149,49 @@ class Controller:
         """Run one cycle: from the measured joints q (n,) toward target.
 
         Eq. 1 (Jacobian) -> error dr -> Sec. II-F gain and filters (Eq. 26-27) -> mapping
-        (Eq. 28-30 or a baseline) -> limits -> command q + dθ.
+        (Eq. 28-30 or a baseline) -> limits -> command q + dθ. The cycle runs on plain
+        floats (see :class:`~fikm_ros.kinematics.fk.Kinematics`); the result is numpy.
         """
         cfg = self.config
-        pose, jac = self.kinematics.jacobian(q, cfg.task)
-        error = task_error(pose, target.position, target.rotation, cfg.task)
-        error_norm = float(np.linalg.norm(error))
+        ql = q.tolist() if isinstance(q, np.ndarray) else [float(v) for v in q]
+        frames, rows = self.kinematics.jacobian_floats(ql, cfg.task)
+        pose = Pose(np.array(frames.position), np.array(frames.rotation).reshape(3, 3))
+        if cfg.task == 'pose':
+            error = task_error(pose, target.position, target.rotation, cfg.task).tolist()
+        else:
+            goal = target.position.tolist() if isinstance(target.position, np.ndarray) \
+                else [float(v) for v in target.position]
+            error = [g - p for g, p in zip(goal, frames.position)][:len(rows)]
+        error_norm = math.sqrt(sum(e * e for e in error))
         if self.stall is not None and self.stall.update(target.position, error_norm):
             hold = np.zeros(self.chain.n)
-            return StepResult(q + hold, hold, hold, error, error_norm, 0.0, False, UNREACHABLE,
-                              pose)
+            return StepResult(np.array(ql), hold, hold, np.array(error), error_norm, 0.0,
+                              False, UNREACHABLE, pose)
         dr = error
         if cfg.max_error is not None and error_norm > cfg.max_error:
-            dr = error * (cfg.max_error / error_norm)
+            dr = [e * (cfg.max_error / error_norm) for e in error]
         shaped = self.gain.apply(dr)
-        d_theta = self.mapping(shaped.dr, jac)
+        if self._closed_form:
+            d_theta = fikm_indirect_floats(shaped.dr, rows)
+        else:
+            d_theta = self.mapping(np.array(shaped.dr), np.array(rows)).tolist()
         self.gain.record(d_theta)
         if cfg.feedforward and target.velocity is not None:
-            d_theta = d_theta + self._feedforward(np.asarray(target.velocity) * self.dt, jac)
-        limited = apply_limits(self.chain, q, d_theta, self.dt, cfg.position_limits,
-                               cfg.velocity_limits, cfg.limit_margin)
+            ff = self._feedforward(np.asarray(target.velocity) * self.dt, np.array(rows))
+            d_theta = [a + b for a, b in zip(d_theta, ff.tolist())]
+        limited = limit_floats(self._lower, self._upper, self._vmax, ql, d_theta, self.dt,
+                               cfg.position_limits, cfg.velocity_limits, cfg.limit_margin)
+        step = limited.d_theta
         state = TRACKING
         if error_norm < cfg.converged_tolerance:
             state = CONVERGED
         elif limited.at_position_limit:
             state = JOINT_LIMIT
-        elif error_norm > 10 * cfg.converged_tolerance and float(
-                np.linalg.norm(jac @ limited.d_theta)) < 1e-3 * error_norm:
-            state = UNREACHABLE
-        return StepResult(q + limited.d_theta, limited.d_theta / self.dt, limited.d_theta,
-                          error, error_norm, shaped.gain, shaped.oscillating, state, pose)
+        elif error_norm > 10 * cfg.converged_tolerance:
+            moved = math.sqrt(sum(sum(a * b for a, b in zip(row, step)) ** 2 for row in rows))
+            if moved < 1e-3 * error_norm:
+                state = UNREACHABLE
+        d = np.array(step)
+        return StepResult(np.array([a + b for a, b in zip(ql, step)]), d / self.dt, d,
+                          np.array(error), error_norm, shaped.gain, shaped.oscillating, state,
+                          pose)

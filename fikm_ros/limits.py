@@ -1,4 +1,5 @@
 """Joint position and velocity limits applied to a joint step."""
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -10,7 +11,7 @@ from fikm_ros.kinematics.transforms import Array
 class Limited(NamedTuple):
     """A joint step after the limits."""
 
-    d_theta: Array  # (n,)
+    d_theta: Array | list[float]  # (n,)
     velocity_scale: float  # factor applied to keep every joint under its velocity limit
     at_position_limit: bool  # a joint was stopped at its position limit
 
@@ -24,18 +25,31 @@ def apply_limits(chain: Chain, q: Array, d_theta: Array, dt: float, position: bo
     upper - margin]; a joint already beyond that may always move back toward the range.
     A non-finite step is replaced by zero.
     """
-    step = np.where(np.isfinite(d_theta), d_theta, 0.0)
+    out = limit_floats(chain.lower.tolist(), chain.upper.tolist(), chain.velocity.tolist(),
+                       [float(v) for v in q], [float(v) for v in d_theta], dt, position,
+                       velocity, margin)
+    return Limited(np.array(out.d_theta), out.velocity_scale, out.at_position_limit)
+
+
+def limit_floats(lower: list[float], upper: list[float], vmax: list[float], q: list[float],
+                 d_theta: list[float], dt: float, position: bool = True,
+                 velocity: bool = True, margin: float = 0.01) -> Limited:
+    """:func:`apply_limits` on plain floats (the controller's fast path); d_theta as a list."""
+    step = [v if math.isfinite(v) else 0.0 for v in d_theta]
     scale = 1.0
     if velocity:
-        peak = np.max(np.abs(step) / (chain.velocity * dt)) if step.size else 0.0
+        peak = max([abs(s) / (v * dt) for s, v in zip(step, vmax)], default=0.0)
         if peak > 1.0:
-            scale = 1.0 / float(peak)
-            step = step * scale
+            scale = 1.0 / peak
+            step = [s * scale for s in step]
     at_limit = False
     if position:
-        lo = np.minimum(chain.lower + margin, q)
-        hi = np.maximum(chain.upper - margin, q)
-        target = np.clip(q + step, lo, hi)
-        at_limit = bool(np.any(np.abs(target - (q + step)) > 1e-12))
-        step = target - q
+        for j, (qj, s, lo, hi) in enumerate(zip(q, step, lower, upper)):
+            lo, hi = min(lo + margin, qj), max(hi - margin, qj)
+            goal = qj + s
+            clipped = lo if goal < lo else hi if goal > hi else goal
+            if clipped != goal:
+                if abs(clipped - goal) > 1e-12:
+                    at_limit = True
+                step[j] = clipped - qj
     return Limited(step, scale, at_limit)

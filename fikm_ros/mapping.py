@@ -39,7 +39,27 @@ def _combine(d_theta_hat: Array, jac: Array) -> Array:
 
 def fikm_indirect(dr: Array, jac: Array) -> Array:
     """FIKM by the indirect method in closed form: dθ̂_ij = J_ij dr_i (Eq. 28), Eq. 29-30."""
-    return _combine(jac * dr[:, None], jac)
+    return np.array(fikm_indirect_floats([float(v) for v in dr], jac.tolist()))
+
+
+def fikm_indirect_floats(dr: list[float], rows: list[list[float]]) -> list[float]:
+    """The same on plain floats: dr (m,), J as m rows of n; returns dθ (n,).
+
+    dθ_j = (1/c_j) Σ_i J_ij dr_i / r_i with r_i = Σ_j |J_ij| (Eq. 23), c_j = Σ_i |J_ij|
+    (Eq. 24); rows with r_i = 0 and joints with c_j = 0 give 0 (Eq. 29-30).
+    """
+    n = len(rows[0])
+    out = [0.0] * n
+    col = [0.0] * n
+    for d, row in zip(dr, rows):
+        r = 0.0
+        for v in row:
+            r += abs(v)
+        w = d / r if r > ZERO else 0.0
+        for j, v in enumerate(row):
+            out[j] += v * w
+            col[j] += abs(v)
+    return [o / c if c > ZERO else 0.0 for o, c in zip(out, col)]
 
 
 @dataclass(frozen=True)

@@ -7,8 +7,7 @@ by ``progress`` over ``cycles`` cycles, the controller holds and reports UNREACH
 the target moves (or the loop is reset).
 """
 from collections import deque
-
-import numpy as np
+import math
 
 from fikm_ros.kinematics.transforms import Array
 
@@ -25,7 +24,7 @@ class StallDetector:
         self.progress = progress
         self.floor = floor
         self._errors: deque[float] = deque(maxlen=cycles + 1)
-        self._target: Array | None = None
+        self._target: list[float] | None = None
         self.stalled = False
 
     def reset(self) -> None:
@@ -35,8 +34,9 @@ class StallDetector:
 
     def update(self, target: Array, error_norm: float) -> bool:
         """Record a cycle's target (3,) and |error| [m]; return whether to hold."""
-        if self._target is None or float(np.linalg.norm(target - self._target)) > TARGET_MOVED:
-            self._target = np.array(target, dtype=float)
+        goal = [float(v) for v in target]
+        if self._target is None or math.dist(goal, self._target) > TARGET_MOVED:
+            self._target = goal
             self.reset()
         if self.stalled:
             return True

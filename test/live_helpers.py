@@ -1,6 +1,5 @@
 """Helpers of the integration tests: streaming inputs at 50 Hz while the monitor listens."""
 import os
-import time
 
 from geometry_msgs.msg import PoseStamped, TwistStamped
 import numpy as np
@@ -41,13 +40,7 @@ def joy_msg(monitor, axes, buttons):
 
 def stream(monitor, pub, make, seconds, rate=50.0):
     """Publish make() at rate for seconds while the monitor spins."""
-    end = time.monotonic() + seconds
-    nxt = time.monotonic()
-    while time.monotonic() < end:
-        if time.monotonic() >= nxt:
-            pub.publish(make())
-            nxt += 1.0 / rate
-        monitor.spin_until(lambda: False, min(0.005, max(end - time.monotonic(), 0.0)))
+    monitor.stream(pub, make, seconds, rate)
 
 
 def ee_now(monitor):

@@ -73,6 +73,20 @@ class Monitor(Node):
             spin_once(self, timeout_sec=0.01)
         return done()
 
+    def stream(self, pub: Any, make: Callable[[], Any], seconds: float,
+               rate: float = 50.0) -> int:
+        """Publish make() at rate [Hz] for seconds while spinning; return how many."""
+        end = time.monotonic() + seconds
+        due = time.monotonic()
+        sent = 0
+        while (now := time.monotonic()) < end:
+            if now >= due:
+                pub.publish(make())
+                sent += 1
+                due += 1.0 / rate
+            self.spin_until(lambda: False, min(0.002, max(min(due, end) - now, 0.0)))
+        return sent
+
     def tracking(self, rows: tuple[int, ...] = (0, 1, 2)) -> Tracking:
         """Return target_k against ee_{k+1} over the cycles seen."""
         return pair_cycles(self.targets, self.ee, rows)

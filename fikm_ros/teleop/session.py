@@ -201,25 +201,26 @@ class Teleop:
             self._held, self._active = False, False
             state = NO_JOINT_STATES if why.startswith('no') else STALE_JOINT_STATES
             return self._output(t, state, why, None, None, None)
-        ee = self.kinematics.fk(q)
-        if self._reset_pending:
+        pose_source = self._source == 'pose' and not (self._reset_pending or self._paused)
+        ee = None if pose_source else self.kinematics.fk(q)  # a pose target needs none
+        if ee is not None and self._reset_pending:
             self._reset_pending = False
             self.controller.reset()
             self._source, self._target_time = 'reset', t
             self._target = Target(ee.position.copy(), ee.rotation.copy())
-        if self._paused:
+        if ee is not None and self._paused:
             return self._hold(t, q, ee, PAUSED, 'paused by ~/pause; call it with false to resume')
         target, state, why = self._current_target(t, ee, step_dt)
         if target is None:
-            return self._hold(t, q, ee, state, why)
+            return self._hold(t, q, ee or self.kinematics.fk(q), state, why)
         if not self._active:
             self.controller.reset()
         self._held, self._active = False, True
         result = self.controller.step(q, target)
         state, why = result.state, f'{self._source} target'
         return CycleOutput(t, state, LEVELS.get(state, OK), why, result.command,
-                           result.velocity, ee, target, result.error_norm, result.gain,
-                           result.oscillating)
+                           result.velocity, result.pose, target, result.error_norm,
+                           result.gain, result.oscillating)
 
     def _measured(self, t: float) -> tuple[Array | None, str]:
         """Return the measured joints (n,), or None and why they are not usable."""
@@ -234,7 +235,7 @@ class Teleop:
                           f'{self.config.joint_state_timeout_s:g})')
         return np.array([self._joints[n][0] for n in self.chain.joint_names]), ''
 
-    def _current_target(self, t: float, ee: Pose,
+    def _current_target(self, t: float, ee: Pose | None,
                         dt: float) -> tuple[Target | None, str, str]:
         """Return this cycle's target, or None with the holding state and why."""
         if self._source is None:
@@ -248,7 +249,7 @@ class Teleop:
         if self._source == 'joy' and not self._joy_enabled:
             self._target = None
             return None, NO_TARGET, f'joy: deadman button {self.config.joy.enable_button} released'
-        if self._source in ('twist', 'joy'):
+        if self._source in ('twist', 'joy') and ee is not None:
             return self._integrate(ee, dt), '', ''
         return self._target, '', ''
 

@@ -1,0 +1,136 @@
+"""Cost per cycle: the whole step and the mapping alone, FIKM against the usual alternatives.
+
+Every method is timed in the same run, call by call, on the same configurations and targets
+(fixed seed), so the ratios hold on a noisy machine.
+"""
+from collections.abc import Callable
+from functools import partial
+import time
+from typing import Any
+
+import numpy as np
+
+from fikm_ros.controller import Controller, ControllerConfig, Target
+from fikm_ros.fuzzy.robot_rules import rulebases_for
+from fikm_ros.kinematics.chain import Chain
+from fikm_ros.kinematics.fk import task_rows
+from fikm_ros.kinematics.transforms import Array
+from fikm_ros.mapping import fikm_indirect_floats, make_mapping
+from fikm_ros.robots import load_robot
+
+ROBOTS = ('planar_2dof', 'planar_4dof', 'puma560', 'arm_7dof')
+METHODS = ('fikm', 'fikm-direct', 'dls', 'pinv', 'transpose')
+
+
+def percentiles(samples_ns: list[int]) -> tuple[float, float]:
+    """Return the median and p99 [µs] of timings in ns."""
+    a = np.array(samples_ns) * 1e-3
+    return float(np.median(a)), float(np.percentile(a, 99))
+
+
+def time_interleaved(calls: dict[str, Callable[[int], Any]],
+                     n: int) -> dict[str, tuple[float, float]]:
+    """Time each call f(k) for k < n, the calls taking turns; return median and p99 [µs].
+
+    Taking turns call by call spreads the machine's noise evenly over the methods.
+    """
+    samples: dict[str, list[int]] = {name: [] for name in calls}
+    clock = time.perf_counter_ns
+    for k in range(n):
+        for name, f in calls.items():
+            t0 = clock()
+            f(k)
+            samples[name].append(clock() - t0)
+    return {name: percentiles(v) for name, v in samples.items()}
+
+
+def time_calls(f: Callable[[int], Any], n: int) -> tuple[float, float]:
+    """Time f(k) for k < n one call at a time; return median and p99 [µs]."""
+    return time_interleaved({'f': f}, n)['f']
+
+
+def workload(chain: Chain, n: int, seed: int = 0) -> tuple[Array, Array]:
+    """Return n configurations (n, dof) and targets (n, 3) 5 cm around the end-effector."""
+    from fikm_ros.kinematics.fk import Kinematics
+    rng = np.random.default_rng(seed)
+    lo, hi = np.maximum(chain.lower, -np.pi), np.minimum(chain.upper, np.pi)
+    qs = lo + (hi - lo) * rng.uniform(0.2, 0.8, (n, chain.n))
+    kin = Kinematics(chain)
+    targets = np.array([kin.fk(q).position for q in qs]) + rng.normal(0.0, 0.05, (n, 3))
+    if chain.task == 'xy':
+        targets[:, 2] = 0.0
+    return qs, targets
+
+
+def _step(controller: Controller, qs: Array, goals: list[Target], k: int) -> Any:
+    """Run the whole step on sample k."""
+    return controller.step(qs[k], goals[k])
+
+
+def _numpy_mapping(mapping: Callable[[Array, Array], Array], jacs: list[Array], drs: Array,
+                   k: int) -> Any:
+    """Call a numpy mapping on sample k."""
+    return mapping(drs[k], jacs[k])
+
+
+def _fast_mapping(rows: list[list[list[float]]], drs: list[list[float]], k: int) -> Any:
+    """Call the closed-form FIKM mapping on sample k (floats)."""
+    return fikm_indirect_floats(drs[k], rows[k])
+
+
+def bench_robot(robot: str, n: int) -> list[dict[str, Any]]:
+    """Time each method's whole step and mapping on robot; return one row per method."""
+    chain = load_robot(robot)
+    qs, targets = workload(chain, n)
+    m = len(task_rows(chain.task))
+    goals = [Target(t) for t in targets]
+    drs = np.random.default_rng(1).normal(0.0, 0.01, (n, m))
+    steps: dict[str, Callable[[int], Any]] = {}
+    maps: dict[str, Callable[[int], Any]] = {}
+    for method in METHODS:
+        rbs = rulebases_for(chain, chain.task, method)
+        controller = Controller(chain, ControllerConfig(task=chain.task, method=method), rbs)
+        steps[method] = partial(_step, controller, qs, goals)
+        kin = controller.kinematics
+        if method == 'fikm':  # the fast path: plain floats, as the step calls it
+            rows = [kin.jacobian_floats(q.tolist(), chain.task)[1] for q in qs]
+            dr_f = drs.tolist()
+            maps[method] = partial(_fast_mapping, rows, dr_f)
+        else:
+            jacs = [kin.jacobian(q, chain.task)[1] for q in qs]
+            mapping = make_mapping(method, rbs)
+            maps[method] = partial(_numpy_mapping, mapping, jacs, drs)
+    step_t, map_t = time_interleaved(steps, n), time_interleaved(maps, n)
+    return [{'robot': robot, 'rows': m, 'dof': chain.n, 'method': method,
+             'step_median_us': step_t[method][0], 'step_p99_us': step_t[method][1],
+             'mapping_median_us': map_t[method][0], 'mapping_p99_us': map_t[method][1]}
+            for method in METHODS]
+
+
+def bench_pinocchio(robot: str, n: int) -> dict[str, Any] | None:
+    """Time Pinocchio's FK + Jacobian plus our DLS mapping on the same robot (from its URDF)."""
+    try:
+        import pinocchio as pin
+    except ImportError:
+        return None
+    from fikm_ros.kinematics.urdf_export import chain_to_urdf
+    chain = load_robot(robot)
+    model = pin.buildModelFromXML(chain_to_urdf(chain))
+    data = model.createData()
+    frame = model.getFrameId(chain.tip_frame)
+    rows = list(task_rows(chain.task))
+    dls = make_mapping('dls')
+    qs, targets = workload(chain, n)
+    frame_kind = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+    def step(k: int) -> Array:
+        q = qs[k]
+        jac = pin.computeFrameJacobian(model, data, q, frame, frame_kind)[rows]
+        pin.updateFramePlacement(model, data, frame)
+        error = (targets[k] - data.oMf[frame].translation)
+        dr = error[rows] if chain.task != 'pose' else np.concatenate([error, np.zeros(3)])
+        return q + dls(dr, jac)
+
+    median, p99 = time_calls(step, n)
+    return {'robot': robot, 'method': 'pinocchio+dls', 'step_median_us': median,
+            'step_p99_us': p99}

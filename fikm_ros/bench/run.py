@@ -1,0 +1,110 @@
+"""``fikm bench``: every measurement of issue 5 in one run, with progress on stderr."""
+import os
+import platform
+import sys
+import time
+from typing import Any
+
+from fikm_ros.bench.compute import ROBOTS, bench_pinocchio, bench_robot
+from fikm_ros.bench.opcount import table_rows
+from fikm_ros.paths import share_dir
+
+
+def machine() -> str:
+    """Return a one-line description of this machine."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in open('/proc/cpuinfo'):
+            if line.startswith('model name'):
+                cpu = line.split(':', 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f'{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}'
+
+
+def bench_rules() -> list[dict[str, Any]]:
+    """Return the time to generate each robot's rule bases (direct, every row), uncached."""
+    from fikm_ros.fuzzy.generate import GenerationConfig, generate
+    from fikm_ros.fuzzy.robot_rules import row_bounds
+    from fikm_ros.robots import load_robot
+    rows = []
+    for robot in ROBOTS:
+        chain = load_robot(robot)
+        t0 = time.perf_counter()
+        bounds = sorted(set(round(b, 9) for b in row_bounds(chain, chain.task)))
+        sizes = [generate('direct', b, GenerationConfig()).j_breaks.size for b in bounds]
+        rows.append({'robot': robot, 'seconds': time.perf_counter() - t0,
+                     'rule_bases': len(bounds), 'j_functions': sizes})
+    return rows
+
+
+def bench_replay() -> dict[str, Any]:
+    """Return the replay speed of the golden 7-DOF line bag."""
+    from fikm_ros.record.bag import read_bag
+    from fikm_ros.record.replay import replay
+    bag = read_bag(share_dir() / 'bags' / 'arm7_line_5s.mcap')
+    r = replay(bag)
+    return {'bag': 'arm7_line_5s.mcap', 'cycles': r.cycles, 'seconds': r.seconds,
+            'cycles_per_s': r.cycles_per_s, 'matches': r.matches}
+
+
+def run_bench(quick: bool, live: bool = True) -> dict[str, Any]:
+    """Run everything; quick uses fewer samples and shorter live runs."""
+    n = 300 if quick else 3000
+    say = (lambda text: print(text, file=sys.stderr, flush=True))
+    out: dict[str, Any] = {'date': time.strftime('%Y-%m-%d'), 'machine': machine(),
+                           'samples': n, 'compute': [], 'pinocchio': []}
+    for robot in ROBOTS:
+        say(f'per-cycle compute: {robot} ...')
+        out['compute'] += bench_robot(robot, n)
+        ref = bench_pinocchio(robot, n)
+        if ref is not None:
+            out['pinocchio'].append(ref)
+    out['operations'] = table_rows()
+    say('rule generation ...')
+    out['rules'] = bench_rules()
+    say('replay ...')
+    out['replay'] = bench_replay()
+    out['live'] = []
+    if live:
+        from fikm_ros.bench.live import bench_live
+        domain = 1 + os.getpid() % 100
+        for rate in (50.0, 500.0):
+            say(f'live loop at {rate:g} Hz over DDS ...')
+            out['live'].append(bench_live(rate, 3.0 if quick else 10.0, domain))
+    out['targets'] = targets(out)
+    return out
+
+
+def _row(out: dict[str, Any], robot: str, method: str) -> dict[str, Any]:
+    return next(r for r in out['compute'] if r['robot'] == robot and r['method'] == method)
+
+
+def targets(out: dict[str, Any]) -> list[dict[str, Any]]:
+    """Return each target of issue 5 with the measured value and whether it is met."""
+    fikm, dls = _row(out, 'arm_7dof', 'fikm'), _row(out, 'arm_7dof', 'dls')
+    checks = [
+        ('arm_7dof FIKM mapping / DLS mapping', fikm['mapping_median_us'] /
+         dls['mapping_median_us'], '<=', 0.4),
+        ('arm_7dof FIKM step / DLS step', fikm['step_median_us'] / dls['step_median_us'],
+         '<=', 0.8),
+        ('arm_7dof FIKM step median [µs]', fikm['step_median_us'], '<=', 25.0),
+        ('replay [cycles/s]', out['replay']['cycles_per_s'], '>=', 20000.0),
+        ('slowest rule generation [s]', max(r['seconds'] for r in out['rules']), '<=', 1.0),
+    ]
+    pin = [p for p in out['pinocchio'] if p['robot'] == 'arm_7dof']
+    if pin:
+        checks.insert(2, ('arm_7dof FIKM step / Pinocchio+DLS step',
+                          fikm['step_median_us'] / pin[0]['step_median_us'], '<=', 2.0))
+    for live in out['live']:
+        rate = live['rate_hz']
+        checks.append((f'{rate:g} Hz: |rate error| [%]', abs(live['rate_error_pct']), '<=',
+                       0.5 if rate == 50 else 2.0))
+        if rate == 50:
+            checks.append(('50 Hz: timer jitter p99 [ms]', live['jitter_p99_ms'], '<=', 2.0))
+            checks.append(('50 Hz: fikm_node CPU [% of a core]', live['cpu_pct_of_core'],
+                           '<=', 10.0))
+    return [{'target': name, 'measured': value, 'limit': f'{op} {limit:g}',
+             'met': value <= limit if op == '<=' else value >= limit}
+            for name, value, op, limit in checks]

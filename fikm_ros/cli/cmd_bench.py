@@ -1,0 +1,68 @@
+"""``fikm bench``: cost per cycle, rule generation, replay speed and the live loop."""
+import argparse
+from typing import Any
+
+from fikm_ros.cli.table import dumps, table
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register bench."""
+    b = sub.add_parser('bench', help='measure cost per cycle, replay speed and the live loop',
+                       description='Benchmark FIKM against DLS, the pseudo-inverse, the '
+                                   'transpose and Pinocchio + DLS in one run; rule '
+                                   'generation; replay speed; the live loop over DDS.')
+    b.add_argument('--quick', action='store_true', help='fewer samples, short live runs')
+    b.add_argument('--no-live', action='store_true', help='skip the live loop over DDS')
+    b.add_argument('--json', action='store_true', help='print JSON')
+    b.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the benchmark and print it."""
+    from fikm_ros.bench.run import run_bench
+    out = run_bench(args.quick, not args.no_live)
+    if args.json:
+        print(dumps(out))
+        return 0
+    print(render(out))
+    return 0
+
+
+def render(out: dict[str, Any]) -> str:
+    """Return the benchmark as plain tables."""
+    f1 = (lambda v: round(v, 1))
+    parts = [f'fikm bench, {out["date"]}, {out["machine"]}, {out["samples"]} samples per row\n',
+             'Per-cycle compute [µs] (whole step: FK, Jacobian, mapping, gain, limits):',
+             table(['robot', 'rows', 'method', 'step p50', 'step p99', 'mapping p50',
+                    'mapping p99'],
+                   [[r['robot'], r['rows'], r['method'], f1(r['step_median_us']),
+                     f1(r['step_p99_us']), f1(r['mapping_median_us']), f1(r['mapping_p99_us'])]
+                    for r in out['compute']] +
+                   [[p['robot'], '', p['method'], f1(p['step_median_us']),
+                     f1(p['step_p99_us']), '', ''] for p in out['pinocchio']]),
+             '\nOperations per cycle (Table IV; ours counted from the code):',
+             table(['robot', 'method', 'mul/div', 'add/sub', 'sin/cos', 'inverse', 'sqrt',
+                    'UCP'],
+                   [[r['robot'], r['method'], r['mul_div'], r['add_sub'], r['sin_cos'],
+                     r['inverse'], r['sqrt'], r['ucp']] for r in out['operations']]),
+             '\nRule generation (direct rule bases, every row bound):',
+             table(['robot', 'seconds', 'rule bases', 'J functions'],
+                   [[r['robot'], round(r['seconds'], 3), r['rule_bases'],
+                     str(r['j_functions'])] for r in out['rules']]),
+             f'\nReplay of {out["replay"]["bag"]}: {out["replay"]["cycles"]} cycles, '
+             f'{out["replay"]["cycles_per_s"]:.0f} cycles/s, '
+             f'{"exact" if out["replay"]["matches"] else "NOT exact"}']
+    if out['live']:
+        parts += ['\nLive loop over DDS (fikm_node + sim_arm_node, target_pose at 50 Hz):',
+                  table(['rate', 'achieved', 'jitter p50', 'p99', 'max [ms]',
+                         'latency p50', 'p99 [ms]', 'CPU [%]'],
+                        [[r['rate_hz'], round(r['achieved_hz'], 2),
+                          round(r['jitter_p50_ms'], 3), round(r['jitter_p99_ms'], 3),
+                          round(r['jitter_max_ms'], 3), round(r['latency_p50_ms'], 2),
+                          round(r['latency_p99_ms'], 2), round(r['cpu_pct_of_core'], 1)]
+                         for r in out['live']])]
+    parts += ['\nTargets:',
+              table(['target', 'measured', 'limit', 'met'],
+                    [[t['target'], round(t['measured'], 3), t['limit'],
+                      'yes' if t['met'] else 'NO'] for t in out['targets']])]
+    return '\n'.join(parts)
