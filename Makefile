@@ -47,3 +47,4 @@ GOLDEN_SIM := planar2_step planar4_curve arm7_line_5s
 bags: setup
 	for s in $(GOLDEN_SIM); do $(BIN)/fikm sim --scenario $$s --record bags/$$s.mcap; done
 	$(BIN)/fikm demo --scenario arm7_curve --input joy --record bags/arm7_joy_session.mcap
+	$(BIN)/fikm report bags/arm7_line_5s.mcap -o bags/arm7_line_5s_report.png

@@ -36,6 +36,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     q.add_argument('file')
     q.add_argument('--rate', type=float, default=1.0, help='playback speed factor')
     q.add_argument('--topics', nargs='+', help='topics to publish (resolved names)')
+    q.add_argument('--wait', type=float, default=10.0,
+                   help='wait this long for subscribers before playing [s]')
     q.add_argument('--keep-stamps', action='store_true',
                    help='publish the recorded header stamps (default: shift them to now)')
     q.set_defaults(run=run_play)
@@ -115,7 +117,7 @@ def run_play(args: argparse.Namespace) -> int:
     bag = read_bag(args.file)
     rclpy.init()
     try:
-        n = play(bag, args.topics, args.rate, not args.keep_stamps)
+        n = play(bag, args.topics, args.rate, not args.keep_stamps, args.wait)
     finally:
         rclpy.try_shutdown()
     print(f'published {n} messages')
