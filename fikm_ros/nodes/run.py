@@ -4,8 +4,9 @@ import sys
 from typing import Any
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.task import Future
 from rclpy.utilities import remove_ros_args
 
 from fikm_ros.errors import FikmError
@@ -25,6 +26,15 @@ def parameter_help(name: str, summary: str, defaults: dict[str, Any]) -> str:
     return '\n'.join(lines)
 
 
+def make_executor() -> Executor:
+    """Return rclpy's events executor (a fraction of the default one's CPU per callback)."""
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:  # an rclpy without it
+        return SingleThreadedExecutor()
+    return EventsExecutor()
+
+
 def spin_node(name: str, factory: Callable[[], Node], argv: list[str] | None = None) -> int:
     """Create the node and spin it until Ctrl-C or SIGTERM; a FikmError is one line, exit 1.
 
@@ -36,7 +46,11 @@ def spin_node(name: str, factory: Callable[[], Node], argv: list[str] | None = N
     code = 0
     try:
         node = factory()
-        rclpy.spin(node)
+        executor = make_executor()
+        executor.add_node(node)
+        never = Future()
+        while rclpy.ok():  # in slices: the events executor's plain spin() can stall
+            executor.spin_until_future_complete(never, timeout_sec=1.0)
     except FikmError as exc:
         print(f'{name}: error: {exc}', file=sys.stderr)
         code = 1
