@@ -6,7 +6,6 @@ from typing import Any
 import rclpy
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.task import Future
 from rclpy.utilities import remove_ros_args
 
 from fikm_ros.errors import FikmError
@@ -27,12 +26,14 @@ def parameter_help(name: str, summary: str, defaults: dict[str, Any]) -> str:
 
 
 def make_executor() -> Executor:
-    """Return rclpy's events executor (a fraction of the default one's CPU per callback)."""
-    try:
-        from rclpy.experimental import EventsExecutor
-    except ImportError:  # an rclpy without it
-        return SingleThreadedExecutor()
-    return EventsExecutor()
+    """Return the executor the nodes spin.
+
+    rclpy's single-threaded executor. (The experimental EventsExecutor of Jazzy costs less
+    CPU, 14 % of a core instead of 22 % for fikm_node at 50 Hz here, but its timer fell to
+    48.8 Hz under 2 kHz of input messages, its spin() stalled, and a timer firing after
+    SIGTERM raised: not yet.)
+    """
+    return SingleThreadedExecutor()
 
 
 def spin_node(name: str, factory: Callable[[], Node], argv: list[str] | None = None) -> int:
@@ -47,10 +48,7 @@ def spin_node(name: str, factory: Callable[[], Node], argv: list[str] | None = N
     try:
         node = factory()
         executor = make_executor()
-        executor.add_node(node)
-        never = Future()
-        while rclpy.ok():  # in slices: the events executor's plain spin() can stall
-            executor.spin_until_future_complete(never, timeout_sec=1.0)
+        rclpy.spin(node, executor=executor)
     except FikmError as exc:
         print(f'{name}: error: {exc}', file=sys.stderr)
         code = 1
