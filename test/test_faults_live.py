@@ -81,7 +81,8 @@ def test_1khz_inputs_for_30_s(tmp_path):
             monitor.spin_for(24.0)
             memory.append(rss_kib(node.pid))
             out, _ = load.communicate(timeout=60)
-            assert procs.stop('fikm_node', signal.SIGTERM) == 0, procs.log('fikm_node')[-3000:]
+            code = procs.stop('fikm_node', signal.SIGTERM)
+            assert code == 0, f'exit {code}: ' + procs.log('fikm_node')[-3000:]
     finally:
         monitor.destroy_node()
         rclpy.try_shutdown()
