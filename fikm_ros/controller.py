@@ -16,7 +16,7 @@ from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Kinematics, Pose, task_error, task_rows
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.limits import limit_floats
-from fikm_ros.mapping import METHODS, fikm_indirect_floats, make_mapping
+from fikm_ros.mapping import METHODS, ZERO, fikm_indirect_floats, make_mapping
 from fikm_ros.stall import StallDetector
 
 # States a step reports (the node adds the ones about its inputs).
@@ -35,7 +35,8 @@ class ControllerConfig:
         method: One of :data:`fikm_ros.mapping.METHODS`.
         rate_hz: Control frequency f_c [Hz] (Eq. 31: 50).
         gain: Which Sec. II-F modifications are on (only for the FIKM methods).
-        feedforward: Beyond the paper: add the target's motion over the next cycle.
+        feedforward: Beyond the paper: feed the target's motion over a cycle forward
+            (:meth:`Controller._feedforward`); the feedback sees only the rest of the error.
         position_limits: Keep commands inside the joint limits less ``limit_margin``.
         velocity_limits: Scale steps so no joint exceeds its velocity limit.
         limit_margin: Margin inside the position limits [rad] or [m].
@@ -103,9 +104,6 @@ class StepResult(NamedTuple):
     pose: Pose  # end-effector pose at the measured q
 
 
-#: Passes of the mapping over the feed-forward residual (the mapping is not an exact inverse).
-FEEDFORWARD_PASSES = 4
-
 
 class Controller:
     """FIKM (or a baseline) with the adaptive gain, limits and feed-forward."""
@@ -131,13 +129,17 @@ class Controller:
     def _feedforward(self, dr_ff: Array, jac: Array) -> Array:
         """Return the joint step that realises the target's motion dr_ff (m,) over one cycle.
 
-        Beyond the paper: the mapping is applied to what is left of dr_ff after its own step,
-        a few times, so J dθ ≈ dr_ff although one FIKM step moves only part of the way.
+        Beyond the paper. One FIKM step moves only part of the way (its mapping is a scaled
+        transpose, dθ = D_c J^T D_r dr with D_c = diag(1/c_j), D_r = diag(1/r_i), Eq. 29-30),
+        and mapping what is left again and again converges, too slowly for a cycle, to
+        dθ = D_c J^T (J D_c J^T)^-1 dr: the same column weights, and J dθ = dr. That limit is
+        computed here directly (an m x m solve, damped by ``damping`` near singularities).
         """
-        d_theta = np.zeros(jac.shape[1])
-        for _ in range(FEEDFORWARD_PASSES):
-            d_theta = d_theta + self.mapping(dr_ff - jac @ d_theta, jac)
-        return d_theta
+        c = np.abs(jac).sum(axis=0)
+        w = np.divide(1.0, c, out=np.zeros_like(c), where=c > ZERO)  # D_c
+        jw = jac * w  # J D_c
+        lam2 = self.config.damping ** 2
+        return jw.T @ np.linalg.solve(jw @ jac.T + lam2 * np.eye(len(dr_ff)), dr_ff)
 
     def reset(self) -> None:
         """Clear the filters, the gain history and a stall (a new target, a resume)."""
@@ -168,16 +170,23 @@ class Controller:
             return StepResult(np.array(ql), hold, hold, np.array(error), error_norm, 0.0,
                               False, UNREACHABLE, pose)
         dr = error
-        if cfg.max_error is not None and error_norm > cfg.max_error:
-            dr = [e * (cfg.max_error / error_norm) for e in error]
+        dr_ff: list[float] | None = None
+        if cfg.feedforward and target.velocity is not None:
+            # The target's motion over a cycle is fed forward; the feedback path (gain,
+            # filters, mapping) sees only the error that motion does not explain.
+            dr_ff = [float(v) * self.dt for v in target.velocity][:len(rows)]
+            dr = [e - f for e, f in zip(error, dr_ff)]
+        dr_norm = math.sqrt(sum(e * e for e in dr))
+        if cfg.max_error is not None and dr_norm > cfg.max_error:
+            dr = [e * (cfg.max_error / dr_norm) for e in dr]
         shaped = self.gain.apply(dr)
         if self._closed_form:
             d_theta = fikm_indirect_floats(shaped.dr, rows)
         else:
             d_theta = self.mapping(np.array(shaped.dr), np.array(rows)).tolist()
         self.gain.record(d_theta)
-        if cfg.feedforward and target.velocity is not None:
-            ff = self._feedforward(np.asarray(target.velocity) * self.dt, np.array(rows))
+        if dr_ff is not None:
+            ff = self._feedforward(np.array(dr_ff), np.array(rows))
             d_theta = [a + b for a, b in zip(d_theta, ff.tolist())]
         limited = limit_floats(self._lower, self._upper, self._vmax, ql, d_theta, self.dt,
                                cfg.position_limits, cfg.velocity_limits, cfg.limit_margin)

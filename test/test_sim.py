@@ -43,12 +43,15 @@ def test_four_dof_large_step_converges_within_01mm_in_1s():
     assert m.converge_01mm is not None and m.converge_01mm <= 1.0
 
 
-def test_feedforward_lowers_tracking_error():
-    """Feed-forward (beyond the paper) lowers ē on the Table III line."""
-    prep = prepare('arm7_line_10s')
+@pytest.mark.parametrize('name', ['arm7_line_10s', 'arm7_line_5s', 'arm7_line_2s',
+                                  'arm7_curve', 'arm7_complex', 'planar2_curve'])
+def test_feedforward_is_a_fifth_of_the_paper(name):
+    """With feed-forward (beyond the paper) ē is at most a fifth of the paper's FIKM ē."""
+    prep = prepare(name)
     plain = simulate(prep, ControllerConfig()).metrics
     ff = simulate(prep, ControllerConfig(feedforward=True)).metrics
     assert ff.e_avg < plain.e_avg
+    assert ff.e_avg * 100 <= prep.scenario.paper['e_avg_cm'] / 5
 
 
 def test_simulation_is_deterministic():
