@@ -46,20 +46,29 @@ def fikm_indirect_floats(dr: list[float], rows: list[list[float]]) -> list[float
     """The same on plain floats: dr (m,), J as m rows of n; returns dθ (n,).
 
     dθ_j = (1/c_j) Σ_i J_ij dr_i / r_i with r_i = Σ_j |J_ij| (Eq. 23), c_j = Σ_i |J_ij|
-    (Eq. 24); rows with r_i = 0 and joints with c_j = 0 give 0 (Eq. 29-30).
+    (Eq. 24); rows with r_i = 0 and joints with c_j = 0 give 0 (Eq. 29-30). The column sums
+    are unrolled for 2 and 3 rows (the planar and position tasks): this is the hot path.
     """
-    n = len(rows[0])
-    out = [0.0] * n
-    col = [0.0] * n
+    ws = []
     for d, row in zip(dr, rows):
-        r = 0.0
-        for v in row:
-            r += abs(v)
-        w = d / r if r > ZERO else 0.0
-        for j, v in enumerate(row):
-            out[j] += v * w
-            col[j] += abs(v)
-    return [o / c if c > ZERO else 0.0 for o, c in zip(out, col)]
+        r = sum(map(abs, row))
+        ws.append(d / r if r > ZERO else 0.0)
+    if len(ws) == 3:
+        w0, w1, w2 = ws
+        return [(x * w0 + y * w1 + z * w2) / c if (c := abs(x) + abs(y) + abs(z)) > ZERO
+                else 0.0 for x, y, z in zip(*rows)]
+    if len(ws) == 2:
+        w0, w1 = ws
+        return [(x * w0 + y * w1) / c if (c := abs(x) + abs(y)) > ZERO else 0.0
+                for x, y in zip(*rows)]
+    out = []
+    for col in zip(*rows):
+        total = c = 0.0
+        for v, w in zip(col, ws):
+            total += v * w
+            c += abs(v)
+        out.append(total / c if c > ZERO else 0.0)
+    return out
 
 
 @dataclass(frozen=True)
