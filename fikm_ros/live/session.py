@@ -91,7 +91,11 @@ class LiveRun:
             last = commands.get(int(s), last)
             rows.append(last)
         q = np.array(rows)
-        return window_metrics(tr, q, LEAD_IN_S, self.prep.scenario.duration,
+        # The motion starts at the first cycle whose target moved (not at LEAD_IN_S: the
+        # first targets can be lost while DDS discovery completes).
+        moved = np.nonzero(np.linalg.norm(np.diff(tr.target, axis=0), axis=1) > 1e-9)[0]
+        start = float(tr.t[moved[0]]) if moved.size else LEAD_IN_S
+        return window_metrics(tr, q, start, self.prep.scenario.duration,
                               self.prep.scenario.settle)
 
     def command_rate(self, seconds: float) -> float:
