@@ -28,22 +28,27 @@ def parameter_help(name: str, summary: str, defaults: dict[str, Any]) -> str:
 
 
 def make_executor() -> Executor:
-    """Return rclpy's events executor (fikm_node at 50 Hz: 16 % of a core instead of 28 %).
+    """Return the executor the nodes spin: rclpy's single-threaded one.
 
-    ``FIKM_EXECUTOR=single`` selects rclpy's default single-threaded executor instead (the
-    events executor is experimental in Jazzy).
+    ``FIKM_EXECUTOR=events`` selects rclpy's experimental EventsExecutor instead: about half
+    the CPU (fikm_node at 50 Hz: 14 % of a core instead of 28 % here), but its ``spin()``
+    stalled in trials and once a node did not stop within 10 s of SIGINT, which cost the
+    end of a recording. Recordings come first.
     """
-    if os.environ.get('FIKM_EXECUTOR', '') == 'single':
-        return SingleThreadedExecutor()
-    try:
-        from rclpy.experimental import EventsExecutor
-    except ImportError:  # an rclpy without it
-        return SingleThreadedExecutor()
-    return EventsExecutor()
+    if os.environ.get('FIKM_EXECUTOR', '') == 'events':
+        try:
+            from rclpy.experimental import EventsExecutor
+        except ImportError:  # an rclpy without it
+            return SingleThreadedExecutor()
+        return EventsExecutor()
+    return SingleThreadedExecutor()
 
 
 def _spin(node: Node, executor: Executor) -> None:
-    """Spin until shutdown, in slices (the events executor's plain spin() can stall)."""
+    """Spin until shutdown (the events executor in slices: its plain spin() can stall)."""
+    if isinstance(executor, SingleThreadedExecutor):
+        rclpy.spin(node, executor=executor)
+        return
     executor.add_node(node)
     never = Future()
     try:
