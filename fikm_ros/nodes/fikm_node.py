@@ -4,6 +4,7 @@ Subscribes target_pose, target_twist, joy and joint_states; publishes joint_comm
 ~/ee_pose and ~/status every cycle; serves ~/pause and ~/reset. All decisions are the core's
 (:class:`fikm_ros.teleop.session.Teleop`); this file only translates messages.
 """
+from collections.abc import Callable
 import sys
 import time
 from typing import Any
@@ -73,10 +74,9 @@ class FikmNode(Node):
         self.pub_target = self.create_publisher(PoseStamped, '~/target', QOS_DEPTH)
         self.publishers_by_role = {'joint_commands': self.pub_commands, 'ee_pose': self.pub_ee,
                                    'target': self.pub_target, 'commands_topic': self.pub_array}
-        self.create_subscription(PoseStamped, 'target_pose', self._on_pose, INPUT_DEPTH)
-        self.create_subscription(TwistStamped, 'target_twist', self._on_twist, INPUT_DEPTH)
-        self.create_subscription(Joy, 'joy', self._on_joy, INPUT_DEPTH)
-        self.create_subscription(JointState, 'joint_states', self._on_joints, INPUT_DEPTH)
+        for kind, role in ((PoseStamped, 'target_pose'), (TwistStamped, 'target_twist'),
+                           (Joy, 'joy'), (JointState, 'joint_states')):
+            self.create_subscription(kind, role, self._input_callback(role), INPUT_DEPTH)
         self.create_service(SetBool, '~/pause', self._on_pause)
         self.create_service(Trigger, '~/reset', self._on_reset)
         self._names = self._topics()
@@ -139,21 +139,14 @@ class FikmNode(Node):
             self._last_rejection = time.monotonic()
             self.get_logger().warning(f'rejected: {why}')
 
-    def _on_pose(self, msg: PoseStamped) -> None:
-        ns = self._now_ns()
-        self._take('target_pose', msg, convert.pose_in(msg, ns), ns)
+    def _input_callback(self, role: str) -> Callable[[Any], None]:
+        """Return the subscription callback of an input role."""
+        to_event = convert.INPUT_EVENTS[role]
 
-    def _on_twist(self, msg: TwistStamped) -> None:
-        ns = self._now_ns()
-        self._take('target_twist', msg, convert.twist_in(msg, ns), ns)
-
-    def _on_joy(self, msg: Joy) -> None:
-        ns = self._now_ns()
-        self._take('joy', msg, convert.joy_in(msg, ns), ns)
-
-    def _on_joints(self, msg: JointState) -> None:
-        ns = self._now_ns()
-        self._take('joint_states', msg, convert.joint_state_in(msg, ns), ns)
+        def take(msg: Any) -> None:
+            ns = self._now_ns()
+            self._take(role, msg, to_event(msg, ns), ns)
+        return take
 
     def _on_pause(self, request: SetBool.Request, response: SetBool.Response) -> Any:
         ns = self._now_ns()

@@ -49,14 +49,8 @@ class ReplayResult:
 def _event(role: str, msg: Any, ns: int) -> Event:
     """Return the core event of an input message received at ns."""
     t = ns * 1e-9
-    if role == 'target_pose':
-        return convert.pose_in(msg, ns)
-    if role == 'target_twist':
-        return convert.twist_in(msg, ns)
-    if role == 'joy':
-        return convert.joy_in(msg, ns)
-    if role == 'joint_states':
-        return convert.joint_state_in(msg, ns)
+    if role in convert.INPUT_EVENTS:
+        return convert.INPUT_EVENTS[role](msg, ns)
     if role == 'pause':
         return PauseIn(t, bool(msg.data))
     return ResetIn(t)

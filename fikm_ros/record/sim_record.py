@@ -6,7 +6,6 @@ every message is written as the node writes it. ``fikm replay`` reproduces it ex
 """
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -19,7 +18,6 @@ from fikm_ros.nodes.params import MODES, default_parameters
 from fikm_ros.record.context import run_metadata
 from fikm_ros.record.recorder import Recorder
 from fikm_ros.sim.simulate import Prepared
-from fikm_ros.teleop.inputs import Event
 from fikm_ros.teleop.session import Teleop, TeleopConfig
 
 START_NS = 1_000_000_000  #: log time of the first cycle [ns]
@@ -63,7 +61,7 @@ def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path) 
                     ('target_pose', convert.pose_stamped(
                         (sc.desired(k * (1.0 / sc.rate_hz)), rotation), chain.base_frame, ns))):
                 rec.write(TOPICS[role], msg, ns)
-                teleop.handle(_event(role, msg, ns))
+                teleop.handle(convert.INPUT_EVENTS[role](msg, ns))
             out = teleop.cycle(ns * 1e-9)
             msgs = convert.cycle_messages(out, chain.joint_names, chain.base_frame, False, ns)
             msgs['status'] = convert.status(out, '/fikm_node', chain.name, 0.0)
@@ -73,9 +71,3 @@ def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path) 
                 q = np.asarray(out.command, dtype=float)
     return cycles
 
-
-def _event(role: str, msg: Any, ns: int) -> Event:
-    """Return the core event of a message the simulated node receives."""
-    if role == 'joint_states':
-        return convert.joint_state_in(msg, ns)
-    return convert.pose_in(msg, ns)
