@@ -13,7 +13,7 @@ from fikm_ros.errors import FikmError
 from fikm_ros.kinematics.fk import task_rows
 from fikm_ros.live.monitor import Monitor
 from fikm_ros.live.processes import Processes, private_env
-from fikm_ros.live.tracking import window_metrics
+from fikm_ros.live.tracking import moved_cycles, window_metrics
 from fikm_ros.sim.metrics import Metrics
 from fikm_ros.sim.simulate import Prepared
 
@@ -93,7 +93,7 @@ class LiveRun:
         q = np.array(rows)
         # The motion starts at the first cycle whose target moved (not at LEAD_IN_S: the
         # first targets can be lost while DDS discovery completes).
-        moved = np.nonzero(np.linalg.norm(np.diff(tr.target, axis=0), axis=1) > 1e-9)[0]
+        moved = moved_cycles(tr)
         start = float(tr.t[moved[0]]) if moved.size else LEAD_IN_S
         return window_metrics(tr, q, start, self.prep.scenario.duration,
                               self.prep.scenario.settle)

@@ -9,6 +9,7 @@ cycle k is ``|target_k - ee_{k+1}|``.
 from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import NDArray
 
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.sim.metrics import Metrics, compute_metrics
@@ -44,6 +45,11 @@ def pair_cycles(targets: dict[int, Array], ee: list[tuple[int, Array]],
     target, actual = np.array(tgt), np.array(act)
     error = np.linalg.norm((target - actual)[:, list(rows)], axis=1)
     return Tracking(np.array(t, dtype=np.int64), times, target, actual, error)
+
+
+def moved_cycles(tr: Tracking) -> NDArray[np.intp]:
+    """Return the indices k whose target differs from cycle k+1's: where the target moved."""
+    return np.nonzero(np.linalg.norm(np.diff(tr.target, axis=0), axis=1) > 1e-9)[0]
 
 
 def window_metrics(tr: Tracking, q: Array, start: float, duration: float,

@@ -5,7 +5,8 @@ import json
 import numpy as np
 
 from fikm_ros.kinematics.transforms import Array
-from fikm_ros.live.tracking import Tracking, pair_cycles
+from fikm_ros.live.tracking import Tracking, moved_cycles, pair_cycles
+from fikm_ros.nodes.convert import stamp_ns
 from fikm_ros.record.bag import Bag, BagError, decode
 from fikm_ros.sim.metrics import Metrics, compute_metrics
 
@@ -38,8 +39,7 @@ def _positions(bag: Bag, role: str) -> dict[int, Array]:
     for raw in bag.on(topic(bag, role)):
         msg = decode(raw)
         p = msg.pose.position
-        out[msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec] = np.array(
-            [p.x, p.y, p.z])
+        out[stamp_ns(msg.header.stamp)] = np.array([p.x, p.y, p.z])
     return out
 
 
@@ -55,23 +55,23 @@ def series(bag: Bag, rows: tuple[int, ...] | None = None) -> RunSeries:
         raise BagError(f'{bag.path}: no tracking cycles (topics {topic(bag, "target")} and '
                        f'{topic(bag, "ee_pose")} are needed)')
     cmds = [decode(r) for r in bag.on(topic(bag, 'joint_commands'))]
-    stamp_ns = [c.header.stamp.sec * 1_000_000_000 + c.header.stamp.nanosec for c in cmds]
-    stamps = (np.array(stamp_ns, dtype=np.int64) - (stamp_ns[0] if cmds else 0)) * 1e-9
     if not cmds:
         raise BagError(f'{bag.path}: no joint commands on {topic(bag, "joint_commands")}')
+    command_ns = [stamp_ns(c.header.stamp) for c in cmds]
+    stamps = (np.array(command_ns, dtype=np.int64) - command_ns[0]).astype(float) * 1e-9
     commands = np.array([list(c.position) for c in cmds])
     velocities = np.array([list(c.velocity) or [0.0] * len(c.position) for c in cmds])
-    moved = np.nonzero(np.linalg.norm(np.diff(tr.target, axis=0), axis=1) > 1e-9)[0]
+    moved = moved_cycles(tr)
     start, end = (float(tr.t[moved[0]]), float(tr.t[moved[-1] + 1])) if moved.size else (
         0.0, 0.0)
-    by_stamp = dict(zip(stamp_ns, commands))
+    by_stamp = dict(zip(command_ns, commands))
     q = np.array([by_stamp.get(int(s), commands[0]) for s in tr.stamps])
     keep = tr.t >= start
     metrics = compute_metrics(tr.t[keep] - start, tr.error[keep], q[keep], end - start)
     start_ns = int(tr.stamps[moved[0]]) if moved.size else int(tr.stamps[0])
     return RunSeries(tracking=tr, command_stamps=stamps, commands=commands,
                      velocities=velocities, motion=(start, end),
-                     command_ns=np.array(stamp_ns, dtype=np.int64), motion_start_ns=start_ns,
+                     command_ns=np.array(command_ns, dtype=np.int64), motion_start_ns=start_ns,
                      metrics=metrics)
 
 
