@@ -9,7 +9,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from fikm_ros.errors import ConfigError
+from fikm_ros.errors import ConfigError, require_positive
 from fikm_ros.fuzzy.rulebase import RuleBase
 from fikm_ros.gain import AdaptiveGain, GainConfig
 from fikm_ros.kinematics.chain import Chain
@@ -71,11 +71,9 @@ class ControllerConfig:
         task_rows(self.task)
         if self.method not in METHODS:
             raise ConfigError(f'method {self.method!r}: use one of {list(METHODS)}')
-        for name in ('rate_hz', 'converged_tolerance', 'damping'):
-            if not getattr(self, name) > 0:
-                raise ConfigError(f'{name} = {getattr(self, name)!r} must be > 0')
-        if self.max_error is not None and not self.max_error > 0:
-            raise ConfigError(f'max_error = {self.max_error!r} must be > 0')
+        require_positive(self, ('rate_hz', 'converged_tolerance', 'damping'))
+        if self.max_error is not None:
+            require_positive(self, ('max_error',))
         if self.stall_cycles is not None and not self.stall_cycles >= 2:
             raise ConfigError(f'stall_cycles = {self.stall_cycles!r} must be >= 2')
         if not self.limit_margin >= 0:

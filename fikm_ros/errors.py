@@ -13,6 +13,14 @@ class ConfigError(FikmError):
     """A parameter, scenario or rule-base file has a bad value; the message names it."""
 
 
+def require_positive(options: object, names: tuple[str, ...], prefix: str = '') -> None:
+    """Raise ConfigError naming the first of the attributes names of options not > 0."""
+    for name in names:
+        value = getattr(options, name)
+        if not value > 0:
+            raise ConfigError(f'{prefix}{name} = {value!r} must be > 0')
+
+
 class InputError(FikmError):
     """A runtime input (target, joint state) is rejected: NaN, wrong frame, missing joint."""
 

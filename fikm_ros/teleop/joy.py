@@ -13,7 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from fikm_ros.errors import ConfigError, InputError
+from fikm_ros.errors import ConfigError, InputError, require_positive
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.teleop.inputs import JoyIn, check_finite
 
@@ -48,9 +48,8 @@ class JoyConfig:
 
     def validate(self) -> None:
         """Raise ConfigError naming the first bad value."""
-        for name in ('scale_linear', 'scale_angular', 'scale_linear_turbo', 'scale_angular_turbo'):
-            if not getattr(self, name) > 0:
-                raise ConfigError(f'joy.{name} = {getattr(self, name)!r} must be > 0')
+        require_positive(self, ('scale_linear', 'scale_angular', 'scale_linear_turbo',
+                                'scale_angular_turbo'), prefix='joy.')
         for group, names in (('axis_linear', LINEAR), ('axis_angular', ANGULAR)):
             for label, index in zip(names, getattr(self, group)):
                 if index < -1:

@@ -12,7 +12,7 @@ from typing import NamedTuple
 import numpy as np
 
 from fikm_ros.controller import Controller, ControllerConfig, Target
-from fikm_ros.errors import ConfigError, InputError
+from fikm_ros.errors import InputError, require_positive
 from fikm_ros.fuzzy.rulebase import RuleBase
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Pose
@@ -70,9 +70,7 @@ class TeleopConfig:
         """Raise ConfigError naming the first bad value."""
         self.controller.validate()
         self.joy.validate()
-        for name in ('target_timeout_s', 'joint_state_timeout_s', 'twist_max_lead_m'):
-            if not getattr(self, name) > 0:
-                raise ConfigError(f'{name} = {getattr(self, name)!r} must be > 0')
+        require_positive(self, ('target_timeout_s', 'joint_state_timeout_s', 'twist_max_lead_m'))
 
 
 class CycleOutput(NamedTuple):
@@ -278,8 +276,7 @@ class Teleop:
         command = None if self._held else q.copy()
         velocity = None if self._held else np.zeros_like(q)
         self._held, self._active = True, False
-        return CycleOutput(t, state, LEVELS.get(state, OK), why, command, velocity, ee,
-                           self._target, float('nan'), float('nan'), False)
+        return self._output(t, state, why, command, velocity, ee)
 
     def _output(self, t: float, state: str, why: str, command: Array | None,
                 velocity: Array | None, ee: Pose | None) -> CycleOutput:
