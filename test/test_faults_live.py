@@ -8,7 +8,6 @@ import sys
 from geometry_msgs.msg import PoseStamped
 from live_helpers import DOMAIN_ID, ee_now, pose_msg, stream
 import numpy as np
-import pytest
 import rclpy
 
 from fikm_ros.live.monitor import Monitor
@@ -59,7 +58,6 @@ def test_sim_arm_restart_holds_then_resumes_without_jump():
         assert np.linalg.norm(ee_now(m) - far) < 1e-3
 
 
-@pytest.mark.skipif(os.cpu_count() is not None and os.cpu_count() < 2, reason='needs 2 cores')
 def test_1khz_inputs_for_30_s(tmp_path):
     """1 kHz target_pose and joint_states for 30 s: 50 Hz within 2 %, flat memory, all recorded."""
     env = private_env(DOMAIN_ID)
