@@ -18,6 +18,8 @@ $(STAMP): requirements.txt constraints.txt setup.py setup.cfg package.xml
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	# setup.cfg puts the executables in lib/fikm_ros for `ros2 run`; link them into the venv's bin.
 	for exe in $(VENV)/lib/fikm_ros/*; do ln -sf ../lib/fikm_ros/$$(basename $$exe) $(BIN)/; done
+	# Compile the numba kernels of the step once, into their on-disk cache (fikm_ros/compiled.py).
+	$(BIN)/python -m fikm_ros.compiled
 	touch $(STAMP)
 
 demo: setup

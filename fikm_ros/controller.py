@@ -9,14 +9,15 @@ from typing import NamedTuple
 
 import numpy as np
 
+from fikm_ros.compiled import kernel
 from fikm_ros.errors import ConfigError, require_positive
 from fikm_ros.fuzzy.rulebase import RuleBase
-from fikm_ros.gain import AdaptiveGain, GainConfig
+from fikm_ros.gain import AdaptiveGain, GainConfig, gain_apply, gain_record
 from fikm_ros.kinematics.chain import Chain
-from fikm_ros.kinematics.fk import Kinematics, Pose, task_error, task_rows
+from fikm_ros.kinematics.fk import Kinematics, Pose, chain_jacobian, task_error, task_rows
 from fikm_ros.kinematics.transforms import Array
-from fikm_ros.limits import limit_floats
-from fikm_ros.mapping import METHODS, ZERO, fikm_indirect_floats, make_mapping
+from fikm_ros.limits import limit_step
+from fikm_ros.mapping import METHODS, ZERO, fikm_indirect, make_mapping
 from fikm_ros.stall import StallDetector
 
 # States a step reports (the node adds the ones about its inputs).
@@ -103,6 +104,41 @@ class StepResult(NamedTuple):
 
 
 
+@kernel
+def task_motion(jac: Array, step: Array) -> float:
+    """Return |J dθ|, the task-space motion of the joint step dθ (n,) through J (m, n)."""
+    total = 0.0
+    for i in range(jac.shape[0]):
+        row = 0.0
+        for j in range(jac.shape[1]):
+            row += jac[i, j] * step[j]
+        total += row * row
+    return math.sqrt(total)
+
+
+@kernel
+def fikm_cycle(dr: Array, jac: Array, q: Array, ff: Array, errors: Array, k_applied: Array,
+               dr_previous: Array, last_step: Array, changes: Array, adaptive: bool,
+               detect: bool, filters: bool, lower: Array, upper: Array, vmax: Array, dt: float,
+               position: bool, velocity: bool,
+               margin: float) -> tuple[Array, float, bool, bool, float]:
+    """The step after the error, for the closed-form FIKM, in one compiled call.
+
+    Sec. II-F gain (:func:`gain_apply`) -> Eq. 28-30 (:func:`fikm_indirect`) -> oscillation
+    history (:func:`gain_record`) -> plus the feed-forward step ff (n,) -> limits
+    (:func:`limit_step`): exactly what :meth:`Controller.step` composes for the other
+    methods. Returns the limited step (n,), K_applied, oscillating, at a position limit, and
+    the step's task motion |J dθ|.
+    """
+    shaped, k, osc = gain_apply(errors, k_applied, dr_previous, changes, dr, adaptive, detect,
+                                filters)
+    d_theta = fikm_indirect(shaped, jac)
+    gain_record(last_step, changes, d_theta)
+    step, _, at_limit = limit_step(lower, upper, vmax, q, d_theta + ff, dt, position, velocity,
+                                   margin)
+    return step, k, osc, at_limit, task_motion(jac, step)
+
+
 class Controller:
     """FIKM (or a baseline) with the adaptive gain, limits and feed-forward."""
 
@@ -117,10 +153,11 @@ class Controller:
         fikm = config.method.startswith('fikm')
         gain_config = config.gain if fikm else GainConfig(False, False, False)
         self.gain = AdaptiveGain(gain_config)
+        self._m = len(task_rows(config.task))
+        self.gain.size(self._m, chain.n)
         self.dt = 1.0 / config.rate_hz
         self._closed_form = config.method == 'fikm'
-        self._lower, self._upper = chain.lower.tolist(), chain.upper.tolist()
-        self._vmax = chain.velocity.tolist()
+        self._limits = (chain.lower, chain.upper, chain.velocity)
         self.stall = None if config.stall_cycles is None else StallDetector(
             config.stall_cycles, config.stall_progress, 10 * config.converged_tolerance)
 
@@ -145,60 +182,68 @@ class Controller:
         if self.stall is not None:
             self.stall.reset()
 
+    def warm_up(self) -> None:
+        """Run one step at home and forget it, so the compiled kernels are ready.
+
+        Their first call loads them from numba's cache (about 0.25 s); a node does it at start
+        instead of in its first cycle.
+        """
+        home = self.chain.home
+        self.step(home, Target(self.kinematics.fk(home).position + 0.01))
+        self.reset()
+
     def step(self, q: Array, target: Target) -> StepResult:
         """Run one cycle: from the measured joints q (n,) toward target.
 
         Eq. 1 (Jacobian) -> error dr -> Sec. II-F gain and filters (Eq. 26-27) -> mapping
-        (Eq. 28-30 or a baseline) -> limits -> command q + dθ. The cycle runs on plain
-        floats (see :class:`~fikm_ros.kinematics.fk.Kinematics`); the result is numpy.
+        (Eq. 28-30 or a baseline) -> limits -> command q + dθ. The kernels are compiled
+        (fikm_ros.compiled); for the closed-form FIKM everything after the error is one call,
+        :func:`fikm_cycle`.
         """
-        cfg = self.config
-        ql = q.tolist() if isinstance(q, np.ndarray) else [float(v) for v in q]
-        frames, rows = self.kinematics.jacobian_floats(ql, cfg.task)
-        pose = Pose(np.array(frames.position), np.array(frames.rotation).reshape(3, 3))
+        cfg, m = self.config, self._m
+        q = np.asarray(q, dtype=float)
+        position, rotation, jac = chain_jacobian(q, *self.kinematics.arrays, m)
+        pose = Pose(position, rotation)
         if cfg.task == 'pose':
-            error = task_error(pose, target.position, target.rotation, cfg.task).tolist()
+            error = task_error(pose, target.position, target.rotation, cfg.task)
         else:
-            goal = target.position.tolist() if isinstance(target.position, np.ndarray) \
-                else [float(v) for v in target.position]
-            error = [g - p for g, p in zip(goal, frames.position)][:len(rows)]
-        error_norm = math.sqrt(sum(e * e for e in error))
+            error = np.asarray(target.position, dtype=float)[:m] - position[:m]
+        error_norm = math.sqrt(float(error @ error))
         if self.stall is not None and self.stall.update(target.position, error_norm):
             hold = np.zeros(self.chain.n)
-            return StepResult(np.array(ql), hold, hold, np.array(error), error_norm, 0.0,
-                              False, UNREACHABLE, pose)
+            return StepResult(q.copy(), hold, hold, error, error_norm, 0.0, False, UNREACHABLE,
+                              pose)
         dr = error
-        dr_ff: list[float] | None = None
+        ff = np.zeros(self.chain.n)
         if cfg.feedforward and target.velocity is not None:
             # The target's motion over a cycle is fed forward; the feedback path (gain,
             # filters, mapping) sees only the error that motion does not explain.
-            dr_ff = [float(v) * self.dt for v in target.velocity][:len(rows)]
-            dr = [e - f for e, f in zip(error, dr_ff)]
-        dr_norm = math.sqrt(sum(e * e for e in dr))
+            dr_ff = np.asarray(target.velocity, dtype=float)[:m] * self.dt
+            dr = error - dr_ff
+            ff = self._feedforward(dr_ff, jac)
+        dr_norm = math.sqrt(float(dr @ dr))
         if cfg.max_error is not None and dr_norm > cfg.max_error:
-            dr = [e * (cfg.max_error / dr_norm) for e in dr]
-        shaped = self.gain.apply(dr)
+            dr = dr * (cfg.max_error / dr_norm)
+        g, lim = self.gain, self._limits
         if self._closed_form:
-            d_theta = fikm_indirect_floats(shaped.dr, rows)
+            gc = g.config
+            step, k, osc, at_limit, moved = fikm_cycle(
+                dr, jac, q, ff, g.errors, g.k_applied, g.dr_previous, g.last_step, g.changes,
+                gc.adaptive_gain, gc.oscillation, gc.filters, *lim, self.dt,
+                cfg.position_limits, cfg.velocity_limits, cfg.limit_margin)
         else:
-            d_theta = self.mapping(np.array(shaped.dr), np.array(rows)).tolist()
-        self.gain.record(d_theta)
-        if dr_ff is not None:
-            ff = self._feedforward(np.array(dr_ff), np.array(rows))
-            d_theta = [a + b for a, b in zip(d_theta, ff.tolist())]
-        limited = limit_floats(self._lower, self._upper, self._vmax, ql, d_theta, self.dt,
-                               cfg.position_limits, cfg.velocity_limits, cfg.limit_margin)
-        step = limited.d_theta
+            shaped = g.apply(dr)
+            d_theta = self.mapping(shaped.dr, jac)
+            g.record(d_theta)
+            step, _, at_limit = limit_step(*lim, q, d_theta + ff, self.dt, cfg.position_limits,
+                                           cfg.velocity_limits, cfg.limit_margin)
+            k, osc, moved = shaped.gain, shaped.oscillating, task_motion(jac, step)
         state = TRACKING
         if error_norm < cfg.converged_tolerance:
             state = CONVERGED
-        elif limited.at_position_limit:
+        elif at_limit:
             state = JOINT_LIMIT
-        elif error_norm > 10 * cfg.converged_tolerance:
-            moved = math.sqrt(sum(sum(a * b for a, b in zip(row, step)) ** 2 for row in rows))
-            if moved < 1e-3 * error_norm:
-                state = UNREACHABLE
-        d = np.array(step)
-        return StepResult(np.array([a + b for a, b in zip(ql, step)]), d / self.dt, d,
-                          np.array(error), error_norm, shaped.gain, shaped.oscillating, state,
+        elif error_norm > 10 * cfg.converged_tolerance and moved < 1e-3 * error_norm:
+            state = UNREACHABLE
+        return StepResult(q + step, step / self.dt, step, error, error_norm, k, osc, state,
                           pose)

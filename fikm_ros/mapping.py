@@ -4,6 +4,7 @@ from typing import Protocol
 
 import numpy as np
 
+from fikm_ros.compiled import kernel
 from fikm_ros.errors import ConfigError
 from fikm_ros.fuzzy.rulebase import RuleBase
 from fikm_ros.kinematics.transforms import Array
@@ -37,37 +38,30 @@ def _combine(d_theta_hat: Array, jac: Array) -> Array:
     return inv_c * (inv_r @ d_theta_hat)
 
 
+@kernel
 def fikm_indirect(dr: Array, jac: Array) -> Array:
-    """FIKM by the indirect method in closed form: dθ̂_ij = J_ij dr_i (Eq. 28), Eq. 29-30."""
-    return np.array(fikm_indirect_floats([float(v) for v in dr], jac.tolist()))
-
-
-def fikm_indirect_floats(dr: list[float], rows: list[list[float]]) -> list[float]:
-    """The same on plain floats: dr (m,), J as m rows of n; returns dθ (n,).
+    """FIKM by the indirect method in closed form: dθ̂_ij = J_ij dr_i (Eq. 28), Eq. 29-30.
 
     dθ_j = (1/c_j) Σ_i J_ij dr_i / r_i with r_i = Σ_j |J_ij| (Eq. 23), c_j = Σ_i |J_ij|
-    (Eq. 24); rows with r_i = 0 and joints with c_j = 0 give 0 (Eq. 29-30). The column sums
-    are unrolled for 2 and 3 rows (the planar and position tasks): this is the hot path.
+    (Eq. 24); rows with r_i = 0 and joints with c_j = 0 give 0 (Eq. 29-30). dr (m,), jac
+    (m, n); returns dθ (n,). Compiled: this is the hot path.
     """
-    ws = []
-    for d, row in zip(dr, rows):
-        r = sum(map(abs, row))
-        ws.append(d / r if r > ZERO else 0.0)
-    if len(ws) == 3:
-        w0, w1, w2 = ws
-        return [(x * w0 + y * w1 + z * w2) / c if (c := abs(x) + abs(y) + abs(z)) > ZERO
-                else 0.0 for x, y, z in zip(*rows)]
-    if len(ws) == 2:
-        w0, w1 = ws
-        return [(x * w0 + y * w1) / c if (c := abs(x) + abs(y)) > ZERO else 0.0
-                for x, y in zip(*rows)]
-    out = []
-    for col in zip(*rows):
+    m, n = jac.shape
+    w = np.zeros(m)
+    for i in range(m):
+        r = 0.0
+        for j in range(n):
+            r += abs(jac[i, j])
+        if r > ZERO:
+            w[i] = dr[i] / r
+    out = np.zeros(n)
+    for j in range(n):
         total = c = 0.0
-        for v, w in zip(col, ws):
-            total += v * w
-            c += abs(v)
-        out.append(total / c if c > ZERO else 0.0)
+        for i in range(m):
+            total += jac[i, j] * w[i]
+            c += abs(jac[i, j])
+        if c > ZERO:
+            out[j] = total / c
     return out
 
 

@@ -1,19 +1,20 @@
 import numpy as np
 import pytest
 
-from fikm_ros.gain import TABLE_I, AdaptiveGain, GainConfig
+from fikm_ros.gain import HISTORY, TABLE_I, AdaptiveGain, GainConfig, k_fuzzy
 
 
 def test_table_i_consequents():
     """K is Table I's value where one membership is full."""
-    g = AdaptiveGain()
-    for _ in range(10):
-        g.errors.append(1.0)
-    assert g.k_fuzzy(0.1, False) == pytest.approx(1.00)  # S
-    assert g.k_fuzzy(1.0, False) == pytest.approx(2.60)  # M: at the average
-    assert g.k_fuzzy(2.5, False) == pytest.approx(0.80)  # B: well above the average
-    assert g.k_fuzzy(2.5, True) == pytest.approx(0.03)
-    assert g.k_fuzzy(1.5, False) < 2.6  # B starts as soon as the error exceeds the average
+    errors = np.ones(HISTORY)
+    assert k_fuzzy(errors, 0.0, False) == pytest.approx(1.00)  # S
+    assert k_fuzzy(errors, 0.5, False) == pytest.approx(1.80)  # S and M evenly
+    assert k_fuzzy(errors, 1.0, False) == pytest.approx(2.60)  # M: at the average
+    assert k_fuzzy(errors, 2.5, False) == pytest.approx(0.80)  # B: well above the average
+    assert k_fuzzy(errors, 2.5, True) == pytest.approx(0.03)
+    assert k_fuzzy(errors, 1.5, False) < 2.6  # B starts as soon as the error exceeds the mean
+    errors[:5] = np.nan  # the mean is over the errors there are
+    assert k_fuzzy(errors, 1.0, False) == pytest.approx(2.60)
     assert TABLE_I.shape == (2, 3)
 
 
@@ -25,7 +26,10 @@ def test_oscillation_on_at_four_sign_changes():
     assert not g.oscillating()  # 3 changes
     g.record(np.array([1.0, 1.0]))
     assert g.oscillating()  # 4 changes
-    assert not AdaptiveGain(GainConfig(oscillation=False), steps=g.steps).oscillating()
+    assert not AdaptiveGain(GainConfig(oscillation=False), changes=g.changes).oscillating()
+    for _ in range(HISTORY - 1):  # the changes age out of the ten-cycle window
+        g.record(np.array([1.0, 1.0]))
+    assert not g.oscillating()
 
 
 def test_low_pass_filters_eq26_27():

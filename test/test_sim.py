@@ -43,6 +43,29 @@ def test_four_dof_large_step_converges_within_01mm_in_1s():
     assert m.converge_01mm is not None and m.converge_01mm <= 1.0
 
 
+@pytest.mark.parametrize('name', sorted(PAPER_LENGTHS))
+def test_paper_mode_within_1mm_04s_after_the_path(name):
+    """Sec. V-A: every tracking run is within 1 mm 0.4 s after the path stops (e_ss < 1 mm)."""
+    m = simulate_named(name).metrics
+    assert m.e_ss < 1e-3
+    assert m.converge_1mm is not None and m.converge_1mm <= 0.4
+
+
+# planar4_curve is left out: its ē is 2.1x the paper's (README, "Reproduction").
+@pytest.mark.parametrize('name', sorted(set(PAPER_LENGTHS) - {'planar4_curve'}))
+def test_paper_mode_average_error_within_1_5x_the_papers(name):
+    """FIKM as written tracks with ē at most 1.5x the paper's at the same length and time."""
+    prep = prepare(name)
+    m = simulate(prep, ControllerConfig()).metrics
+    assert m.e_avg * 100 <= 1.5 * prep.scenario.paper['e_avg_cm']
+
+
+def test_average_error_grows_more_slowly_than_speed():
+    """Table III: from the 10 s to the 5 s to the 2 s line, ē grows by less than the speed."""
+    e = [simulate_named(f'arm7_line_{t}s').metrics.e_avg for t in (10, 5, 2)]
+    assert e[1] / e[0] < 10 / 5 and e[2] / e[1] < 5 / 2
+
+
 @pytest.mark.parametrize('name', ['arm7_line_10s', 'arm7_line_5s', 'arm7_line_2s',
                                   'arm7_curve', 'arm7_complex', 'planar2_curve'])
 def test_feedforward_is_a_fifth_of_the_paper(name):

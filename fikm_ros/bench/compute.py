@@ -15,7 +15,7 @@ from fikm_ros.fuzzy.robot_rules import rulebases_for
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import task_rows
 from fikm_ros.kinematics.transforms import Array
-from fikm_ros.mapping import fikm_indirect_floats, make_mapping
+from fikm_ros.mapping import make_mapping
 from fikm_ros.robots import load_robot
 
 ROBOTS = ('planar_2dof', 'planar_4dof', 'puma560', 'arm_7dof')
@@ -67,15 +67,10 @@ def _step(controller: Controller, qs: Array, goals: list[Target], k: int) -> Any
     return controller.step(qs[k], goals[k])
 
 
-def _numpy_mapping(mapping: Callable[[Array, Array], Array], jacs: list[Array], drs: Array,
-                   k: int) -> Any:
-    """Call a numpy mapping on sample k."""
+def _mapping(mapping: Callable[[Array, Array], Array], jacs: list[Array], drs: Array,
+             k: int) -> Any:
+    """Call a mapping on sample k (the closed-form FIKM's is compiled, as the step calls it)."""
     return mapping(drs[k], jacs[k])
-
-
-def _fast_mapping(rows: list[list[list[float]]], drs: list[list[float]], k: int) -> Any:
-    """Call the closed-form FIKM mapping on sample k (floats)."""
-    return fikm_indirect_floats(drs[k], rows[k])
 
 
 def bench_robot(robot: str, n: int) -> list[dict[str, Any]]:
@@ -91,15 +86,8 @@ def bench_robot(robot: str, n: int) -> list[dict[str, Any]]:
         rbs = rulebases_for(chain, chain.task, method)
         controller = Controller(chain, ControllerConfig(task=chain.task, method=method), rbs)
         steps[method] = partial(_step, controller, qs, goals)
-        kin = controller.kinematics
-        if method == 'fikm':  # the fast path: plain floats, as the step calls it
-            rows = [kin.jacobian_floats(q.tolist(), chain.task)[1] for q in qs]
-            dr_f = drs.tolist()
-            maps[method] = partial(_fast_mapping, rows, dr_f)
-        else:
-            jacs = [kin.jacobian(q, chain.task)[1] for q in qs]
-            mapping = make_mapping(method, rbs)
-            maps[method] = partial(_numpy_mapping, mapping, jacs, drs)
+        jacs = [controller.kinematics.jacobian(q, chain.task)[1] for q in qs]
+        maps[method] = partial(_mapping, make_mapping(method, rbs), jacs, drs)
     step_t, map_t = time_interleaved(steps, n), time_interleaved(maps, n)
     return [{'robot': robot, 'rows': m, 'dof': chain.n, 'method': method,
              'step_median_us': step_t[method][0], 'step_p99_us': step_t[method][1],

@@ -4,7 +4,9 @@ import time
 from typing import Callable, NamedTuple
 
 import numpy as np
+from numpy.typing import NDArray
 
+from fikm_ros.compiled import kernel
 from fikm_ros.fuzzy.membership import memberships
 from fikm_ros.fuzzy.rulebase import RuleBase
 from fikm_ros.kinematics.transforms import Array
@@ -98,20 +100,23 @@ def generate(kind: str, j_max: float, config: GenerationConfig = GenerationConfi
     history: list[str] = []
     e_old = np.inf
     iterations = 0
+    dr_m = memberships(dr_b, data.dr)  # the dr_i functions never change
+    j_m = memberships(j_b, data.jac)
     while True:
-        w = _odd(_sweep(dr_b, j_b, w, data, config.c_w))
+        w = _odd(_sweep(dr_m, j_m, w, data.out, config.c_w))
         iterations += 1
-        err = _predict(dr_b, j_b, w, data) - data.out
+        err = _predict(dr_m, j_m, w) - data.out
         e_inf = float(np.mean(np.abs(err)))  # Eq. 17
         if e_inf < config.e_max or iterations >= config.max_iterations:
             break
         if e_inf - e_old > 0 or abs(e_inf - e_old) < config.de_max:  # Eq. 18, Fig. 3
-            split = _split(dr_b, j_b, data, err, config.max_functions)
+            split = _split(dr_m, j_m, j_b, data, err, config.max_functions)
             if split is None:
                 break
             where, frac = split
             peak = abs(j_b[where] + frac * (j_b[where + 1] - j_b[where]))
             j_b, w = _insert(j_b, w, where, frac)
+            j_m = memberships(j_b, data.jac)
             history.append(f'pass {iterations}: e_inf {e_inf:.6f}, new J_ij functions at '
                            f'+-{peak:.4f} ({len(j_b)} in all)')
             if progress:
@@ -121,34 +126,47 @@ def generate(kind: str, j_max: float, config: GenerationConfig = GenerationConfi
                     time.perf_counter() - start, history)
 
 
-def _predict(dr_b: Array, j_b: Array, w: Array, data: DataTable) -> Array:
-    """Return the model output (Eq. 15) at every row of the table."""
-    return RuleBase('direct', dr_b, j_b, w, float(j_b[-1])).evaluate(data.dr, data.jac)
+Memberships = tuple[NDArray[np.intp], Array]  # (k, t) of membership.memberships
 
 
-def _sweep(dr_b: Array, j_b: Array, w: Array, data: DataTable, c_w: float) -> Array:
+def _predict(dr_m: Memberships, j_m: Memberships, w: Array) -> Array:
+    """Return the model output (Eq. 14-15) at every row of the table, as RuleBase.evaluate."""
+    (kq, tq), (kr, tr) = dr_m, j_m
+    return ((1 - tq) * ((1 - tr) * w[kq, kr] + tr * w[kq, kr + 1])
+            + tq * ((1 - tr) * w[kq + 1, kr] + tr * w[kq + 1, kr + 1]))
+
+
+def _sweep(dr_m: Memberships, j_m: Memberships, w: Array, out: Array, c_w: float) -> Array:
     """One pass over the table, updating w point by point by Eq. 16; returns the new w."""
-    kq, tq = memberships(dr_b, data.dr)
-    kr, tr = memberships(j_b, data.jac)
-    n_j = len(j_b)
-    i00 = (kq * n_j + kr).tolist()
-    m00 = ((1 - tq) * (1 - tr)).tolist()
-    m01 = ((1 - tq) * tr).tolist()
-    m10 = (tq * (1 - tr)).tolist()
-    m11 = (tq * tr).tolist()
-    flat = w.ravel().tolist()
-    for p, y in enumerate(data.out.tolist()):
+    (kq, tq), (kr, tr) = dr_m, j_m
+    n_j = w.shape[1]
+    flat = w.ravel().copy()
+    _update(flat, kq * n_j + kr, (1 - tq) * (1 - tr), (1 - tq) * tr, tq * (1 - tr), tq * tr,
+            out, n_j, c_w)
+    return flat.reshape(w.shape)
+
+
+@kernel
+def _update(flat: Array, i00: Array, m00: Array, m01: Array, m10: Array, m11: Array, out: Array,
+            n_j: int, c_w: float) -> None:
+    """Eq. 16 at every row p in order: w_k -= c_w (Σ μ_k w_k - out_p) μ_k, in place.
+
+    Row p touches the four rules of its cell: flat[i], flat[i + 1], flat[i + n_j] and
+    flat[i + n_j + 1] with i = i00[p] and truth values m00..m11 (P,). The updates are
+    sequential (each sees the last), as the paper's online rule is; compiled, as there are
+    about a million of them per rule base.
+    """
+    for p in range(out.shape[0]):
         a, b, c, d, i = m00[p], m01[p], m10[p], m11[p], i00[p]
         k = i + n_j
-        g = c_w * (a * flat[i] + b * flat[i + 1] + c * flat[k] + d * flat[k + 1] - y)
+        g = c_w * (a * flat[i] + b * flat[i + 1] + c * flat[k] + d * flat[k + 1] - out[p])
         flat[i] -= g * a
         flat[i + 1] -= g * b
         flat[k] -= g * c
         flat[k + 1] -= g * d
-    return np.array(flat).reshape(w.shape)
 
 
-def _split(dr_b: Array, j_b: Array, data: DataTable, err: Array,
+def _split(dr_m: Memberships, j_m: Memberships, j_b: Array, data: DataTable, err: Array,
            max_functions: int) -> tuple[int, float] | None:
     """Choose the region of largest summed error and where to split it along J (Fig. 4).
 
@@ -157,11 +175,10 @@ def _split(dr_b: Array, j_b: Array, data: DataTable, err: Array,
     """
     if len(j_b) + 2 > max_functions:
         return None
-    kq, _ = memberships(dr_b, data.dr)
-    kr, _ = memberships(j_b, data.jac)
+    kq, kr = dr_m[0], j_m[0]
     n_j = len(j_b) - 1
     cell = kq * n_j + kr
-    region_err = np.bincount(cell, weights=np.abs(err), minlength=(len(dr_b) - 1) * n_j)
+    region_err = np.bincount(cell, weights=np.abs(err), minlength=(int(kq.max()) + 1) * n_j)
     for flat in np.argsort(-region_err):
         r = int(flat) % n_j
         if region_err[flat] <= 0:

@@ -5,6 +5,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from fikm_ros.compiled import kernel
 from fikm_ros.errors import ConfigError
 from fikm_ros.kinematics.chain import PRISMATIC, Chain
 from fikm_ros.kinematics.transforms import Array, rotation_vector
@@ -28,132 +29,121 @@ class Pose(NamedTuple):
     rotation: Array  # (3, 3)
 
 
-class Frames(NamedTuple):
-    """The chain at q in plain floats (the fast form the controller uses)."""
+@kernel
+def _mul3(a: Array, b: Array) -> Array:
+    """Return the 3x3 product a b."""
+    out = np.empty((3, 3))
+    for i in range(3):
+        for k in range(3):
+            out[i, k] = a[i, 0] * b[0, k] + a[i, 1] * b[1, k] + a[i, 2] * b[2, k]
+    return out
 
-    position: list[float]  # (3,) tip position [m]
-    rotation: list[float]  # (9,) tip rotation, row major
-    origins: list[tuple[float, float, float]]  # (n, 3) joint origins [m]
-    axes: list[tuple[float, float, float]]  # (n, 3) world joint axes
+
+@kernel
+def chain_pass(q: Array, pos: Array, rot: Array, axis: Array, z_axis: Array, prismatic: Array,
+               tip_pos: Array, tip_rot: Array) -> tuple[Array, Array, Array, Array]:
+    """Return the tip position (3,), rotation (3, 3), joint origins (n, 3) and world axes (n, 3).
+
+    Per joint j: p += R p_o; R = R R_o; the joint's origin p and world axis R a; then the
+    joint's motion (p += R a q for a prismatic joint, R = R Rz(q) for a z axis, R = R Rot(a, q)
+    by Rodrigues otherwise). pos (n, 3), rot (n, 3, 3) and axis (n, 3) are each joint's fixed
+    origin and axis; tip_pos (3,) and tip_rot (3, 3) the fixed tip transform.
+    """
+    n = q.shape[0]
+    r = np.eye(3)
+    p = np.zeros(3)
+    origins = np.empty((n, 3))
+    axes = np.empty((n, 3))
+    for j in range(n):
+        for i in range(3):
+            p[i] += r[i, 0] * pos[j, 0] + r[i, 1] * pos[j, 1] + r[i, 2] * pos[j, 2]
+        r = _mul3(r, rot[j])
+        for i in range(3):
+            origins[j, i] = p[i]
+            axes[j, i] = r[i, 0] * axis[j, 0] + r[i, 1] * axis[j, 1] + r[i, 2] * axis[j, 2]
+        c, s = math.cos(q[j]), math.sin(q[j])
+        if prismatic[j]:
+            for i in range(3):
+                p[i] += axes[j, i] * q[j]
+        elif z_axis[j]:  # R Rz(q): only the first two columns turn
+            for i in range(3):
+                r0, r1 = r[i, 0], r[i, 1]
+                r[i, 0] = c * r0 + s * r1
+                r[i, 1] = c * r1 - s * r0
+        else:  # Rodrigues: I + s K + (1 - c) K^2 about the unit axis
+            t = 1.0 - c
+            ax, ay, az = axis[j, 0], axis[j, 1], axis[j, 2]
+            turn = np.empty((3, 3))
+            turn[0, 0] = c + t * ax * ax
+            turn[0, 1] = t * ax * ay - s * az
+            turn[0, 2] = t * ax * az + s * ay
+            turn[1, 0] = t * ax * ay + s * az
+            turn[1, 1] = c + t * ay * ay
+            turn[1, 2] = t * ay * az - s * ax
+            turn[2, 0] = t * ax * az - s * ay
+            turn[2, 1] = t * ay * az + s * ax
+            turn[2, 2] = c + t * az * az
+            r = _mul3(r, turn)
+    for i in range(3):
+        p[i] += r[i, 0] * tip_pos[0] + r[i, 1] * tip_pos[1] + r[i, 2] * tip_pos[2]
+    return p, _mul3(r, tip_rot), origins, axes
 
 
-def _matmul(a: tuple[float, ...] | list[float], b: tuple[float, ...]) -> tuple[float, ...]:
-    """Return the 3x3 product a b of row-major 9-tuples."""
-    a0, a1, a2, a3, a4, a5, a6, a7, a8 = a
-    b0, b1, b2, b3, b4, b5, b6, b7, b8 = b
-    return (a0 * b0 + a1 * b3 + a2 * b6, a0 * b1 + a1 * b4 + a2 * b7,
-            a0 * b2 + a1 * b5 + a2 * b8, a3 * b0 + a4 * b3 + a5 * b6,
-            a3 * b1 + a4 * b4 + a5 * b7, a3 * b2 + a4 * b5 + a5 * b8,
-            a6 * b0 + a7 * b3 + a8 * b6, a6 * b1 + a7 * b4 + a8 * b7,
-            a6 * b2 + a7 * b5 + a8 * b8)
+@kernel
+def chain_jacobian(q: Array, pos: Array, rot: Array, axis: Array, z_axis: Array,
+                   prismatic: Array, tip_pos: Array, tip_rot: Array,
+                   m: int) -> tuple[Array, Array, Array]:
+    """Return the tip position (3,), rotation (3, 3) and the first m rows of J(Θ) (Eq. 1).
+
+    Column j is [z_j x (p - p_j); z_j] for a revolute joint and [z_j; 0] for a prismatic one,
+    in rows vx, vy, vz, wx, wy, wz: every task's rows are the first m (TASK_ROWS).
+    """
+    p, r, origins, axes = chain_pass(q, pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot)
+    n = q.shape[0]
+    col = np.empty(6)
+    jac = np.empty((m, n))
+    for j in range(n):
+        zx, zy, zz = axes[j, 0], axes[j, 1], axes[j, 2]
+        if prismatic[j]:
+            col[0], col[1], col[2], col[3], col[4], col[5] = zx, zy, zz, 0.0, 0.0, 0.0
+        else:
+            dx, dy, dz = p[0] - origins[j, 0], p[1] - origins[j, 1], p[2] - origins[j, 2]
+            col[0] = zy * dz - zz * dy
+            col[1] = zz * dx - zx * dz
+            col[2] = zx * dy - zy * dx
+            col[3], col[4], col[5] = zx, zy, zz
+        for i in range(m):
+            jac[i, j] = col[i]
+    return p, r, jac
 
 
 @dataclass
 class Kinematics:
-    """FK and Jacobian of a chain.
-
-    The chain pass runs on Python floats: at 2 to 7 joints, per-call overhead, not
-    arithmetic, is what costs, and one numpy call costs about as much as a 3x3 product in
-    floats. The numpy API below wraps the same pass.
-    """
+    """FK and Jacobian of a chain, by the compiled kernels above (fikm_ros.compiled)."""
 
     chain: Chain
 
     def __post_init__(self) -> None:
-        """Unpack origins and axes into tuples of floats for the pass."""
-        self._rot = [tuple(float(v) for v in j.origin[:3, :3].ravel()) for j in self.chain.joints]
-        self._pos = [tuple(float(v) for v in j.origin[:3, 3]) for j in self.chain.joints]
-        self._axis = [tuple(float(v) for v in j.axis) for j in self.chain.joints]
-        self._z_axis = [a == (0.0, 0.0, 1.0) for a in self._axis]
-        self._prismatic = [j.kind == PRISMATIC for j in self.chain.joints]
-        self._tip_rot = tuple(float(v) for v in self.chain.tip[:3, :3].ravel())
-        self._tip_pos = tuple(float(v) for v in self.chain.tip[:3, 3])
-
-    def pass_floats(self, q: list[float]) -> Frames:
-        """Return the tip pose, joint origins and world axes at q (n floats).
-
-        Per joint: p += R p_o; R = R R_o; the joint's origin and world axis R a; then the
-        joint's motion (along a, or R Rz(q) for a z axis, or Rodrigues about a). The 3x3
-        rotation R is kept as nine locals (r0..r8, row major): this loop is the hot path.
-        """
-        r0, r1, r2, r3, r4, r5, r6, r7, r8 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
-        px = py = pz = 0.0
-        origins, axes = [], []
-        for qi, (ox, oy, oz), (b0, b1, b2, b3, b4, b5, b6, b7, b8), (ax, ay, az), z_axis, \
-                prismatic in zip(q, self._pos, self._rot, self._axis, self._z_axis,
-                                 self._prismatic):
-            px += r0 * ox + r1 * oy + r2 * oz
-            py += r3 * ox + r4 * oy + r5 * oz
-            pz += r6 * ox + r7 * oy + r8 * oz
-            r0, r1, r2, r3, r4, r5, r6, r7, r8 = (
-                r0 * b0 + r1 * b3 + r2 * b6, r0 * b1 + r1 * b4 + r2 * b7,
-                r0 * b2 + r1 * b5 + r2 * b8, r3 * b0 + r4 * b3 + r5 * b6,
-                r3 * b1 + r4 * b4 + r5 * b7, r3 * b2 + r4 * b5 + r5 * b8,
-                r6 * b0 + r7 * b3 + r8 * b6, r6 * b1 + r7 * b4 + r8 * b7,
-                r6 * b2 + r7 * b5 + r8 * b8)
-            if z_axis:
-                zx, zy, zz = r2, r5, r8
-            else:
-                zx = r0 * ax + r1 * ay + r2 * az
-                zy = r3 * ax + r4 * ay + r5 * az
-                zz = r6 * ax + r7 * ay + r8 * az
-            origins.append((px, py, pz))
-            axes.append((zx, zy, zz))
-            if prismatic:
-                px += zx * qi
-                py += zy * qi
-                pz += zz * qi
-            elif z_axis:  # R Rz(q): only the first two columns turn
-                c, s = math.cos(qi), math.sin(qi)
-                r0, r1 = c * r0 + s * r1, c * r1 - s * r0
-                r3, r4 = c * r3 + s * r4, c * r4 - s * r3
-                r6, r7 = c * r6 + s * r7, c * r7 - s * r6
-            else:  # Rodrigues: I + s K + (1 - c) K^2 about the unit axis
-                c, s = math.cos(qi), math.sin(qi)
-                t = 1.0 - c
-                r0, r1, r2, r3, r4, r5, r6, r7, r8 = _matmul(
-                    (r0, r1, r2, r3, r4, r5, r6, r7, r8),
-                    (c + t * ax * ax, t * ax * ay - s * az, t * ax * az + s * ay,
-                     t * ax * ay + s * az, c + t * ay * ay, t * ay * az - s * ax,
-                     t * ax * az - s * ay, t * ay * az + s * ax, c + t * az * az))
-        ox, oy, oz = self._tip_pos
-        px += r0 * ox + r1 * oy + r2 * oz
-        py += r3 * ox + r4 * oy + r5 * oz
-        pz += r6 * ox + r7 * oy + r8 * oz
-        rotation = _matmul((r0, r1, r2, r3, r4, r5, r6, r7, r8), self._tip_rot)
-        return Frames([px, py, pz], list(rotation), origins, axes)
-
-    def jacobian_floats(self, q: list[float], task: str) -> tuple[Frames, list[list[float]]]:
-        """Return the chain pass and the rows of J (Eq. 1) for task, as lists of floats."""
-        f = self.pass_floats(q)
-        px, py, pz = f.position
-        rows = task_rows(task)
-        if any(self._prismatic):
-            cols = [(zx, zy, zz, 0.0, 0.0, 0.0) if prismatic else
-                    (zy * (pz - oz) - zz * (py - oy), zz * (px - ox) - zx * (pz - oz),
-                     zx * (py - oy) - zy * (px - ox), zx, zy, zz)
-                    for (ox, oy, oz), (zx, zy, zz), prismatic in zip(f.origins, f.axes,
-                                                                      self._prismatic)]
-            return f, [[c[row] for c in cols] for row in rows]
-        pairs = list(zip(f.origins, f.axes))
-        out = [[zy * (pz - oz) - zz * (py - oy) for (ox, oy, oz), (zx, zy, zz) in pairs],
-               [zz * (px - ox) - zx * (pz - oz) for (ox, oy, oz), (zx, zy, zz) in pairs]]
-        if len(rows) > 2:
-            out.append([zx * (py - oy) - zy * (px - ox) for (ox, oy, oz), (zx, zy, zz) in pairs])
-        if len(rows) > 3:
-            out += [[a[k] for a in f.axes] for k in range(3)]
-        return f, out
+        """Stack the joints' fixed origins and axes into arrays for the kernels."""
+        joints = self.chain.joints
+        n = len(joints)
+        self.arrays = (
+            np.array([j.origin[:3, 3] for j in joints], dtype=float).reshape(n, 3),
+            np.array([j.origin[:3, :3] for j in joints], dtype=float).reshape(n, 3, 3),
+            np.array([j.axis for j in joints], dtype=float).reshape(n, 3),
+            np.array([tuple(j.axis) == (0.0, 0.0, 1.0) for j in joints], dtype=bool),
+            np.array([j.kind == PRISMATIC for j in joints], dtype=bool),
+            np.ascontiguousarray(self.chain.tip[:3, 3], dtype=float),
+            np.ascontiguousarray(self.chain.tip[:3, :3], dtype=float))
 
     def frames(self, q: Array) -> tuple[Pose, Array, Array]:
         """Return the tip pose, joint origins (n, 3) and world joint axes (n, 3) at q (n,)."""
-        f = self.pass_floats([float(v) for v in q])
-        return (Pose(np.array(f.position), np.array(f.rotation).reshape(3, 3)),
-                np.array(f.origins).reshape(-1, 3), np.array(f.axes).reshape(-1, 3))
+        p, r, origins, axes = chain_pass(np.asarray(q, dtype=float), *self.arrays)
+        return Pose(p, r), origins, axes
 
     def fk(self, q: Array) -> Pose:
         """Return the tip pose at joint positions q (n,)."""
-        f = self.pass_floats([float(v) for v in q])
-        return Pose(np.array(f.position), np.array(f.rotation).reshape(3, 3))
+        return self.frames(q)[0]
 
     def jacobian(self, q: Array, task: str = 'pose') -> tuple[Pose, Array]:
         """Return the tip pose and the geometric Jacobian J(Θ) (Eq. 1), rows of the task.
@@ -165,8 +155,9 @@ class Kinematics:
             The pose and J, shape (len(task_rows(task)), n).
 
         """
-        f, rows = self.jacobian_floats([float(v) for v in q], task)
-        return Pose(np.array(f.position), np.array(f.rotation).reshape(3, 3)), np.array(rows)
+        m = len(task_rows(task))
+        p, r, jac = chain_jacobian(np.asarray(q, dtype=float), *self.arrays, m)
+        return Pose(p, r), jac
 
 
 def task_error(pose: Pose, position: Array, rotation: Array | None, task: str) -> Array:

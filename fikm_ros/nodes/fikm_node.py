@@ -58,6 +58,7 @@ class FikmNode(Node):
         if rulebases is not None:
             self.get_logger().info(f'rule bases ready in {time.perf_counter() - started:.2f} s')
         self.teleop = Teleop(self.chain, self.config, rulebases)
+        self.teleop.controller.warm_up()
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.recorder: Recorder | None = None
         self.recording = 'off'

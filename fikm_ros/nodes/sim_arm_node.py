@@ -35,6 +35,7 @@ class SimArmNode(Node):
             raise FikmError(f'rate_hz = {p["rate_hz"]} must be > 0')
         self.arm = SimArm(self.chain, q0, p['dynamics'], p['tau_s'])
         self.kinematics = Kinematics(self.chain)
+        self.kinematics.frames(q0)  # load the compiled chain pass now, not in the first tick
         self.dt = 1.0 / p['rate_hz']
         self.target: PoseStamped | None = None
         self._last_tick: float | None = None

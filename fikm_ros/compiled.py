@@ -1,0 +1,38 @@
+"""The one place that compiles the hot path: ``numba.njit`` with an on-disk cache.
+
+The step runs a few hundred floating-point operations on 2-7 joints; in Python each of them
+costs tens of nanoseconds and each numpy call about a microsecond, so the step's kernels
+(chain pass and Jacobian, gain, mapping, limits, the rule generator's Eq. 16 loop) are
+compiled. They stay plain Python source: ``NUMBA_DISABLE_JIT=1`` runs the very same code
+uncompiled. The cache lives beside the sources (or in numba's per-user cache directory when
+that is read-only); ``make setup`` fills it.
+"""
+from typing import Any, Callable, TypeVar
+
+import numba
+
+F = TypeVar('F', bound=Callable[..., Any])
+
+
+def kernel(func: F) -> F:
+    """Compile func in nopython mode, IEEE arithmetic (no fastmath), cached on disk."""
+    return numba.njit(cache=True, nogil=True)(func)  # type: ignore[return-value]
+
+
+def warm() -> None:
+    """Compile (or load from the cache) every kernel by running each once on a small robot."""
+    import numpy as np
+
+    from fikm_ros.controller import Controller, ControllerConfig, Target
+    from fikm_ros.fuzzy.robot_rules import rulebases_for
+    from fikm_ros.robots import load_robot
+    chain = load_robot('planar_2dof')
+    for method in ('fikm', 'fikm-direct', 'dls'):
+        config = ControllerConfig(task=chain.task, method=method, feedforward=True)
+        controller = Controller(chain, config, rulebases_for(chain, chain.task, method))
+        controller.step(chain.home + 0.3, Target(np.array([1.0, 0.5, 0.0]), None,
+                                                 np.zeros(2)))
+
+
+if __name__ == '__main__':
+    warm()
