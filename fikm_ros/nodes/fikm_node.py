@@ -4,7 +4,6 @@ Subscribes target_pose, target_twist, joy and joint_states; publishes joint_comm
 ~/ee_pose and ~/status every cycle; serves ~/pause and ~/reset. All decisions are the core's
 (:class:`fikm_ros.teleop.session.Teleop`); this file only translates messages.
 """
-from collections.abc import Callable
 import sys
 import time
 from typing import Any
@@ -16,6 +15,7 @@ from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
+from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState, Joy
 from std_msgs.msg import Bool, Empty, Float64MultiArray
 from std_srvs.srv import SetBool, Trigger
@@ -23,6 +23,7 @@ from std_srvs.srv import SetBool, Trigger
 from fikm_ros.errors import FikmError
 from fikm_ros.fuzzy.robot_rules import rulebases_for
 from fikm_ros.nodes import convert
+from fikm_ros.nodes.events import PolledInputs, output_events
 from fikm_ros.nodes.params import coerce, default_parameters, load_chain, teleop_config
 from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
 from fikm_ros.record.context import run_metadata
@@ -37,6 +38,10 @@ ROLE_NAMES = {'target_pose': 'target_pose', 'target_twist': 'target_twist', 'joy
               'joint_states': 'joint_states', 'pause': '~/pause', 'reset': '~/reset',
               'joint_commands': 'joint_commands', 'ee_pose': '~/ee_pose', 'target': '~/target',
               'status': '~/status'}
+
+
+def _taken_by_the_cycle(msg: Any) -> None:
+    """The inputs' subscription callback, never called: the cycle takes them (PolledInputs)."""
 
 
 class FikmNode(Node):
@@ -65,19 +70,32 @@ class FikmNode(Node):
         self._last_state = ''
         self._last_rejection = 0.0
 
-        self.pub_commands = self.create_publisher(JointState, 'joint_commands', QOS_DEPTH)
+        quiet = output_events()
+        self.pub_commands = self.create_publisher(JointState, 'joint_commands', QOS_DEPTH,
+                                                  event_callbacks=quiet)
         self.pub_array: Publisher | None = None
         if self.params['commands_topic']:
             self.pub_array = self.create_publisher(
-                Float64MultiArray, self.params['commands_topic'], QOS_DEPTH)
-        self.pub_ee = self.create_publisher(PoseStamped, '~/ee_pose', QOS_DEPTH)
-        self.pub_status = self.create_publisher(DiagnosticStatus, '~/status', QOS_DEPTH)
-        self.pub_target = self.create_publisher(PoseStamped, '~/target', QOS_DEPTH)
+                Float64MultiArray, self.params['commands_topic'], QOS_DEPTH,
+                event_callbacks=quiet)
+        self.pub_ee = self.create_publisher(PoseStamped, '~/ee_pose', QOS_DEPTH,
+                                            event_callbacks=quiet)
+        self.pub_status = self.create_publisher(DiagnosticStatus, '~/status', QOS_DEPTH,
+                                                event_callbacks=quiet)
+        self.pub_target = self.create_publisher(PoseStamped, '~/target', QOS_DEPTH,
+                                                event_callbacks=quiet)
         self.publishers_by_role = {'joint_commands': self.pub_commands, 'ee_pose': self.pub_ee,
                                    'target': self.pub_target, 'commands_topic': self.pub_array}
+        # The inputs are taken at the start of each cycle, not by the executor (PolledInputs).
+        self.inputs = PolledInputs()
+        self._input_role: dict[Subscription, str] = {}
         for kind, role in ((PoseStamped, 'target_pose'), (TwistStamped, 'target_twist'),
                            (Joy, 'joy'), (JointState, 'joint_states')):
-            self.create_subscription(kind, role, self._input_callback(role), INPUT_DEPTH)
+            sub = self.create_subscription(kind, role, _taken_by_the_cycle, INPUT_DEPTH,
+                                           callback_group=self.inputs,
+                                           event_callbacks=self.inputs.events())
+            self.inputs.subscriptions.append(sub)
+            self._input_role[sub] = role
         self.create_service(SetBool, '~/pause', self._on_pause)
         self.create_service(Trigger, '~/reset', self._on_reset)
         self._names = self._topics()
@@ -140,14 +158,17 @@ class FikmNode(Node):
             self._last_rejection = time.monotonic()
             self.get_logger().warning(f'rejected: {why}')
 
-    def _input_callback(self, role: str) -> Callable[[Any], None]:
-        """Return the subscription callback of an input role."""
-        to_event = convert.INPUT_EVENTS[role]
+    def _take_inputs(self) -> None:
+        """Hand the loop every input that arrived since the last cycle, in arrival order.
 
-        def take(msg: Any) -> None:
-            ns = self._now_ns()
-            self._take(role, msg, to_event(msg, ns), ns)
-        return take
+        Each is stamped with its receive time (the middleware's, on the system clock; the
+        node clock's now under simulated time), as it would have been in its own callback.
+        """
+        sim_time = bool(self.get_parameter('use_sim_time').value)
+        for received, sub, msg in self.inputs.take():
+            ns = self._now_ns() if sim_time or received <= 0 else received
+            role = self._input_role[sub]
+            self._take(role, msg, convert.INPUT_EVENTS[role](msg, ns), ns)
 
     def _on_pause(self, request: SetBool.Request, response: SetBool.Response) -> Any:
         ns = self._now_ns()
@@ -177,6 +198,7 @@ class FikmNode(Node):
     # -- the cycle -------------------------------------------------------------------------
 
     def _on_timer(self) -> None:
+        self._take_inputs()
         ns = self._now_ns()
         started = time.perf_counter()
         out = self.teleop.cycle(ns * 1e-9)

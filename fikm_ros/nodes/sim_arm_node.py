@@ -13,6 +13,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from fikm_ros.errors import FikmError
 from fikm_ros.kinematics.fk import Kinematics
 from fikm_ros.nodes import convert
+from fikm_ros.nodes.events import input_events, output_events
 from fikm_ros.nodes.params import coerce, default_parameters, load_chain
 from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
 from fikm_ros.sim.arm import SimArm
@@ -39,11 +40,16 @@ class SimArmNode(Node):
         self.dt = 1.0 / p['rate_hz']
         self.target: PoseStamped | None = None
         self._last_tick: float | None = None
-        self.pub_states = self.create_publisher(JointState, 'joint_states', 10)
-        self.pub_markers = self.create_publisher(MarkerArray, '~/markers', 10) \
+        quiet = output_events()  # see fikm_ros.nodes.events
+        self.pub_states = self.create_publisher(JointState, 'joint_states', 10,
+                                                event_callbacks=quiet)
+        self.pub_markers = self.create_publisher(MarkerArray, '~/markers', 10,
+                                                 event_callbacks=quiet) \
             if p['markers'] else None
-        self.create_subscription(JointState, 'joint_commands', self._on_command, 10)
-        self.create_subscription(PoseStamped, 'target_pose', self._on_target, 10)
+        self.create_subscription(JointState, 'joint_commands', self._on_command, 10,
+                                 event_callbacks=input_events(self, 'joint_commands'))
+        self.create_subscription(PoseStamped, 'target_pose', self._on_target, 10,
+                                 event_callbacks=input_events(self, 'target_pose'))
         self.create_timer(self.dt, self._on_timer)
         self.get_logger().info(f'{self.chain.name} at {[round(float(v), 4) for v in self.arm.q]}, '
                                f'{p["dynamics"]}, {p["rate_hz"]:g} Hz')

@@ -1,0 +1,84 @@
+"""What the nodes' executor waits on: QoS event handlers, and inputs taken by the cycle.
+
+rclpy gives every publisher and subscription two default event handlers (incompatible QoS,
+incompatible type), and its executor adds each to the wait set on every wake, in Python: at
+fikm_node's 200 wakes a second (50 Hz cycle, 100 Hz joint states, 50 Hz targets) those 18
+handlers cost more CPU than the whole control cycle. So outputs carry none (a subscriber
+with an incompatible QoS or type warns on its own side), and inputs keep only the one that
+explains silence on our side: a publisher offering an incompatible QoS.
+"""
+from typing import Any
+
+from rclpy.callback_groups import CallbackGroup
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+from rclpy.node import Node
+from rclpy.qos import qos_policy_name_from_kind
+from rclpy.subscription import Subscription
+
+
+def output_events() -> PublisherEventCallbacks:
+    """Return the (empty) event callbacks of an output publisher."""
+    return PublisherEventCallbacks(use_default_callbacks=False)
+
+
+def input_events(node: Node, topic: str) -> SubscriptionEventCallbacks:
+    """Return event callbacks that warn when a publisher on topic offers an incompatible QoS."""
+    def warn(event: Any) -> None:
+        node.get_logger().warning(
+            f'a publisher on {topic} offers an incompatible QoS '
+            f'({qos_policy_name_from_kind(event.last_policy_kind)}): none of its messages '
+            'will arrive')
+    return SubscriptionEventCallbacks(incompatible_qos=warn, use_default_callbacks=False)
+
+
+class PolledInputs(CallbackGroup):
+    """A callback group whose subscriptions the executor never waits on: the cycle takes them.
+
+    Each executor wake costs about as much as a control cycle in rclpy's Python executor,
+    and joint states alone come at 100 Hz or more. The cycle needs only what arrived since
+    the last one, so fikm_node takes its inputs at the start of each cycle (:meth:`take`,
+    in order of arrival) instead of waking for each message.
+
+    These subscriptions carry no event handlers (:meth:`events`): with rmw_fastrtps a
+    handler's wait-set entry is ready while its reader holds unread data, so between two
+    cycles the executor would spin. A publisher whose QoS is incompatible still says so on
+    its own side (rclcpp and rclpy warn there by default).
+    """
+
+    def __init__(self) -> None:
+        """Start with no subscriptions."""
+        super().__init__()
+        self.subscriptions: list[Subscription] = []
+
+    @staticmethod
+    def events() -> SubscriptionEventCallbacks:
+        """Return the (empty) event callbacks of a polled subscription."""
+        return SubscriptionEventCallbacks(use_default_callbacks=False)
+
+    def can_execute(self, entity: Any) -> bool:
+        """Keep the subscriptions out of the executor's wait set."""
+        return False
+
+    def beginning_execution(self, entity: Any) -> bool:
+        """Never let the executor run a subscription's callback."""
+        return False
+
+    def ending_execution(self, entity: Any) -> None:
+        """Nothing to release."""
+
+    def take(self) -> list[tuple[int, Subscription, Any]]:
+        """Return every message waiting on the subscriptions, as (received ns, sub, msg).
+
+        Sorted by the middleware's receive time (stable, so one topic keeps its order).
+        """
+        out = []
+        for sub in self.subscriptions:
+            while True:
+                with sub.handle:
+                    taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                if taken is None:
+                    break
+                msg, info = taken
+                out.append((int(info['received_timestamp']), sub, msg))
+        out.sort(key=lambda item: item[0])
+        return out
