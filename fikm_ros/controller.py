@@ -117,21 +117,43 @@ def task_motion(jac: Array, step: Array) -> float:
 
 
 @kernel
-def fikm_cycle(dr: Array, jac: Array, q: Array, ff: Array, errors: Array, k_applied: Array,
-               dr_previous: Array, last_step: Array, changes: Array, adaptive: bool,
-               detect: bool, filters: bool, lower: Array, upper: Array, vmax: Array, dt: float,
-               position: bool, velocity: bool,
+def cap_error(dr: Array, max_error: float) -> Array:
+    """Return dr (m,) scaled down to norm max_error [m] if longer (max_error <= 0: as is)."""
+    norm = math.sqrt(np.sum(dr * dr))
+    if max_error > 0.0 and norm > max_error:
+        return dr * (max_error / norm)
+    return dr
+
+
+@kernel
+def position_error(q: Array, goal: Array, pos: Array, rot: Array, axis: Array, z_axis: Array,
+                   prismatic: Array, tip_pos: Array, tip_rot: Array,
+                   m: int) -> tuple[Array, Array, Array, Array, float]:
+    """Return the tip position, rotation, J (m, n), the error dr = goal - p (m,) and |dr|.
+
+    For the position tasks (m <= 3); goal (3,) [m]. One call for Eq. 1 and the error.
+    """
+    p, r, jac = chain_jacobian(q, pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot, m)
+    error = goal[:m] - p[:m]
+    return p, r, jac, error, math.sqrt(np.sum(error * error))
+
+
+@kernel
+def fikm_cycle(dr: Array, jac: Array, q: Array, ff: Array, max_error: float, errors: Array,
+               k_applied: Array, dr_previous: Array, last_step: Array, changes: Array,
+               adaptive: bool, detect: bool, filters: bool, lower: Array, upper: Array,
+               vmax: Array, dt: float, position: bool, velocity: bool,
                margin: float) -> tuple[Array, float, bool, bool, float]:
     """The step after the error, for the closed-form FIKM, in one compiled call.
 
-    Sec. II-F gain (:func:`gain_apply`) -> Eq. 28-30 (:func:`fikm_indirect`) -> oscillation
-    history (:func:`gain_record`) -> plus the feed-forward step ff (n,) -> limits
-    (:func:`limit_step`): exactly what :meth:`Controller.step` composes for the other
-    methods. Returns the limited step (n,), K_applied, oscillating, at a position limit, and
-    the step's task motion |J dθ|.
+    :func:`cap_error` -> Sec. II-F gain (:func:`gain_apply`) -> Eq. 28-30
+    (:func:`fikm_indirect`) -> oscillation history (:func:`gain_record`) -> plus the
+    feed-forward step ff (n,) -> limits (:func:`limit_step`): exactly what
+    :meth:`Controller.step` composes for the other methods. Returns the limited step (n,),
+    K_applied, oscillating, at a position limit, and the step's task motion |J dθ|.
     """
-    shaped, k, osc = gain_apply(errors, k_applied, dr_previous, changes, dr, adaptive, detect,
-                                filters)
+    shaped, k, osc = gain_apply(errors, k_applied, dr_previous, changes,
+                                cap_error(dr, max_error), adaptive, detect, filters)
     d_theta = fikm_indirect(shaped, jac)
     gain_record(last_step, changes, d_theta)
     step, _, at_limit = limit_step(lower, upper, vmax, q, d_theta + ff, dt, position, velocity,
@@ -158,6 +180,7 @@ class Controller:
         self.dt = 1.0 / config.rate_hz
         self._closed_form = config.method == 'fikm'
         self._limits = (chain.lower, chain.upper, chain.velocity)
+        self._no_ff = np.zeros(chain.n)
         self.stall = None if config.stall_cycles is None else StallDetector(
             config.stall_cycles, config.stall_progress, 10 * config.converged_tolerance)
 
@@ -202,37 +225,35 @@ class Controller:
         """
         cfg, m = self.config, self._m
         q = np.asarray(q, dtype=float)
-        position, rotation, jac = chain_jacobian(q, *self.kinematics.arrays, m)
-        pose = Pose(position, rotation)
         if cfg.task == 'pose':
-            error = task_error(pose, target.position, target.rotation, cfg.task)
+            position, rotation, jac = chain_jacobian(q, *self.kinematics.arrays, m)
+            error = task_error(Pose(position, rotation), target.position, target.rotation,
+                               cfg.task)
+            error_norm = math.sqrt(float(error @ error))
         else:
-            error = np.asarray(target.position, dtype=float)[:m] - position[:m]
-        error_norm = math.sqrt(float(error @ error))
+            position, rotation, jac, error, error_norm = position_error(
+                q, np.asarray(target.position, dtype=float), *self.kinematics.arrays, m)
+        pose = Pose(position, rotation)
         if self.stall is not None and self.stall.update(target.position, error_norm):
             hold = np.zeros(self.chain.n)
             return StepResult(q.copy(), hold, hold, error, error_norm, 0.0, False, UNREACHABLE,
                               pose)
-        dr = error
-        ff = np.zeros(self.chain.n)
+        dr, ff = error, self._no_ff
         if cfg.feedforward and target.velocity is not None:
             # The target's motion over a cycle is fed forward; the feedback path (gain,
             # filters, mapping) sees only the error that motion does not explain.
             dr_ff = np.asarray(target.velocity, dtype=float)[:m] * self.dt
             dr = error - dr_ff
             ff = self._feedforward(dr_ff, jac)
-        dr_norm = math.sqrt(float(dr @ dr))
-        if cfg.max_error is not None and dr_norm > cfg.max_error:
-            dr = dr * (cfg.max_error / dr_norm)
-        g, lim = self.gain, self._limits
+        g, lim, max_error = self.gain, self._limits, cfg.max_error or 0.0
         if self._closed_form:
             gc = g.config
             step, k, osc, at_limit, moved = fikm_cycle(
-                dr, jac, q, ff, g.errors, g.k_applied, g.dr_previous, g.last_step, g.changes,
-                gc.adaptive_gain, gc.oscillation, gc.filters, *lim, self.dt,
+                dr, jac, q, ff, max_error, g.errors, g.k_applied, g.dr_previous, g.last_step,
+                g.changes, gc.adaptive_gain, gc.oscillation, gc.filters, *lim, self.dt,
                 cfg.position_limits, cfg.velocity_limits, cfg.limit_margin)
         else:
-            shaped = g.apply(dr)
+            shaped = g.apply(cap_error(dr, max_error))
             d_theta = self.mapping(shaped.dr, jac)
             g.record(d_theta)
             step, _, at_limit = limit_step(*lim, q, d_theta + ff, self.dt, cfg.position_limits,

@@ -2,13 +2,10 @@
 import math
 import os
 from pathlib import Path
-import tempfile
 import time
 from typing import Any
 
 import numpy as np
-
-from fikm_ros.record.bag import read_bag
 
 
 def cpu_seconds(pid: int) -> float:
@@ -18,19 +15,25 @@ def cpu_seconds(pid: int) -> float:
 
 
 def bench_live(rate_hz: float, seconds: float, domain_id: int) -> dict[str, Any]:
-    """Run fikm_node at rate_hz with the simulated arm, a moving target_pose at 50 Hz."""
+    """Run fikm_node at rate_hz with the simulated arm, a moving target_pose at 50 Hz.
+
+    fikm_node runs with its default parameters (no recording). Its cycle times are the
+    stamps of the joint_commands it publishes (each is stamped with its cycle's time); the
+    latency is from a target's publication (its stamp) to the next command's stamp. The
+    monitor listens to joint_commands only, so as to load the machine as little as it can.
+    """
     from geometry_msgs.msg import PoseStamped
 
     from fikm_ros.live.session import LiveRun
     from fikm_ros.nodes.convert import pose_stamped
     from fikm_ros.sim.simulate import prepare
-    folder = Path(tempfile.mkdtemp(prefix='fikm_bench_'))
-    path = folder / f'live_{rate_hz:g}.mcap'
     prep = prepare('arm7_line_10s')
     start = prep.scenario.points[0]
-    with LiveRun(prep, domain_id, {'rate_hz': rate_hz, 'record_path': str(path)}) as run:
+    sent: list[int] = []
+    with LiveRun(prep, domain_id, {'rate_hz': rate_hz}) as run:
         run.wait_ready()
         m = run.monitor
+        m.only_commands()
         pub = m.publisher(PoseStamped, 'target_pose')
         pid = run.procs.procs['fikm_node'].pid
         t0 = time.monotonic()
@@ -38,26 +41,29 @@ def bench_live(rate_hz: float, seconds: float, domain_id: int) -> dict[str, Any]
         def target() -> Any:
             phase = time.monotonic() - t0
             p = start + 0.05 * np.array([math.sin(phase), 1 - math.cos(phase), 0.0])
-            return pose_stamped((p, np.eye(3)), 'base_link', int(m.get_clock().now().nanoseconds))
+            sent.append(int(m.get_clock().now().nanoseconds))
+            return pose_stamped((p, np.eye(3)), 'base_link', sent[-1])
 
         m.stream(pub, target, 1.0)
+        sent.clear()
+        m.commands.clear()
         cpu0, wall0 = cpu_seconds(pid), time.monotonic()
         m.stream(pub, target, seconds)
         cpu = (cpu_seconds(pid) - cpu0) / (time.monotonic() - wall0)
-    bag = read_bag(path)
-    poses = np.array([r.log_time for r in bag.on('/target_pose')], dtype=np.int64)
-    cycles = np.array([r.log_time for r in bag.on('/fikm_node/status')], dtype=np.int64)
-    window = cycles[cycles > poses[0] + 1_000_000_000]
-    period = np.diff(window) * 1e-9
+        m.spin_for(0.1)
+    cycles = np.array(sorted(c[1] for c in m.commands), dtype=np.int64)
+    poses = np.array(sent, dtype=np.int64)
+    period = np.diff(cycles) * 1e-9
     jitter = np.abs(period - 1.0 / rate_hz) * 1e3
     nxt = np.searchsorted(cycles, poses, side='right')
     ok = nxt < len(cycles)
     latency = (cycles[nxt[ok]] - poses[ok]) * 1e-6
-    return {'rate_hz': rate_hz, 'achieved_hz': float(1.0 / np.mean(period)),
-            'rate_error_pct': float((1.0 / np.mean(period) - rate_hz) / rate_hz * 100),
+    achieved = float(1.0 / np.mean(period))
+    return {'rate_hz': rate_hz, 'achieved_hz': achieved,
+            'rate_error_pct': float((achieved - rate_hz) / rate_hz * 100),
             'jitter_p50_ms': float(np.percentile(jitter, 50)),
             'jitter_p99_ms': float(np.percentile(jitter, 99)),
             'jitter_max_ms': float(jitter.max()),
             'latency_p50_ms': float(np.percentile(latency, 50)),
             'latency_p99_ms': float(np.percentile(latency, 99)),
-            'cpu_pct_of_core': cpu * 100, 'cycles': int(len(window))}
+            'cpu_pct_of_core': cpu * 100, 'cycles': int(len(cycles))}

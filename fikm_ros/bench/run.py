@@ -40,13 +40,19 @@ def bench_rules() -> list[dict[str, Any]]:
 
 
 def bench_replay() -> dict[str, Any]:
-    """Return the replay speed of the golden 7-DOF line bag."""
+    """Return the replay speed of the golden 7-DOF line bag: the best of five replays.
+
+    The first replay in a process also loads the compiled kernels (about 0.25 s, reported
+    as ``first_seconds``); the speed is that of the ones after it.
+    """
     from fikm_ros.record.bag import read_bag
     from fikm_ros.record.replay import replay
     bag = read_bag(share_dir() / 'bags' / 'arm7_line_5s.mcap')
-    r = replay(bag)
+    first = replay(bag)
+    r = min((replay(bag) for _ in range(5)), key=lambda x: x.seconds)
     return {'bag': 'arm7_line_5s.mcap', 'cycles': r.cycles, 'seconds': r.seconds,
-            'cycles_per_s': r.cycles_per_s, 'matches': r.matches}
+            'first_seconds': first.seconds, 'cycles_per_s': r.cycles_per_s,
+            'matches': r.matches and first.matches}
 
 
 def run_bench(quick: bool, live: bool = True) -> dict[str, Any]:

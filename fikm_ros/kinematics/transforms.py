@@ -1,4 +1,6 @@
 """Transforms and rotations: 4x4 matrices [m], angles [rad], quaternions (x, y, z, w)."""
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -83,23 +85,20 @@ def quat_to_matrix(q: Array) -> Array:
 
 def matrix_to_quat(r: Array) -> Array:
     """Return the unit quaternion (x, y, z, w) of the 3x3 rotation r, with w >= 0."""
-    m = r
-    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = np.asarray(r, dtype=float).tolist()
+    tr = m00 + m11 + m22
     if tr > 0:
-        s = np.sqrt(tr + 1.0) * 2
-        q = np.array([(m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s,
-                      (m[1, 0] - m[0, 1]) / s, 0.25 * s])
-    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-        s = np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
-        q = np.array([0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s,
-                      (m[2, 1] - m[1, 2]) / s])
-    elif m[1, 1] > m[2, 2]:
-        s = np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
-        q = np.array([(m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s,
-                      (m[0, 2] - m[2, 0]) / s])
+        s = math.sqrt(tr + 1.0) * 2
+        q = [(m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s, 0.25 * s]
+    elif m00 > m11 and m00 > m22:
+        s = math.sqrt(1.0 + m00 - m11 - m22) * 2
+        q = [0.25 * s, (m01 + m10) / s, (m02 + m20) / s, (m21 - m12) / s]
+    elif m11 > m22:
+        s = math.sqrt(1.0 + m11 - m00 - m22) * 2
+        q = [(m01 + m10) / s, 0.25 * s, (m12 + m21) / s, (m02 - m20) / s]
     else:
-        s = np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
-        q = np.array([(m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s,
-                      (m[1, 0] - m[0, 1]) / s])
-    q = q / np.linalg.norm(q)
-    return q if q[3] >= 0 else -q
+        s = math.sqrt(1.0 + m22 - m00 - m11) * 2
+        q = [(m02 + m20) / s, (m12 + m21) / s, 0.25 * s, (m10 - m01) / s]
+    norm = math.sqrt(sum(v * v for v in q))
+    sign = 1.0 if q[3] >= 0 else -1.0
+    return np.array([sign * v / norm for v in q])

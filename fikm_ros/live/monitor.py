@@ -28,9 +28,16 @@ class Monitor(Node):
         self.create_subscription(JointState, 'joint_commands', self._on_command, 100)
         self.state_subscription = self.create_subscription(JointState, 'joint_states',
                                                            self._on_state, 100)
-        self.create_subscription(PoseStamped, f'{node}/ee_pose', self._on_ee, 100)
-        self.create_subscription(PoseStamped, f'{node}/target', self._on_target, 100)
-        self.create_subscription(DiagnosticStatus, f'{node}/status', self._on_status, 100)
+        self.others = [
+            self.create_subscription(PoseStamped, f'{node}/ee_pose', self._on_ee, 100),
+            self.create_subscription(PoseStamped, f'{node}/target', self._on_target, 100),
+            self.create_subscription(DiagnosticStatus, f'{node}/status', self._on_status, 100)]
+
+    def only_commands(self) -> None:
+        """Stop listening to everything but joint_commands (a lighter load, for the benchmark)."""
+        for sub in [self.state_subscription, *self.others]:
+            self.destroy_subscription(sub)
+        self.others = []
 
     def _now(self) -> int:
         return int(self.get_clock().now().nanoseconds)

@@ -1,5 +1,6 @@
 """Messages <-> the core's plain values: the only place that knows both."""
 from collections.abc import Callable
+import math
 from typing import Any
 
 from builtin_interfaces.msg import Time
@@ -11,8 +12,12 @@ from std_msgs.msg import Float64MultiArray
 
 from fikm_ros.kinematics.fk import Pose
 from fikm_ros.kinematics.transforms import Array, matrix_to_quat
+from fikm_ros.record.plain import Kinds
 from fikm_ros.teleop.inputs import Event, JointStateIn, JoyIn, PoseIn, TwistIn
 from fikm_ros.teleop.session import CycleOutput
+
+#: The ROS message classes the builders below make by default (replay passes plain.PLAIN).
+ROS = Kinds(Time, JointState, PoseStamped, Float64MultiArray)
 
 
 def stamp_ns(stamp: Time) -> int:
@@ -20,9 +25,9 @@ def stamp_ns(stamp: Time) -> int:
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
-def to_stamp(ns: int) -> Time:
+def to_stamp(ns: int, kinds: Kinds = ROS) -> Time:
     """Return integer nanoseconds as a builtin_interfaces/Time."""
-    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+    return kinds.Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
 def joint_state_in(msg: JointState, ns: int) -> JointStateIn:
@@ -59,21 +64,22 @@ INPUT_EVENTS: dict[str, Callable[[Any, int], Event]] = {
 
 
 def joint_state(names: list[str], positions: Array, velocities: Array | None,
-                ns: int) -> JointState:
+                ns: int, kinds: Kinds = ROS) -> JointState:
     """Return a JointState stamped ns."""
-    msg = JointState()
-    msg.header.stamp = to_stamp(ns)
+    msg = kinds.JointState()
+    msg.header.stamp = to_stamp(ns, kinds)
     msg.name = list(names)
     msg.position = [float(v) for v in positions]
     msg.velocity = [] if velocities is None else [float(v) for v in velocities]
     return msg
 
 
-def pose_stamped(pose: Pose | tuple[Array, Array], frame: str, ns: int) -> PoseStamped:
+def pose_stamped(pose: Pose | tuple[Array, Array], frame: str, ns: int,
+                 kinds: Kinds = ROS) -> PoseStamped:
     """Return a pose (position (3,), rotation (3, 3)) as a PoseStamped."""
     position, rotation = pose
-    msg = PoseStamped()
-    msg.header.stamp = to_stamp(ns)
+    msg = kinds.PoseStamped()
+    msg.header.stamp = to_stamp(ns, kinds)
     msg.header.frame_id = frame
     msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = (float(v) for v in position)
     q = matrix_to_quat(rotation)
@@ -108,22 +114,28 @@ def status_values(msg: DiagnosticStatus) -> dict[str, str]:
     return {kv.key: kv.value for kv in msg.values}
 
 
+def _finite(values: Array) -> bool:
+    """Whether every value is finite."""
+    return all(map(math.isfinite, values.tolist()))
+
+
 def cycle_messages(out: CycleOutput, joint_names: list[str], base_frame: str,
-                   commands_topic: bool, ns: int) -> dict[str, Any]:
+                   commands_topic: bool, ns: int, kinds: Kinds = ROS) -> dict[str, Any]:
     """Return one cycle's messages by role, as fikm_node publishes them and replay rebuilds them.
 
     Roles: joint_commands, commands_topic, ee_pose, target. No command is built from a
-    non-finite value (the core never gives one).
+    non-finite value (the core never gives one). kinds: ROS messages, or replay's plain ones.
     """
     msgs: dict[str, Any] = {}
-    if out.command is not None and out.velocity is not None and np.all(
-            np.isfinite(out.command)) and np.all(np.isfinite(out.velocity)):
-        msgs['joint_commands'] = joint_state(joint_names, out.command, out.velocity, ns)
+    if out.command is not None and out.velocity is not None and _finite(out.command) \
+            and _finite(out.velocity):
+        msgs['joint_commands'] = joint_state(joint_names, out.command, out.velocity, ns, kinds)
         if commands_topic:
-            msgs['commands_topic'] = Float64MultiArray(data=[float(v) for v in out.command])
+            msgs['commands_topic'] = kinds.Float64MultiArray(
+                data=[float(v) for v in out.command])
     if out.ee_pose is not None:
-        msgs['ee_pose'] = pose_stamped(out.ee_pose, base_frame, ns)
-    if out.target is not None and np.isfinite(out.error_m):  # a cycle that stepped
+        msgs['ee_pose'] = pose_stamped(out.ee_pose, base_frame, ns, kinds)
+    if out.target is not None and math.isfinite(out.error_m):  # a cycle that stepped
         rotation = out.target.rotation if out.target.rotation is not None else np.eye(3)
-        msgs['target'] = pose_stamped((out.target.position, rotation), base_frame, ns)
+        msgs['target'] = pose_stamped((out.target.position, rotation), base_frame, ns, kinds)
     return msgs

@@ -11,6 +11,7 @@ from mcap.stream_reader import StreamReader
 from rclpy.serialization import deserialize_message
 
 from fikm_ros.errors import FikmError
+from fikm_ros.record import plain
 from fikm_ros.record.recorder import METADATA_NAME
 
 MAGIC = b'\x89MCAP0\r\n'
@@ -124,3 +125,17 @@ def message_type(schema: str) -> Any:
 def decode(raw: Raw) -> Any:
     """Return the ROS message of a stored one."""
     return deserialize_message(raw.data, message_type(raw.schema))
+
+
+def decode_plain(raw: Raw) -> Any:
+    """Return a stored message as a :mod:`~fikm_ros.record.plain` object, else as ROS's.
+
+    Raises:
+        BagError: the data is not a message of its type.
+
+    """
+    try:
+        msg = plain.read(raw.schema, raw.data)
+    except ValueError as exc:
+        raise BagError(f'{raw.topic} at {raw.log_time} ns: {exc}') from None
+    return decode(raw) if msg is None else msg

@@ -15,8 +15,9 @@ from typing import Any
 from fikm_ros.fuzzy.robot_rules import rulebases_for
 from fikm_ros.nodes import convert
 from fikm_ros.nodes.params import coerce, default_parameters, load_chain, teleop_config
-from fikm_ros.record.bag import Bag, BagError, Raw, decode
+from fikm_ros.record.bag import Bag, BagError, Raw, decode, decode_plain
 from fikm_ros.record.context import INPUT_ROLES
+from fikm_ros.record.plain import PLAIN
 from fikm_ros.record.recorder import Recorder
 from fikm_ros.teleop.inputs import Event, PauseIn, ResetIn
 from fikm_ros.teleop.session import Teleop
@@ -79,9 +80,13 @@ def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
         if role in EXACT:
             recorded[(raw.log_time, role)] = raw
     writer = None
+    # Without an output bag, messages are read and rebuilt as plain objects (fast); an output
+    # bag needs ROS messages to write.
+    read, kinds = decode_plain, PLAIN
     if output is not None:
         meta = dict(bag.run, source='fikm replay')
         writer = Recorder(output, meta)
+        read, kinds = decode, convert.ROS
     cycles = compared = mismatches = 0
     first = ''
     done: set[int] = set()
@@ -90,7 +95,7 @@ def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
     for raw in sorted(bag.messages, key=lambda m: m.sequence):
         role = role_of.get(raw.topic, '')
         if role in INPUT_ROLES:
-            msg = decode(raw)
+            msg = read(raw)
             teleop.handle(_event(role, msg, raw.log_time))
             if writer is not None:
                 writer.write(raw.topic, msg, raw.log_time)
@@ -100,8 +105,9 @@ def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
             cycles += 1
             msgs = convert.cycle_messages(out, teleop.chain.joint_names,
                                           teleop.chain.base_frame,
-                                          bool(params['commands_topic']), raw.log_time)
-            msgs['status'] = convert.status(out, 'fikm replay', teleop.chain.name, 0.0)
+                                          bool(params['commands_topic']), raw.log_time, kinds)
+            if writer is not None:
+                msgs['status'] = convert.status(out, 'fikm replay', teleop.chain.name, 0.0)
             for out_role, msg in msgs.items():
                 if writer is not None:
                     writer.write(topics[out_role], msg, raw.log_time)
@@ -110,7 +116,7 @@ def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
                 want = recorded.get((raw.log_time, out_role))
                 produced.add((raw.log_time, out_role))
                 compared += 1
-                if want is None or decode(want) != msg:
+                if want is None or read(want) != msg:
                     mismatches += 1
                     first = first or (f'cycle {cycles} at {raw.log_time} ns: {out_role} '
                                       f'{"not recorded" if want is None else "differs"}')

@@ -4,6 +4,7 @@ The node turns each received message into one of these events; a recording holds
 messages, so replaying it rebuilds the same events. Times are seconds on the node's clock,
 always derived from integer nanoseconds as ``ns * 1e-9`` so that a replay gets the same floats.
 """
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -68,9 +69,9 @@ Event = JointStateIn | PoseIn | TwistIn | JoyIn | PauseIn | ResetIn
 def check_finite(what: str, values: tuple[float, ...] | Array) -> Array:
     """Return values as an array; raise InputError naming what if any is NaN or infinite."""
     a = np.asarray(values, dtype=float)
-    if not np.all(np.isfinite(a)):
-        bad = [i for i, v in enumerate(a.ravel()) if not np.isfinite(v)]
-        raise InputError(f'{what} has a non-finite value at index {bad[0]}: {a.ravel()[bad[0]]}')
+    for i, v in enumerate(a.ravel().tolist()):
+        if not math.isfinite(v):
+            raise InputError(f'{what} has a non-finite value at index {i}: {v}')
     return a
 
 
@@ -83,7 +84,7 @@ def check_frame(what: str, frame: str, base_frame: str) -> None:
 def unit_quaternion(q: tuple[float, float, float, float]) -> Array:
     """Return q (x, y, z, w) normalised; raise InputError for a (near) zero quaternion."""
     a = check_finite('target_pose orientation', q)
-    norm = float(np.linalg.norm(a))
+    norm = math.sqrt(sum(v * v for v in a.tolist()))
     if norm < 1e-6:
         raise InputError('target_pose orientation is a zero quaternion')
     return a / norm
@@ -95,7 +96,7 @@ def check_joint_state(msg: JointStateIn) -> None:
         raise InputError(f'joint_states has {len(msg.names)} names but '
                          f'{len(msg.positions)} positions')
     for name, p in zip(msg.names, msg.positions):
-        if not np.isfinite(p):
+        if not math.isfinite(p):
             raise InputError(f'joint_states position of {name!r} is {p}')
 
 
