@@ -42,8 +42,8 @@ def bench_rules() -> list[dict[str, Any]]:
 def bench_replay() -> dict[str, Any]:
     """Return the replay speed of the golden 7-DOF line bag: the best of five replays.
 
-    The first replay in a process also loads the compiled kernels (about 0.25 s, reported
-    as ``first_seconds``); the speed is that of the ones after it.
+    The first replay in a process may also load the compiled kernels (about 0.25 s, in
+    ``first_seconds``); the speed is that of the five after it.
     """
     from fikm_ros.record.bag import read_bag
     from fikm_ros.record.replay import replay

@@ -51,8 +51,7 @@ def render(out: dict[str, Any]) -> str:
                      str(r['j_functions'])] for r in out['rules']]),
              f'\nReplay of {out["replay"]["bag"]}: {out["replay"]["cycles"]} cycles, '
              f'{out["replay"]["cycles_per_s"]:.0f} cycles/s (best of 5), '
-             f'{"exact" if out["replay"]["matches"] else "NOT exact"}; the first replay in a '
-             f'process, loading the kernels: {out["replay"]["first_seconds"]:.2f} s']
+             f'{"exact" if out["replay"]["matches"] else "NOT exact"}']
     if out['live']:
         parts += ['\nLive loop over DDS (fikm_node + sim_arm_node, target_pose at 50 Hz):',
                   table(['rate', 'achieved', 'jitter p50', 'p99', 'max [ms]',

@@ -60,7 +60,10 @@ def chain_pass(q: Array, pos: Array, rot: Array, axis: Array, z_axis: Array, pri
         r = _mul3(r, rot[j])
         for i in range(3):
             origins[j, i] = p[i]
-            axes[j, i] = r[i, 0] * axis[j, 0] + r[i, 1] * axis[j, 1] + r[i, 2] * axis[j, 2]
+            if z_axis[j]:  # the world axis is R's third column
+                axes[j, i] = r[i, 2]
+            else:
+                axes[j, i] = r[i, 0] * axis[j, 0] + r[i, 1] * axis[j, 1] + r[i, 2] * axis[j, 2]
         c, s = math.cos(q[j]), math.sin(q[j])
         if prismatic[j]:
             for i in range(3):

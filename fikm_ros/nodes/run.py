@@ -30,8 +30,8 @@ def parameter_help(name: str, summary: str, defaults: dict[str, Any]) -> str:
 def make_executor() -> Executor:
     """Return the executor the nodes spin: rclpy's single-threaded one.
 
-    ``FIKM_EXECUTOR=events`` selects rclpy's experimental EventsExecutor instead: about half
-    the CPU (fikm_node at 50 Hz: 14 % of a core instead of 28 % here), but its ``spin()``
+    ``FIKM_EXECUTOR=events`` selects rclpy's experimental EventsExecutor instead:
+    less CPU (fikm_node at 50 Hz: 6 % of a core instead of 9 to 10 % here), but its ``spin()``
     stalled in trials and once a node did not stop within 10 s of SIGINT, which cost the
     end of a recording. Recordings come first.
     """
