@@ -66,8 +66,7 @@ def test_average_error_grows_more_slowly_than_speed():
     assert e[1] / e[0] < 10 / 5 and e[2] / e[1] < 5 / 2
 
 
-@pytest.mark.parametrize('name', ['arm7_line_10s', 'arm7_line_5s', 'arm7_line_2s',
-                                  'arm7_curve', 'arm7_complex', 'planar2_curve'])
+@pytest.mark.parametrize('name', sorted(PAPER_LENGTHS))
 def test_feedforward_is_a_fifth_of_the_paper(name):
     """With feed-forward (beyond the paper) ē is at most a fifth of the paper's FIKM ē."""
     prep = prepare(name)

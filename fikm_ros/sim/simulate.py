@@ -61,9 +61,11 @@ def simulate(prepared: Prepared, config: ControllerConfig,
     """Run the scenario closed loop: each cycle the controller steps and the arm moves there.
 
     The desired point is sampled once per cycle (f_s = f_c, Eq. 31); with feed-forward on,
-    the target carries the motion to the next desired point as its velocity. The error of
-    cycle k is between desired point k and the end-effector where cycle k's command puts it:
-    the generated trajectory against the desired one, point by point (Sec. IV-B).
+    the target carries as its velocity its motion over the last cycle, (d_k - d_(k-1)) / dt,
+    zero at the first: what a teleoperation loop knows at cycle k (no look-ahead), and the
+    motion the error of cycle k contains. The error of cycle k is between desired point k
+    and the end-effector where cycle k's command puts it: the generated trajectory against
+    the desired one, point by point (Sec. IV-B).
     """
     sc, chain = prepared.scenario, prepared.chain
     config = replace(config, rate_hz=sc.rate_hz, task=chain.task)
@@ -82,8 +84,7 @@ def simulate(prepared: Prepared, config: ControllerConfig,
     gains = np.empty(n_cycles)
     states: list[str] = []
     for k in range(n_cycles):
-        nxt = sc.desired(t[k] + dt)
-        velocity = (nxt - desired[k])[rows] / dt
+        velocity = (desired[k] - desired[k - 1])[rows] / dt if k else np.zeros(len(rows))
         result = controller.step(q, Target(desired[k], None, velocity))
         actual[k] = kin.fk(result.command).position
         qs[k] = q
