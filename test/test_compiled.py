@@ -1,0 +1,48 @@
+"""The compiled step is the Python source, compiled: same results, fused or composed."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+from fikm_ros.controller import Controller, ControllerConfig, Target
+from fikm_ros.robots import load_robot
+from fikm_ros.sim.simulate import simulate_named
+
+CASES = ('arm7_curve', 'planar4_step', 'planar2_curve')
+NODE_LIKE = ControllerConfig(feedforward=True, max_error=0.1, stall_cycles=25)
+RUN = f"""
+import json
+from fikm_ros.controller import ControllerConfig
+from fikm_ros.sim.simulate import simulate_named
+config = ControllerConfig(feedforward=True, max_error=0.1, stall_cycles=25)
+print(json.dumps({{n: simulate_named(n, config).command.tolist() for n in {CASES!r}}}))
+"""
+
+
+def test_uncompiled_source_gives_the_same_commands_bit_for_bit():
+    """NUMBA_DISABLE_JIT=1 runs the kernels as Python: the commands are identical."""
+    env = dict(os.environ, NUMBA_DISABLE_JIT='1')
+    done = subprocess.run([sys.executable, '-c', RUN], env=env, capture_output=True, text=True,
+                          timeout=300, check=True)
+    plain = json.loads(done.stdout)
+    for name in CASES:
+        assert simulate_named(name, NODE_LIKE).command.tolist() == plain[name], name
+
+
+def test_fused_fikm_cycle_equals_the_composed_step():
+    """The one-call closed-form path gives what gain, mapping and limits give one by one."""
+    chain = load_robot('arm_7dof')
+    fused = Controller(chain, NODE_LIKE)
+    composed = Controller(chain, NODE_LIKE)
+    composed._closed_form = False  # the path the rule-based methods and baselines take
+    rng = np.random.default_rng(3)
+    q_a = q_b = chain.home + 0.2
+    for k in range(200):
+        goal = np.array([0.3, -0.5, 0.5]) + 0.1 * np.sin(0.05 * k + np.arange(3))
+        target = Target(goal, None, rng.normal(0.0, 0.1, 3))
+        a, b = fused.step(q_a, target), composed.step(q_b, target)
+        assert a.command.tolist() == b.command.tolist() and a.state == b.state
+        assert (a.gain, a.oscillating) == (b.gain, b.oscillating)
+        q_a, q_b = a.command, b.command
