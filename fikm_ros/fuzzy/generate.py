@@ -7,7 +7,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fikm_ros.compiled import kernel
-from fikm_ros.fuzzy.membership import memberships
+from fikm_ros.fuzzy.membership import infer, memberships
 from fikm_ros.fuzzy.rulebase import RuleBase
 from fikm_ros.kinematics.transforms import Array
 
@@ -105,7 +105,7 @@ def generate(kind: str, j_max: float, config: GenerationConfig = GenerationConfi
     while True:
         w = _odd(_sweep(dr_m, j_m, w, data.out, config.c_w))
         iterations += 1
-        err = _predict(dr_m, j_m, w) - data.out
+        err = infer(w, dr_m, j_m) - data.out  # Eq. 14-15 at every row
         e_inf = float(np.mean(np.abs(err)))  # Eq. 17
         if e_inf < config.e_max or iterations >= config.max_iterations:
             break
@@ -127,13 +127,6 @@ def generate(kind: str, j_max: float, config: GenerationConfig = GenerationConfi
 
 
 Memberships = tuple[NDArray[np.intp], Array]  # (k, t) of membership.memberships
-
-
-def _predict(dr_m: Memberships, j_m: Memberships, w: Array) -> Array:
-    """Return the model output (Eq. 14-15) at every row of the table, as RuleBase.evaluate."""
-    (kq, tq), (kr, tr) = dr_m, j_m
-    return ((1 - tq) * ((1 - tr) * w[kq, kr] + tr * w[kq, kr + 1])
-            + tq * ((1 - tr) * w[kq + 1, kr] + tr * w[kq + 1, kr + 1]))
 
 
 def _sweep(dr_m: Memberships, j_m: Memberships, w: Array, out: Array, c_w: float) -> Array:

@@ -36,3 +36,14 @@ def membership_matrix(breakpoints: Array, x: Array) -> Array:
     out[rows, k] = 1.0 - t
     out[rows, k + 1] += t
     return out
+
+
+def infer(w: Array, dr_m: tuple[NDArray[np.intp], Array],
+          j_m: tuple[NDArray[np.intp], Array]) -> Array:
+    """Eq. 14-15: Σ_k μ_k w_k over the four rules around each input, from both memberships.
+
+    w (N_dr, N_J) holds the consequents; dr_m and j_m are :func:`memberships` of the inputs.
+    """
+    (kq, tq), (kr, tr) = dr_m, j_m
+    return ((1 - tq) * ((1 - tr) * w[kq, kr] + tr * w[kq, kr + 1])
+            + tq * ((1 - tr) * w[kq + 1, kr] + tr * w[kq + 1, kr + 1]))

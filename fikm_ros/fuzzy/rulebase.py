@@ -7,7 +7,7 @@ import numpy as np
 import yaml
 
 from fikm_ros.errors import ConfigError
-from fikm_ros.fuzzy.membership import memberships
+from fikm_ros.fuzzy.membership import infer, memberships
 from fikm_ros.kinematics.transforms import Array
 
 
@@ -54,11 +54,8 @@ class RuleBase:
         jac = np.asarray(jac, dtype=float)
         dr_range = float(self.dr_breaks[-1])
         s = np.maximum(np.abs(dr) / dr_range, 1.0)
-        kq, tq = memberships(self.dr_breaks, (dr / s).ravel())
-        kr, tr = memberships(self.j_breaks, jac.ravel())
-        w = self.w
-        out = ((1 - tq) * ((1 - tr) * w[kq, kr] + tr * w[kq, kr + 1])
-               + tq * ((1 - tr) * w[kq + 1, kr] + tr * w[kq + 1, kr + 1]))
+        out = infer(self.w, memberships(self.dr_breaks, (dr / s).ravel()),
+                    memberships(self.j_breaks, jac.ravel()))
         return (out * s.ravel()).reshape(dr.shape)
 
     def scaled(self, factor: float) -> 'RuleBase':

@@ -2,10 +2,11 @@
 
 rclpy gives every publisher and subscription two default event handlers (incompatible QoS,
 incompatible type), and its executor adds each to the wait set on every wake, in Python: at
-fikm_node's 200 wakes a second (50 Hz cycle, 100 Hz joint states, 50 Hz targets) those 18
-handlers cost more CPU than the whole control cycle. So outputs carry none (a subscriber
-with an incompatible QoS or type warns on its own side), and inputs keep only the one that
-explains silence on our side: a publisher offering an incompatible QoS.
+fikm_node's 200 wakes a second (50 Hz cycle, 100 Hz joint states, 50 Hz targets) its 18
+handlers cost more CPU than the whole control cycle. So outputs carry none (a subscriber with
+an incompatible QoS or type warns on its own side); inputs an executor runs (sim_arm_node's)
+keep only the one that explains silence on our side, a publisher offering an incompatible
+QoS; and fikm_node's inputs are not waited on at all (:class:`PolledInputs`).
 """
 from typing import Any
 
