@@ -120,11 +120,13 @@ def _finite(values: Array) -> bool:
 
 
 def cycle_messages(out: CycleOutput, joint_names: list[str], base_frame: str,
-                   commands_topic: bool, ns: int, kinds: Kinds = ROS) -> dict[str, Any]:
+                   commands_topic: bool, ns: int, kinds: Kinds = ROS,
+                   views: bool = True) -> dict[str, Any]:
     """Return one cycle's messages by role, as fikm_node publishes them and replay rebuilds them.
 
-    Roles: joint_commands, commands_topic, ee_pose, target. No command is built from a
-    non-finite value (the core never gives one). kinds: ROS messages, or replay's plain ones.
+    Roles: joint_commands, commands_topic, and (with ``views``) ee_pose and target. No command
+    is built from a non-finite value (the core never gives one). kinds: ROS messages, or
+    replay's plain ones.
     """
     msgs: dict[str, Any] = {}
     if out.command is not None and out.velocity is not None and _finite(out.command) \
@@ -133,6 +135,8 @@ def cycle_messages(out: CycleOutput, joint_names: list[str], base_frame: str,
         if commands_topic:
             msgs['commands_topic'] = kinds.Float64MultiArray(
                 data=[float(v) for v in out.command])
+    if not views:
+        return msgs
     if out.ee_pose is not None:
         msgs['ee_pose'] = pose_stamped(out.ee_pose, base_frame, ns, kinds)
     if out.target is not None and math.isfinite(out.error_m):  # a cycle that stepped

@@ -70,10 +70,14 @@ class PolledInputs(CallbackGroup):
     def take(self) -> list[tuple[int, Subscription, Any]]:
         """Return every message waiting on the subscriptions, as (received ns, sub, msg).
 
-        Sorted by the middleware's receive time (stable, so one topic keeps its order).
+        msg is what the subscription takes: its CDR bytes for a ``raw`` one. Sorted by the
+        middleware's receive time (stable, so one topic keeps its order). A subscription
+        with no publisher is skipped: a take costs tens of microseconds even when empty.
         """
         out = []
         for sub in self.subscriptions:
+            if sub.get_publisher_count() == 0:
+                continue
             while True:
                 with sub.handle:
                     taken = sub.handle.take_message(sub.msg_type, sub.raw)
@@ -83,3 +87,24 @@ class PolledInputs(CallbackGroup):
                 out.append((int(info['received_timestamp']), sub, msg))
         out.sort(key=lambda item: item[0])
         return out
+
+
+class Matched:
+    """A publisher's matched event: how many subscriptions its DDS writer is matched with.
+
+    ``get_subscription_count()`` reads the ROS graph, which can know of a subscription
+    before the writer has matched its reader; what is published in between is lost. This
+    count comes from the writer itself (the executor must spin for it to update).
+    """
+
+    def __init__(self) -> None:
+        """Start at zero."""
+        self.count = 0
+
+    def __call__(self, info: Any) -> None:
+        """Take the matched status of an event."""
+        self.count = int(info.current_count)
+
+    def callbacks(self) -> PublisherEventCallbacks:
+        """Return the publisher event callbacks that keep this count."""
+        return PublisherEventCallbacks(matched=self, use_default_callbacks=False)

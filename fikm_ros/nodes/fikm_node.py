@@ -1,8 +1,9 @@
 """fikm_node: FIKM teleoperation IK at rate_hz over ROS 2, a thin shell over Teleop.
 
-Subscribes target_pose, target_twist, joy and joint_states; publishes joint_commands,
-~/ee_pose and ~/status every cycle; serves ~/pause and ~/reset. All decisions are the core's
-(:class:`fikm_ros.teleop.session.Teleop`); this file only translates messages.
+Subscribes target_pose, target_twist, joy and joint_states (taken by the cycle); publishes
+joint_commands every cycle, and ~/ee_pose, ~/target and ~/status to their listeners; serves
+~/pause and ~/reset. All decisions are the core's (:class:`fikm_ros.teleop.session.Teleop`);
+this file only translates messages.
 """
 import sys
 import time
@@ -15,6 +16,7 @@ from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
+from rclpy.serialization import serialize_message
 from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState, Joy
 from std_msgs.msg import Bool, Empty, Float64MultiArray
@@ -26,8 +28,9 @@ from fikm_ros.nodes import convert
 from fikm_ros.nodes.events import PolledInputs, output_events
 from fikm_ros.nodes.params import coerce, default_parameters, load_chain, teleop_config
 from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
+from fikm_ros.record import plain
 from fikm_ros.record.context import run_metadata
-from fikm_ros.record.recorder import Recorder, resolve_path
+from fikm_ros.record.recorder import Recorder, resolve_path, schema_name
 from fikm_ros.teleop.inputs import Event, PauseIn, ResetIn
 from fikm_ros.teleop.session import CycleOutput, Teleop
 
@@ -64,6 +67,7 @@ class FikmNode(Node):
             self.get_logger().info(f'rule bases ready in {time.perf_counter() - started:.2f} s')
         self.teleop = Teleop(self.chain, self.config, rulebases)
         self.teleop.controller.warm_up()
+        self._sim_time = bool(self.get_parameter('use_sim_time').value)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.recorder: Recorder | None = None
         self.recording = 'off'
@@ -89,13 +93,15 @@ class FikmNode(Node):
         # The inputs are taken at the start of each cycle, not by the executor (PolledInputs).
         self.inputs = PolledInputs()
         self._input_role: dict[Subscription, str] = {}
+        self._input_schema: dict[Subscription, str] = {}
         for kind, role in ((PoseStamped, 'target_pose'), (TwistStamped, 'target_twist'),
                            (Joy, 'joy'), (JointState, 'joint_states')):
             sub = self.create_subscription(kind, role, _taken_by_the_cycle, INPUT_DEPTH,
                                            callback_group=self.inputs,
-                                           event_callbacks=self.inputs.events())
+                                           event_callbacks=self.inputs.events(), raw=True)
             self.inputs.subscriptions.append(sub)
             self._input_role[sub] = role
+            self._input_schema[sub] = schema_name(kind())
         self.create_service(SetBool, '~/pause', self._on_pause)
         self.create_service(Trigger, '~/reset', self._on_reset)
         self._names = self._topics()
@@ -153,6 +159,10 @@ class FikmNode(Node):
     def _take(self, topic: str, msg: Any, event: Event, ns: int) -> None:
         """Record an input and hand it to the loop; log a rejection (at most once a second)."""
         self._record(topic, msg, ns)
+        self._handle(event)
+
+    def _handle(self, event: Event) -> None:
+        """Hand an event to the loop; log a rejection (at most once a second)."""
         why = self.teleop.handle(event)
         if why is not None and time.monotonic() - self._last_rejection > 1.0:
             self._last_rejection = time.monotonic()
@@ -164,11 +174,16 @@ class FikmNode(Node):
         Each is stamped with its receive time (the middleware's, on the system clock; the
         node clock's now under simulated time), as it would have been in its own callback.
         """
-        sim_time = bool(self.get_parameter('use_sim_time').value)
-        for received, sub, msg in self.inputs.take():
-            ns = self._now_ns() if sim_time or received <= 0 else received
-            role = self._input_role[sub]
-            self._take(role, msg, convert.INPUT_EVENTS[role](msg, ns), ns)
+        for received, sub, data in self.inputs.take():
+            ns = self._now_ns() if self._sim_time or received <= 0 else received
+            role, schema = self._input_role[sub], self._input_schema[sub]
+            self._record_cdr(role, schema, data, ns)
+            try:  # the CDR as it arrived, read into plain objects (rclpy's cost ~0.1 ms each)
+                msg = plain.read(schema, data)
+            except ValueError as exc:  # not from a conforming middleware
+                self.get_logger().error(f'{role}: unreadable message dropped: {exc}')
+                continue
+            self._handle(convert.INPUT_EVENTS[role](msg, ns))
 
     def _on_pause(self, request: SetBool.Request, response: SetBool.Response) -> Any:
         ns = self._now_ns()
@@ -206,20 +221,30 @@ class FikmNode(Node):
         self._publish(out, ns, cycle_us)
 
     def _publish(self, out: CycleOutput, ns: int, cycle_us: float) -> None:
-        """Publish one cycle's command (if any), end-effector pose, target and status."""
+        """Publish one cycle's command (if any), end-effector pose, target and status.
+
+        The command always goes out. ~/ee_pose, ~/target and ~/status are built and published
+        only while something subscribes to them or the run is recorded: a publication costs
+        about 0.1 ms here, as much as the control step.
+        """
+        recording = self.recorder is not None
+        views = recording or self.pub_ee.get_subscription_count() > 0 \
+            or self.pub_target.get_subscription_count() > 0
         msgs = convert.cycle_messages(out, self.chain.joint_names, self.chain.base_frame,
-                                      self.pub_array is not None, ns)
+                                      self.pub_array is not None, ns, views=views)
         if out.command is not None and 'joint_commands' not in msgs:
             self.get_logger().error('non-finite command withheld')  # the core never does this
         for role, msg in msgs.items():
             publisher = self.publishers_by_role[role]
-            if publisher is not None:
+            if publisher is not None and (role in ('joint_commands', 'commands_topic')
+                                          or publisher.get_subscription_count() > 0):
                 publisher.publish(msg)
             self._record(role, msg, ns)
-        status = convert.status(out, self.get_fully_qualified_name(), self.chain.name, cycle_us,
-                                {'recording': self.recording})
-        self.pub_status.publish(status)
-        self._record('status', status, ns)
+        if recording or self.pub_status.get_subscription_count() > 0:
+            status = convert.status(out, self.get_fully_qualified_name(), self.chain.name,
+                                    cycle_us, {'recording': self.recording})
+            self.pub_status.publish(status)
+            self._record('status', status, ns)
         if out.state != self._last_state:
             if out.level == 0:
                 self.get_logger().info(f'{out.state}: {out.detail}')
@@ -229,10 +254,15 @@ class FikmNode(Node):
 
     def _record(self, topic: str, msg: Any, ns: int) -> None:
         """Write msg under topic's resolved name; a write error stops only the recording."""
+        if self.recorder is not None:
+            self._record_cdr(topic, schema_name(msg), serialize_message(msg), ns)
+
+    def _record_cdr(self, topic: str, schema: str, data: bytes, ns: int) -> None:
+        """Write CDR data of type schema under topic's resolved name (see :meth:`_record`)."""
         if self.recorder is None:
             return
         try:
-            self.recorder.write(self._names[topic], msg, ns)
+            self.recorder.write_cdr(self._names[topic], schema, data, ns)
         except OSError as exc:
             self._recording_failed(f'writing {self.recorder.path}: {exc.strerror or exc}')
 

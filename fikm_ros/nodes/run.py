@@ -1,12 +1,14 @@
 """``main()`` the Jazzy way, shared by the executables: --help, spin, clean shutdown."""
 from collections.abc import Callable
 import os
+import signal
 import sys
 from typing import Any
 
 import rclpy
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from rclpy.utilities import remove_ros_args
 
@@ -59,13 +61,24 @@ def _spin(node: Node, executor: Executor) -> None:
             raise  # a callback failed while running; after a shutdown signal, it is moot
 
 
+def _stop(signum: int, frame: object) -> None:
+    """SIGINT or SIGTERM: shut rclpy down, so that the spin ends and the node closes."""
+    rclpy.try_shutdown()
+
+
 def spin_node(name: str, factory: Callable[[], Node], argv: list[str] | None = None) -> int:
     """Create the node and spin it until Ctrl-C or SIGTERM; a FikmError is one line, exit 1.
 
     The node's ``close()`` (if any) runs before it is destroyed, so recordings are finished
-    and the arm is left holding.
+    and the arm is left holding. The signals only shut rclpy down (:func:`_stop`) instead of
+    rclpy's handlers, which chain to Python's KeyboardInterrupt: raised at any point of a
+    callback, that could stop the recorder half way through a write (a message counted in
+    the file's statistics but not in its index, seen once in about twenty runs).
     """
-    rclpy.init(args=argv if argv is not None else sys.argv)
+    rclpy.init(args=argv if argv is not None else sys.argv,
+               signal_handler_options=SignalHandlerOptions.NO)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, _stop)
     node = None
     code = 0
     try:
@@ -74,8 +87,11 @@ def spin_node(name: str, factory: Callable[[], Node], argv: list[str] | None = N
     except FikmError as exc:
         print(f'{name}: error: {exc}', file=sys.stderr)
         code = 1
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except ExternalShutdownException:
         pass
+    except Exception:
+        if rclpy.ok():
+            raise  # a callback failed while running; after a shutdown signal, it is moot
     finally:
         if node is not None:
             close = getattr(node, 'close', None)

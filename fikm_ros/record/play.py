@@ -5,10 +5,15 @@ import rclpy
 from rclpy.node import Node
 
 from fikm_ros.nodes.convert import stamp_ns, to_stamp
+from fikm_ros.nodes.events import Matched
 from fikm_ros.record.bag import Bag, BagError, decode
 from fikm_ros.record.runs import topic
 
 DEFAULT_ROLES = ('target_pose', 'target_twist', 'joy')
+#: Playing starts no earlier than this after the node is created [s]: Fast DDS announces a
+#: new participant a few times at once, then every 3 s, so a subscriber that missed the
+#: first announcements matches the player up to about 3 s late.
+DISCOVERY_S = 3.5
 
 
 def play(bag: Bag, topics: list[str] | None = None, rate: float = 1.0,
@@ -16,8 +21,9 @@ def play(bag: Bag, topics: list[str] | None = None, rate: float = 1.0,
     """Publish the bag's messages on topics (default: the operator inputs); return how many.
 
     With ``restamp`` the header stamps are shifted by the same offset as the clock, so that
-    a node judging staleness by stamp sees them as fresh. Playing starts when every topic
-    has a subscriber, or after ``wait_s``.
+    a node judging staleness by stamp sees them as fresh. Playing starts 1 s after every
+    topic's writer has matched a subscriber (DDS level, :class:`Matched`), or after ``wait_s``,
+    and not before :data:`DISCOVERY_S`.
     """
     if not rate > 0:
         raise BagError(f'--rate {rate} must be > 0')
@@ -26,19 +32,23 @@ def play(bag: Bag, topics: list[str] | None = None, rate: float = 1.0,
     if not msgs:
         raise BagError(f'{bag.path}: none of {names} in the bag (has {sorted(bag.topics())})')
     node = Node('fikm_play')
+    started = time.monotonic()
     try:
-        pubs = {name: node.create_publisher(type(decode(next(m for m in msgs
-                                                             if m.topic == name))), name, 10)
-                for name in {m.topic for m in msgs}}
+        matched = {name: Matched() for name in {m.topic for m in msgs}}
+        pubs = {name: node.create_publisher(
+                    type(decode(next(m for m in msgs if m.topic == name))), name, 10,
+                    event_callbacks=count.callbacks())
+                for name, count in matched.items()}
         deadline = time.monotonic() + wait_s  # DDS discovery can take a few seconds
-        while time.monotonic() < deadline and any(
-                p.get_subscription_count() == 0 for p in pubs.values()):
+        while time.monotonic() < deadline and any(c.count == 0 for c in matched.values()):
             rclpy.spin_once(node, timeout_sec=0.05)
-        if any(p.get_subscription_count() == 0 for p in pubs.values()):
-            missing = [n for n, p in pubs.items() if p.get_subscription_count() == 0]
-            node.get_logger().warning(f'no subscriber on {missing} after {wait_s:g} s; '
+        missing = [name for name, c in matched.items() if c.count == 0]
+        if missing:
+            node.get_logger().warning(f'no subscriber matched on {missing} after {wait_s:g} s; '
                                       'publishing anyway')
-        time.sleep(1.0)  # and for the subscriber to match the publisher in turn
+        # The subscriber matches the publisher in turn, in about the same time or, when it
+        # missed this participant's first announcements, at the next one (every 3 s here).
+        time.sleep(max(1.0, DISCOVERY_S - (time.monotonic() - started)))
         t0_log, t0_wall = msgs[0].log_time, time.monotonic()
         offset = int(node.get_clock().now().nanoseconds) - t0_log
         for m in msgs:

@@ -80,10 +80,9 @@ class Recorder:
         self.count = 0
         self.closed = False
 
-    def _channel(self, topic: str, msg: Any) -> int:
-        """Return the channel id of topic, registering it (and its schema) on first use."""
+    def _channel(self, topic: str, name: str) -> int:
+        """Return the channel id of topic (schema name ``pkg/msg/Type``), registered once."""
         if topic not in self._channels:
-            name = schema_name(msg)
             if name not in self._schemas:
                 self._schemas[name] = self._writer.register_schema(
                     name=name, encoding='ros2msg', data=full_text(name).encode())
@@ -93,12 +92,17 @@ class Recorder:
         return self._channels[topic]
 
     def write(self, topic: str, msg: Any, log_time_ns: int) -> None:
-        """Write msg on topic; sequence numbers give the order of writing."""
+        """Write the ROS message msg on topic; sequence numbers give the order of writing."""
+        if not self.closed:
+            self.write_cdr(topic, schema_name(msg), serialize_message(msg), log_time_ns)
+
+    def write_cdr(self, topic: str, schema: str, data: bytes, log_time_ns: int) -> None:
+        """Write a message already in CDR (as it arrived) of type schema on topic."""
         if self.closed:
             return
-        channel = self._channel(topic, msg)
+        channel = self._channel(topic, schema)
         self._sequence += 1
-        self._writer.add_message(channel, log_time=log_time_ns, data=serialize_message(msg),
+        self._writer.add_message(channel, log_time=log_time_ns, data=data,
                                  publish_time=log_time_ns, sequence=self._sequence)
         self.count += 1
         if self._last_flush is None:
