@@ -127,15 +127,20 @@ def cap_error(dr: Array, max_error: float) -> Array:
 
 @kernel
 def position_error(q: Array, goal: Array, pos: Array, rot: Array, axis: Array, z_axis: Array,
-                   prismatic: Array, tip_pos: Array, tip_rot: Array,
-                   m: int) -> tuple[Array, Array, Array, Array, float]:
-    """Return the tip position, rotation, J (m, n), the error dr = goal - p (m,) and |dr|.
+                   prismatic: Array, tip_pos: Array, tip_rot: Array, p_out: Array,
+                   r_out: Array, jac_out: Array, error_out: Array) -> float:
+    """Write the tip position (3,), rotation (3, 3), J (m, n) and dr = goal - p (m,); return |dr|.
 
-    For the position tasks (m <= 3); goal (3,) [m]. One call for Eq. 1 and the error.
+    For the position tasks (m <= 3); goal (3,) [m]. One call for Eq. 1 and the error; the
+    results go into the caller's arrays (returning new ones costs more than computing them).
     """
+    m = error_out.shape[0]
     p, r, jac = chain_jacobian(q, pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot, m)
-    error = goal[:m] - p[:m]
-    return p, r, jac, error, math.sqrt(np.sum(error * error))
+    p_out[:] = p
+    r_out[:, :] = r
+    jac_out[:, :] = jac
+    error_out[:] = goal[:m] - p[:m]
+    return math.sqrt(np.sum(error_out * error_out))
 
 
 @kernel
@@ -181,6 +186,9 @@ class Controller:
         self._closed_form = config.method == 'fikm'
         self._limits = (chain.lower, chain.upper, chain.velocity)
         self._no_ff = np.zeros(chain.n)
+        #: position_error's outputs: tip position, rotation, J and error, reused every cycle.
+        self._work = (np.empty(3), np.empty((3, 3)), np.empty((self._m, chain.n)),
+                      np.empty(self._m))
         self.stall = None if config.stall_cycles is None else StallDetector(
             config.stall_cycles, config.stall_progress, 10 * config.converged_tolerance)
 
@@ -231,8 +239,10 @@ class Controller:
                                cfg.task)
             error_norm = math.sqrt(float(error @ error))
         else:
-            position, rotation, jac, error, error_norm = position_error(
-                q, np.asarray(target.position, dtype=float), *self.kinematics.arrays, m)
+            position, rotation, jac, error = self._work
+            error_norm = position_error(q, np.asarray(target.position, dtype=float),
+                                        *self.kinematics.arrays, *self._work)
+            position, rotation, error = position.copy(), rotation.copy(), error.copy()
         pose = Pose(position, rotation)
         if self.stall is not None and self.stall.update(target.position, error_norm):
             hold = np.zeros(self.chain.n)

@@ -67,7 +67,9 @@ def build_teleop(bag: Bag) -> tuple[Teleop, dict[str, Any], dict[str, str]]:
     chain = load_chain(params)
     config = teleop_config(params, chain)
     rbs = rulebases_for(chain, chain.task, config.controller.method, params['rules_path'])
-    return Teleop(chain, config, rbs), params, json.loads(run['topics'])
+    teleop = Teleop(chain, config, rbs)
+    teleop.controller.warm_up()  # load the compiled kernels before the timed loop
+    return teleop, params, json.loads(run['topics'])
 
 
 def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
