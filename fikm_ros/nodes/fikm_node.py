@@ -156,11 +156,6 @@ class FikmNode(Node):
         """Return the node clock's time in integer nanoseconds."""
         return int(self.get_clock().now().nanoseconds)
 
-    def _take(self, topic: str, msg: Any, event: Event, ns: int) -> None:
-        """Record an input and hand it to the loop; log a rejection (at most once a second)."""
-        self._record(topic, msg, ns)
-        self._handle(event)
-
     def _handle(self, event: Event) -> None:
         """Hand an event to the loop; log a rejection (at most once a second)."""
         why = self.teleop.handle(event)
