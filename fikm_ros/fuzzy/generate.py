@@ -4,10 +4,9 @@ import time
 from typing import Callable, NamedTuple
 
 import numpy as np
-from numpy.typing import NDArray
 
 from fikm_ros.compiled import kernel
-from fikm_ros.fuzzy.membership import infer, memberships
+from fikm_ros.fuzzy.membership import Memberships, infer, memberships
 from fikm_ros.fuzzy.rulebase import RuleBase
 from fikm_ros.kinematics.transforms import Array
 
@@ -124,9 +123,6 @@ def generate(kind: str, j_max: float, config: GenerationConfig = GenerationConfi
         e_old = e_inf
     return RuleBase(kind, dr_b, j_b, w, float(j_max), e_inf, iterations,
                     time.perf_counter() - start, history)
-
-
-Memberships = tuple[NDArray[np.intp], Array]  # (k, t) of membership.memberships
 
 
 def _sweep(dr_m: Memberships, j_m: Memberships, w: Array, out: Array, c_w: float) -> Array:

@@ -4,8 +4,11 @@ from numpy.typing import NDArray
 
 from fikm_ros.kinematics.transforms import Array
 
+#: What :func:`memberships` gives: the left function's index k (P,) and t (P,) in [0, 1].
+Memberships = tuple[NDArray[np.intp], Array]
 
-def memberships(breakpoints: Array, x: Array) -> tuple[NDArray[np.intp], Array]:
+
+def memberships(breakpoints: Array, x: Array) -> Memberships:
     """Evaluate a triangular partition at x.
 
     The m-th function peaks (value 1) at ``breakpoints[m]`` and falls linearly to 0 at its
@@ -38,8 +41,7 @@ def membership_matrix(breakpoints: Array, x: Array) -> Array:
     return out
 
 
-def infer(w: Array, dr_m: tuple[NDArray[np.intp], Array],
-          j_m: tuple[NDArray[np.intp], Array]) -> Array:
+def infer(w: Array, dr_m: Memberships, j_m: Memberships) -> Array:
     """Eq. 14-15: Σ_k μ_k w_k over the four rules around each input, from both memberships.
 
     w (N_dr, N_J) holds the consequents; dr_m and j_m are :func:`memberships` of the inputs.

@@ -223,16 +223,16 @@ class FikmNode(Node):
         about 0.1 ms here, as much as the control step.
         """
         recording = self.recorder is not None
-        views = recording or self.pub_ee.get_subscription_count() > 0 \
-            or self.pub_target.get_subscription_count() > 0
+        heard = {'ee_pose': self.pub_ee.get_subscription_count() > 0,
+                 'target': self.pub_target.get_subscription_count() > 0}
         msgs = convert.cycle_messages(out, self.chain.joint_names, self.chain.base_frame,
-                                      self.pub_array is not None, ns, views=views)
+                                      self.pub_array is not None, ns,
+                                      views=recording or any(heard.values()))
         if out.command is not None and 'joint_commands' not in msgs:
             self.get_logger().error('non-finite command withheld')  # the core never does this
         for role, msg in msgs.items():
             publisher = self.publishers_by_role[role]
-            if publisher is not None and (role in ('joint_commands', 'commands_topic')
-                                          or publisher.get_subscription_count() > 0):
+            if publisher is not None and heard.get(role, True):  # commands always go out
                 publisher.publish(msg)
             self._record(role, msg, ns)
         if recording or self.pub_status.get_subscription_count() > 0:
