@@ -2,11 +2,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from fikm_ros.controller import CONVERGED, Controller, ControllerConfig, Target
 from fikm_ros.errors import NotConverged
 from fikm_ros.kinematics.fk import Kinematics
 from fikm_ros.kinematics.urdf import load_urdf
+from fikm_ros.paths import config_dir
 from fikm_ros.robots import load_robot
 from fikm_ros.sim.scenario import scenario_names
 from fikm_ros.sim.simulate import prepare, simulate, simulate_named
@@ -51,13 +53,26 @@ def test_paper_mode_within_1mm_04s_after_the_path(name):
     assert m.converge_1mm is not None and m.converge_1mm <= 0.4
 
 
-# planar4_curve is left out: its ē is 2.1x the paper's (README, "Reproduction").
-@pytest.mark.parametrize('name', sorted(set(PAPER_LENGTHS) - {'planar4_curve'}))
+@pytest.mark.parametrize('name', sorted(PAPER_LENGTHS))
 def test_paper_mode_average_error_within_1_5x_the_papers(name):
     """FIKM as written tracks with ē at most 1.5x the paper's at the same length and time."""
     prep = prepare(name)
     m = simulate(prep, ControllerConfig()).metrics
     assert m.e_avg * 100 <= 1.5 * prep.scenario.paper['e_avg_cm']
+
+
+@pytest.mark.parametrize('start_deg', [0, 90, 180, 270])
+@pytest.mark.parametrize('turn', [1, -1])
+def test_four_dof_curve_does_not_hinge_on_its_start(tmp_path, start_deg, turn):
+    """The 4-DOF circle, started at any quarter and run either way round, is within 1.5x."""
+    data = yaml.safe_load((config_dir() / 'scenarios' / 'planar4_curve.yaml').read_text())
+    data['path'] = dict(data['path'], start_angle=float(np.radians(start_deg)),
+                        sweep=turn * data['path']['sweep'])
+    variant = tmp_path / 'planar4_variant.yaml'
+    variant.write_text(yaml.safe_dump(data))
+    m = simulate(prepare(str(variant)), ControllerConfig()).metrics
+    assert m.e_avg * 100 <= 1.5 * data['paper']['e_avg_cm']
+    assert m.e_ss < 1e-3
 
 
 def test_average_error_grows_more_slowly_than_speed():
