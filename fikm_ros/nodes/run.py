@@ -9,7 +9,6 @@ import rclpy
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
-from rclpy.task import Future
 from rclpy.utilities import remove_ros_args
 
 from fikm_ros.errors import FikmError
@@ -46,37 +45,46 @@ def make_executor() -> Executor:
     return SingleThreadedExecutor()
 
 
+#: Longest the spin waits before it looks at the stop flag again [s].
+SPIN_SLICE_S = 0.1
+
+
+class _StopFlag:
+    """Set by SIGINT or SIGTERM (:func:`_stop`), read by the spin loop."""
+
+    requested = False
+
+
 def _spin(node: Node, executor: Executor) -> None:
-    """Spin until shutdown (the events executor in slices: its plain spin() can stall)."""
-    if isinstance(executor, SingleThreadedExecutor):
-        rclpy.spin(node, executor=executor)
-        return
+    """Spin in slices of at most SPIN_SLICE_S until a stop signal or a shutdown."""
     executor.add_node(node)
-    never = Future()
-    try:
-        while rclpy.ok():
-            executor.spin_until_future_complete(never, timeout_sec=1.0)
-    except Exception:
-        if rclpy.ok():
-            raise  # a callback failed while running; after a shutdown signal, it is moot
+    while not _StopFlag.requested and rclpy.ok():
+        executor.spin_once(timeout_sec=SPIN_SLICE_S)
 
 
 def _stop(signum: int, frame: object) -> None:
-    """SIGINT or SIGTERM: shut rclpy down, so that the spin ends and the node closes."""
-    rclpy.try_shutdown()
+    """SIGINT or SIGTERM: ask the spin loop to end; the node then closes in the main flow.
+
+    Only a flag is set. The handler runs in the main thread between any two bytecodes, also
+    while the spin loop is inside ``Context.ok()``, which holds the context's lock (a plain
+    ``threading.Lock``). ``rclpy.try_shutdown()`` takes that lock too: called from here, it
+    could hang the node for good (one run of the live tests in six lost a node that way).
+    """
+    _StopFlag.requested = True
 
 
 def spin_node(name: str, factory: Callable[[], Node], argv: list[str] | None = None) -> int:
     """Create the node and spin it until Ctrl-C or SIGTERM; a FikmError is one line, exit 1.
 
     The node's ``close()`` (if any) runs before it is destroyed, so recordings are finished
-    and the arm is left holding. The signals only shut rclpy down (:func:`_stop`) instead of
-    rclpy's handlers, which chain to Python's KeyboardInterrupt: raised at any point of a
-    callback, that could stop the recorder half way through a write (a message counted in
-    the file's statistics but not in its index, seen once in about twenty runs).
+    and the arm is left holding. The signals only set a flag the spin loop reads
+    (:func:`_stop`). rclpy's own handlers chain to Python's KeyboardInterrupt: raised at any
+    point of a callback, that could stop the recorder half way through a write (a message
+    counted in the file's statistics but not in its index, seen once in about twenty runs).
     """
     rclpy.init(args=argv if argv is not None else sys.argv,
                signal_handler_options=SignalHandlerOptions.NO)
+    _StopFlag.requested = False
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, _stop)
     node = None
