@@ -37,8 +37,8 @@ def test_stop_signal_takes_no_lock_the_spin_loop_may_hold():
     rclpy's ``with self._lock:`` blocks. A handler that called rclpy.try_shutdown() took that
     lock again there and hung the node for good.
     """
+    rclpy.init()
     context = rclpy.get_default_context()
-    rclpy.init(context=context)
     done = threading.Event()
 
     def signal_inside_ok():
@@ -52,7 +52,7 @@ def test_stop_signal_takes_no_lock_the_spin_loop_may_hold():
         assert run._StopFlag.requested
     finally:
         run._StopFlag.requested = False
-        rclpy.try_shutdown(context=context)
+        rclpy.try_shutdown()  # and let the next init start a new default context
 
 
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])

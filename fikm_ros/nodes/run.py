@@ -45,7 +45,9 @@ def make_executor() -> Executor:
     return SingleThreadedExecutor()
 
 
-#: Longest the spin waits before it looks at the stop flag again [s].
+#: Longest the spin waits before it looks at the stop flag again, for a node without a timer
+#: [s]. A node with one (both of ours) waits without a timeout: each timer callback ends a
+#: spin_once, and rclpy adds a timer of its own to every wait set of a spin_once with one.
 SPIN_SLICE_S = 0.1
 
 
@@ -56,10 +58,11 @@ class _StopFlag:
 
 
 def _spin(node: Node, executor: Executor) -> None:
-    """Spin in slices of at most SPIN_SLICE_S until a stop signal or a shutdown."""
+    """Spin one callback at a time until a stop signal or a shutdown."""
     executor.add_node(node)
+    timeout = None if any(True for _ in node.timers) else SPIN_SLICE_S
     while not _StopFlag.requested and rclpy.ok():
-        executor.spin_once(timeout_sec=SPIN_SLICE_S)
+        executor.spin_once(timeout_sec=timeout)
 
 
 def _stop(signum: int, frame: object) -> None:
