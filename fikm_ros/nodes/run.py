@@ -71,7 +71,7 @@ def _stop(signum: int, frame: object) -> None:
     Only a flag is set. The handler runs in the main thread between any two bytecodes, also
     while the spin loop is inside ``Context.ok()``, which holds the context's lock (a plain
     ``threading.Lock``). ``rclpy.try_shutdown()`` takes that lock too: called from here, it
-    could hang the node for good (one run of the live tests in six lost a node that way).
+    could hang the node for good (a node did not stop in one run of the live tests in six).
     """
     _StopFlag.requested = True
 
