@@ -234,16 +234,15 @@ class Controller:
         cfg, m = self.config, self._m
         q = np.asarray(q, dtype=float)
         if cfg.task == 'pose':
-            position, rotation, jac = chain_jacobian(q, *self.kinematics.arrays, m)
-            error = task_error(Pose(position, rotation), target.position, target.rotation,
-                               cfg.task)
+            pose, jac = self.kinematics.jacobian(q, cfg.task)
+            error = task_error(pose, target.position, target.rotation, cfg.task)
             error_norm = math.sqrt(float(error @ error))
         else:
             position, rotation, jac, error = self._work
             error_norm = position_error(q, np.asarray(target.position, dtype=float),
                                         *self.kinematics.arrays, *self._work)
-            position, rotation, error = position.copy(), rotation.copy(), error.copy()
-        pose = Pose(position, rotation)
+            pose = Pose(position.copy(), rotation.copy())
+            error = error.copy()
         if self.stall is not None and self.stall.update(target.position, error_norm):
             hold = np.zeros(self.chain.n)
             return StepResult(q.copy(), hold, hold, error, error_norm, 0.0, False, UNREACHABLE,
