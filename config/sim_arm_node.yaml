@@ -9,4 +9,5 @@ sim_arm_node:
     initial_positions: []       # [rad | m] per joint; empty: the robot's home
     dynamics: ideal             # ideal (follows the command) | lag (first order)
     tau_s: 0.05                 # time constant of the lag [s]
+    latency_s: 0.0              # transport delay [s] on the commands received and on the joint_states published
     markers: true               # publish ~/markers (visualization_msgs/MarkerArray)

@@ -9,15 +9,17 @@ from typing import NamedTuple
 
 import numpy as np
 
-from fikm_ros.compiled import kernel
 from fikm_ros.errors import ConfigError, require_positive
 from fikm_ros.fuzzy.rulebase import RuleBase
-from fikm_ros.gain import AdaptiveGain, GainConfig, gain_apply, gain_record
+from fikm_ros.gain import AdaptiveGain, GainConfig
 from fikm_ros.kinematics.chain import Chain
-from fikm_ros.kinematics.fk import Kinematics, Pose, chain_jacobian, task_error, task_rows
+from fikm_ros.kinematics.fk import Kinematics, Pose, task_error, task_rows
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.limits import limit_step
-from fikm_ros.mapping import METHODS, ZERO, fikm_indirect, make_mapping
+from fikm_ros.loop import LOOPS, MEASURED, CommandState, max_lead
+from fikm_ros.mapping import METHODS, ZERO, make_mapping
+from fikm_ros.smoother import follow
+from fikm_ros.stages import cap_error, fikm_cycle, position_error, task_motion
 from fikm_ros.stall import StallDetector
 
 # States a step reports (the node adds the ones about its inputs).
@@ -50,6 +52,16 @@ class ControllerConfig:
         stall_cycles: Beyond the paper (None there): hold and report UNREACHABLE when the
             error has not improved by ``stall_progress`` [m] over this many cycles
             (:mod:`fikm_ros.stall`).
+        loop: ``measured`` (the paper: each step from the measured joints) or, beyond the
+            paper, ``commanded`` (from the last command, for an arm that lags;
+            :mod:`fikm_ros.loop`).
+        max_lead_s: ``commanded``: the command leads the measured joints by at most what
+            each joint covers at its velocity limit in this time [s] (0: no bound).
+        acceleration: Beyond the paper (None there: off): the acceleration limit [/s²] of
+            the joints the robot file gives none, one value for all or one per joint. The
+            command sent follows the loop's with its velocity changed by at most a·dt per
+            cycle, holds brake, and a joint brakes in time before its position limit
+            (:mod:`fikm_ros.smoother`).
 
     """
 
@@ -66,6 +78,9 @@ class ControllerConfig:
     max_error: float | None = None
     stall_cycles: int | None = None
     stall_progress: float = 1e-4
+    loop: str = MEASURED
+    max_lead_s: float = 0.5
+    acceleration: tuple[float, ...] | None = None
 
     def validate(self) -> None:
         """Raise ConfigError naming the first bad value."""
@@ -79,6 +94,27 @@ class ControllerConfig:
             raise ConfigError(f'stall_cycles = {self.stall_cycles!r} must be >= 2')
         if not self.limit_margin >= 0:
             raise ConfigError(f'limit_margin = {self.limit_margin!r} must be >= 0')
+        if self.loop not in LOOPS:
+            raise ConfigError(f'loop {self.loop!r}: use one of {", ".join(LOOPS)}')
+        if not self.max_lead_s >= 0:
+            raise ConfigError(f'max_lead_s = {self.max_lead_s!r} must be >= 0 (0: no bound)')
+        if self.acceleration is not None and not (
+                self.acceleration and all(0 < a < math.inf for a in self.acceleration)):
+            raise ConfigError(f'acceleration limits {list(self.acceleration)} must be one or '
+                              'more finite values > 0')
+
+    def accelerations(self, chain: Chain) -> Array:
+        """Return the acceleration limits (n,) [/s²]: the robot file's, else the config's.
+
+        Raises ConfigError when the config gives neither one value nor one per joint.
+        """
+        file = chain.acceleration
+        given = self.acceleration or (math.inf,)
+        if len(given) not in (1, chain.n):
+            raise ConfigError(f'acceleration limits {list(given)}: give one value or one per '
+                              f'joint ({chain.n})')
+        return np.where(np.isnan(file), np.broadcast_to(np.asarray(given, float), chain.n),
+                        file)
 
 
 class Target(NamedTuple):
@@ -100,71 +136,8 @@ class StepResult(NamedTuple):
     gain: float  # K_applied
     oscillating: bool
     state: str  # TRACKING, CONVERGED, UNREACHABLE or JOINT_LIMIT
-    pose: Pose  # end-effector pose at the measured q
-
-
-
-@kernel
-def task_motion(jac: Array, step: Array) -> float:
-    """Return |J dθ|, the task-space motion of the joint step dθ (n,) through J (m, n)."""
-    total = 0.0
-    for i in range(jac.shape[0]):
-        row = 0.0
-        for j in range(jac.shape[1]):
-            row += jac[i, j] * step[j]
-        total += row * row
-    return math.sqrt(total)
-
-
-@kernel
-def cap_error(dr: Array, max_error: float) -> Array:
-    """Return dr (m,) scaled down to norm max_error [m] if longer (max_error <= 0: as is)."""
-    norm = math.sqrt(np.sum(dr * dr))
-    if max_error > 0.0 and norm > max_error:
-        return dr * (max_error / norm)
-    return dr
-
-
-@kernel
-def position_error(q: Array, goal: Array, pos: Array, rot: Array, axis: Array, z_axis: Array,
-                   prismatic: Array, tip_pos: Array, tip_rot: Array, p_out: Array,
-                   r_out: Array, jac_out: Array, error_out: Array) -> float:
-    """Write the tip position (3,), rotation (3, 3), J (m, n) and dr = goal - p (m,); return |dr|.
-
-    For the position tasks (m <= 3); goal (3,) [m]. One call for Eq. 1 and the error; the
-    results go into the caller's arrays (returning new ones costs more than computing them).
-    """
-    m = error_out.shape[0]
-    p, r, jac = chain_jacobian(q, pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot, m)
-    p_out[:] = p
-    r_out[:, :] = r
-    jac_out[:, :] = jac
-    error_out[:] = goal[:m] - p[:m]
-    return math.sqrt(np.sum(error_out * error_out))
-
-
-@kernel
-def fikm_cycle(dr: Array, jac: Array, q: Array, ff: Array, max_error: float, errors: Array,
-               k_applied: Array, dr_previous: Array, last_step: Array, changes: Array,
-               adaptive: bool, detect: bool, filters: bool, lower: Array, upper: Array,
-               vmax: Array, dt: float, position: bool, velocity: bool,
-               margin: float) -> tuple[Array, float, bool, bool, float]:
-    """The step after the error, for the closed-form FIKM, in one compiled call.
-
-    :func:`cap_error` -> Sec. II-F gain (:func:`gain_apply`) -> Eq. 28-30
-    (:func:`fikm_indirect`) -> oscillation history (:func:`gain_record`) -> plus the
-    feed-forward step ff (n,) -> limits (:func:`limit_step`): exactly what
-    :meth:`Controller.step` composes for the other methods. Returns the limited step (n,),
-    K_applied, oscillating, at a position limit, and the step's task motion |J dθ|.
-    """
-    shaped, k, osc = gain_apply(errors, k_applied, dr_previous, changes,
-                                cap_error(dr, max_error), adaptive, detect, filters)
-    d_theta = fikm_indirect(shaped, jac)
-    gain_record(last_step, changes, d_theta)
-    step, _, at_limit = limit_step(lower, upper, vmax, q, d_theta + ff, dt, position, velocity,
-                                   margin)
-    return step, k, osc, at_limit, task_motion(jac, step)
-
+    pose: Pose  # end-effector pose at the joints the step started from
+    start: Array  # (n,) those joints: the measured ones, or the last command (``loop``)
 
 class Controller:
     """FIKM (or a baseline) with the adaptive gain, limits and feed-forward."""
@@ -184,7 +157,11 @@ class Controller:
         self.gain.size(self._m, chain.n)
         self.dt = 1.0 / config.rate_hz
         self._closed_form = config.method == 'fikm'
+        self._accel = config.acceleration is not None
         self._limits = (chain.lower, chain.upper, chain.velocity)
+        self._amax = config.accelerations(chain)
+        #: The loop's joints and the command sent, what the next step starts from.
+        self.command = CommandState(config.loop, max_lead(config.max_lead_s, chain.velocity))
         self._no_ff = np.zeros(chain.n)
         #: position_error's outputs: tip position, rotation, J and error, reused every cycle.
         self._work = (np.empty(3), np.empty((3, 3)), np.empty((self._m, chain.n)),
@@ -208,10 +185,53 @@ class Controller:
         return jw.T @ np.linalg.solve(jw @ jac.T + lam2 * np.eye(len(dr_ff)), dr_ff)
 
     def reset(self) -> None:
-        """Clear the filters, the gain history and a stall (a new target, a resume)."""
+        """Clear the filters, the gain history and a stall (a new target, a resume).
+
+        The last command and its velocity stay: what follows starts from them, within the
+        acceleration limits.
+        """
         self.gain.reset()
         if self.stall is not None:
             self.stall.reset()
+
+    def brake(self, q: Array) -> tuple[Array, Array]:
+        """Return the command (n,) and velocity (n,) [/s] of a hold from the measured q (n,).
+
+        With acceleration limits the command brakes along its path, as fast as they allow,
+        and the loop's joints stay with it; without, it stops where the step would start.
+        """
+        state, cfg = self.command, self.config
+        start = state.start(np.asarray(q, dtype=float))
+        if self._accel:
+            if state.command is None:
+                state.command = start.copy()
+            follow(state.command, state.velocity, start, state.velocity, *self._limits,
+                   self._amax, self.dt, cfg.limit_margin, True)
+        else:
+            state.command = start.copy()
+            state.velocity = np.zeros(self.chain.n)
+        state.virtual = state.command.copy()
+        return state.command.copy(), state.velocity.copy()
+
+    def _send(self, start: Array, step: Array) -> tuple[Array, Array, bool]:
+        """Take the loop's step from start (n,); return the command, its velocity, braking.
+
+        Without acceleration limits the command is start + step (the paper's); with them it
+        follows that (:func:`fikm_ros.smoother.follow`).
+        """
+        state = self.command
+        goal = start + step
+        previous = state.virtual if state.virtual is not None else start
+        state.virtual = goal
+        if not self._accel:
+            state.command = goal
+            state.velocity = step / self.dt
+            return goal, state.velocity, False
+        if state.command is None:
+            state.command = start.copy()
+        braking = follow(state.command, state.velocity, goal, (goal - previous) / self.dt,
+                         *self._limits, self._amax, self.dt, self.config.limit_margin, False)
+        return state.command.copy(), state.velocity.copy(), braking
 
     def warm_up(self) -> None:
         """Run one step at home and forget it, so the compiled kernels are ready.
@@ -221,18 +241,20 @@ class Controller:
         """
         home = self.chain.home
         self.step(home, Target(self.kinematics.fk(home).position + 0.01))
+        self.brake(home)
         self.reset()
+        self.command.forget()
 
-    def step(self, q: Array, target: Target) -> StepResult:
-        """Run one cycle: from the measured joints q (n,) toward target.
+    def step(self, q_measured: Array, target: Target) -> StepResult:
+        """Run one cycle: given the measured joints (n,), toward target.
 
-        Eq. 1 (Jacobian) -> error dr -> Sec. II-F gain and filters (Eq. 26-27) -> mapping
-        (Eq. 28-30 or a baseline) -> limits -> command q + dθ. The kernels are compiled
-        (fikm_ros.compiled); for the closed-form FIKM everything after the error is one call,
-        :func:`fikm_cycle`.
+        Start (the measured joints, or the last command: ``loop``) -> Eq. 1 (Jacobian) ->
+        error dr -> Sec. II-F gain and filters (Eq. 26-27) -> mapping (Eq. 28-30 or a
+        baseline) -> limits -> command q + dθ. The kernels are compiled (fikm_ros.compiled);
+        for the closed-form FIKM everything after the error is one call, :func:`fikm_cycle`.
         """
         cfg, m = self.config, self._m
-        q = np.asarray(q, dtype=float)
+        q = self.command.start(np.asarray(q_measured, dtype=float))
         if cfg.task == 'pose':
             pose, jac = self.kinematics.jacobian(q, cfg.task)
             error = task_error(pose, target.position, target.rotation, cfg.task)
@@ -244,9 +266,9 @@ class Controller:
             pose = Pose(position.copy(), rotation.copy())
             error = error.copy()
         if self.stall is not None and self.stall.update(target.position, error_norm):
-            hold = np.zeros(self.chain.n)
-            return StepResult(q.copy(), hold, hold, error, error_norm, 0.0, False, UNREACHABLE,
-                              pose)
+            command, velocity = self.brake(q_measured)
+            return StepResult(command, velocity, command - q, error, error_norm, 0.0, False,
+                              UNREACHABLE, pose, q)
         dr, ff = error, self._no_ff
         if cfg.feedforward and target.velocity is not None:
             # The target's motion over a cycle is fed forward; the feedback path (gain,
@@ -275,5 +297,7 @@ class Controller:
             state = JOINT_LIMIT
         elif error_norm > 10 * cfg.converged_tolerance and moved < 1e-3 * error_norm:
             state = UNREACHABLE
-        return StepResult(q + step, step / self.dt, step, error, error_norm, k, osc, state,
-                          pose)
+        command, velocity, braking = self._send(q, step)
+        if braking and state == TRACKING:
+            state = JOINT_LIMIT
+        return StepResult(command, velocity, step, error, error_norm, k, osc, state, pose, q)

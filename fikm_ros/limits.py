@@ -1,30 +1,10 @@
-"""Joint position and velocity limits applied to a joint step."""
+"""Joint position and velocity limits applied to a joint step (n,)."""
 import math
-from typing import NamedTuple
 
 import numpy as np
 
 from fikm_ros.compiled import kernel
-from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.transforms import Array
-
-
-class Limited(NamedTuple):
-    """A joint step after the limits."""
-
-    d_theta: Array  # (n,)
-    velocity_scale: float  # factor applied to keep every joint under its velocity limit
-    at_position_limit: bool  # a joint was stopped at its position limit
-
-
-def apply_limits(chain: Chain, q: Array, d_theta: Array, dt: float, position: bool = True,
-                 velocity: bool = True, margin: float = 0.01) -> Limited:
-    """Limit the step d_theta (n,) from q (n,) over dt [s] (see :func:`limit_step`)."""
-    step, scale, at_limit = limit_step(chain.lower, chain.upper, chain.velocity,
-                                       np.asarray(q, dtype=float),
-                                       np.asarray(d_theta, dtype=float), dt, position,
-                                       velocity, margin)
-    return Limited(step, scale, at_limit)
 
 
 @kernel

@@ -6,6 +6,6 @@ base_frame: base_link
 tip_frame: tool0
 # Standard DH: a, d [m]; alpha, theta [rad]; limits [rad]; velocity [rad/s].
 joints:
-  - {name: joint1, a: 0.75, alpha: 0.0, d: 0.0, theta: 0.0, lower: -3.14159, upper: 3.14159, velocity: 10.0}
-  - {name: joint2, a: 0.75, alpha: 0.0, d: 0.0, theta: 0.0, lower: -3.14159, upper: 3.14159, velocity: 10.0}
+  - {name: joint1, a: 0.75, alpha: 0.0, d: 0.0, theta: 0.0, lower: -3.14159, upper: 3.14159, velocity: 10.0, acceleration: 100.0}
+  - {name: joint2, a: 0.75, alpha: 0.0, d: 0.0, theta: 0.0, lower: -3.14159, upper: 3.14159, velocity: 10.0, acceleration: 100.0}
 home: [0.0, 0.0]

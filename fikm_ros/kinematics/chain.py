@@ -1,5 +1,6 @@
 """The kinematic chain every robot file is turned into: joints with fixed origins and axes."""
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
@@ -21,6 +22,8 @@ class Joint:
         lower: Lower position limit [rad] or [m] (``-inf`` for a continuous joint).
         upper: Upper position limit [rad] or [m] (``+inf`` for a continuous joint).
         velocity: Velocity limit [rad/s] or [m/s].
+        acceleration: Acceleration limit [rad/s²] or [m/s²] from the robot file, None where
+            the file gives none (the controller's ``acceleration_limits`` apply there).
 
     """
 
@@ -31,6 +34,7 @@ class Joint:
     lower: float
     upper: float
     velocity: float
+    acceleration: float | None = None
 
 
 @dataclass(frozen=True)
@@ -82,3 +86,9 @@ class Chain:
     def velocity(self) -> Array:
         """Velocity limits (n,) [rad/s] or [m/s]."""
         return np.array([j.velocity for j in self.joints])
+
+    @property
+    def acceleration(self) -> Array:
+        """Acceleration limits of the robot file (n,) [/s²]; NaN where it gives none."""
+        return np.array([math.nan if j.acceleration is None else j.acceleration
+                         for j in self.joints])

@@ -11,7 +11,8 @@ from fikm_ros.kinematics.chain import PRISMATIC, REVOLUTE, Chain, Joint
 from fikm_ros.kinematics.transforms import Array, rot_x, rot_z, translation, xyz_rpy
 
 #: Columns of a DH row. a, d [m]; alpha, theta [rad]; limits [rad] or [m]; velocity [/s].
-DH_COLUMNS = {'name', 'type', 'a', 'alpha', 'd', 'theta', 'lower', 'upper', 'velocity'}
+DH_COLUMNS = {'name', 'type', 'a', 'alpha', 'd', 'theta', 'lower', 'upper', 'velocity',
+              'acceleration'}
 TOP_KEYS = {'name', 'base_frame', 'tip_frame', 'task', 'base', 'tool', 'home', 'joints',
             'description'}
 
@@ -71,9 +72,15 @@ def chain_from_dh(data: dict[str, Any], source: str) -> Chain:
         if not lower < upper or velocity <= 0:
             raise RobotFileError(f'{where}: need lower < upper and velocity > 0 '
                                  f'(got {lower}, {upper}, {velocity})')
+        acceleration = None
+        if 'acceleration' in row:
+            acceleration = _num(row['acceleration'], where, 'acceleration')
+            if not 0 < acceleration < math.inf:
+                raise RobotFileError(f'{where}: acceleration must be > 0 and finite '
+                                     f'(got {acceleration})')
         name = str(row.get('name', f'joint{i + 1}'))
         joints.append(Joint(name, kind, origin, np.array([0.0, 0.0, 1.0]), lower, upper,
-                            velocity))
+                            velocity, acceleration))
         origin = rot_z(theta) @ translation(0.0, 0.0, d) @ translation(a, 0.0, 0.0) @ rot_x(alpha)
         # Eq. 8: |l_p| for the link length and |d_q|_max for the offset (plus stroke if prismatic).
         stroke = max(abs(lower), abs(upper)) if kind == PRISMATIC else 0.0

@@ -37,6 +37,7 @@ def load_urdf(source: str | Path, base_link: str, tip_link: str, task: str = 'po
     if root.tag != 'robot':
         raise RobotFileError(f'{name}: root element is <{root.tag}>, not <robot>')
     _check_limits(root, name)
+    accelerations = _accelerations(root, name)
     try:
         urdf = yourdfpy.URDF(robot=yourdfpy.URDF._parse_robot(root), build_scene_graph=False,
                              load_meshes=False, build_collision_scene_graph=False,
@@ -81,7 +82,8 @@ def load_urdf(source: str | Path, base_link: str, tip_link: str, task: str = 'po
         kind = PRISMATIC if j.type == 'prismatic' else REVOLUTE
         if kind == PRISMATIC:
             bound += max(abs(lower), abs(upper))
-        joints.append(Joint(j.name, kind, pending, axis, lower, upper, velocity))
+        joints.append(Joint(j.name, kind, pending, axis, lower, upper, velocity,
+                            accelerations.get(j.name)))
         pending = np.eye(4)
     if not joints:
         raise RobotFileError(f'{name}: no movable joint between {base_link!r} and {tip_link!r}')
@@ -106,3 +108,26 @@ def _check_limits(root: etree._Element, name: str) -> None:
             raise RobotFileError(f'{name}: joint {jname!r} has a non-numeric limit') from None
         if not lower < upper:
             raise RobotFileError(f'{name}: joint {jname!r} has lower {lower} >= upper {upper}')
+
+
+def _accelerations(root: etree._Element, name: str) -> dict[str, float]:
+    """Return the joints' ``<limit acceleration=...>`` [/s²], where a joint has one.
+
+    Not in the URDF specification (urdfdom reads none), but written by some descriptions
+    and by ``fikm`` itself; yourdfpy drops it, so it is read from the XML here.
+    """
+    out = {}
+    for joint in root.iter('joint'):
+        limit = joint.find('limit')
+        text = None if limit is None else limit.get('acceleration')
+        if text is None:
+            continue
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if not 0 < value < math.inf:
+            raise RobotFileError(f'{name}: joint {joint.get("name")!r} has acceleration '
+                                 f'{text!r}; it must be a number > 0')
+        out[str(joint.get('name'))] = value
+    return out

@@ -37,8 +37,13 @@ def chain_to_urdf(chain: Chain) -> str:
         parts.append(f'  <joint name="{j.name}" type="{kind}"><parent link="{links[k]}"/>'
                      f'<child link="{links[k + 1]}"/>{_origin(j.origin)}<axis xyz="{axis}"/>'
                      f'<limit lower="{lower!r}" upper="{upper!r}" effort="100" '
-                     f'velocity="{j.velocity!r}"/></joint>')
+                     f'velocity="{j.velocity!r}"{_acceleration(j.acceleration)}/></joint>')
     parts.append(f'  <joint name="tip" type="fixed"><parent link="{links[-2]}"/>'
                  f'<child link="{links[-1]}"/>{_origin(chain.tip)}</joint>')
     parts.append('</robot>')
     return '\n'.join(parts) + '\n'
+
+
+def _acceleration(value: float | None) -> str:
+    """Return the non-standard acceleration attribute of a limit ('' when none)."""
+    return '' if value is None else f' acceleration="{value!r}"'

@@ -34,7 +34,7 @@ class SimArmNode(Node):
         q0 = np.array(p['initial_positions']) if p['initial_positions'] else self.chain.home
         if not p['rate_hz'] > 0:
             raise FikmError(f'rate_hz = {p["rate_hz"]} must be > 0')
-        self.arm = SimArm(self.chain, q0, p['dynamics'], p['tau_s'])
+        self.arm = SimArm(self.chain, q0, p['dynamics'], p['tau_s'], p['latency_s'])
         self.kinematics = Kinematics(self.chain)
         self.kinematics.frames(q0)  # load the compiled chain pass now, not in the first tick
         self.dt = 1.0 / p['rate_hz']
@@ -51,12 +51,18 @@ class SimArmNode(Node):
         self.create_subscription(PoseStamped, 'target_pose', self._on_target, 10,
                                  event_callbacks=input_events(self, 'target_pose'))
         self.create_timer(self.dt, self._on_timer)
+        lag = f' tau {p["tau_s"]:g} s' if p['dynamics'] == 'lag' else ''
         self.get_logger().info(f'{self.chain.name} at {[round(float(v), 4) for v in self.arm.q]}, '
-                               f'{p["dynamics"]}, {p["rate_hz"]:g} Hz')
+                               f'{p["dynamics"]}{lag}, latency {p["latency_s"]:g} s, '
+                               f'{p["rate_hz"]:g} Hz')
+
+    def _now(self) -> float:
+        """Return the node's clock [s]."""
+        return self.get_clock().now().nanoseconds * 1e-9
 
     def _on_command(self, msg: JointState) -> None:
         try:
-            self.arm.command(list(msg.name), list(msg.position))
+            self.arm.command(self._now(), list(msg.name), list(msg.position))
         except FikmError as exc:
             self.get_logger().warning(f'command ignored: {exc}', throttle_duration_sec=1.0)
 
@@ -70,10 +76,11 @@ class SimArmNode(Node):
                                       'since the last joint_states')
         self._last_tick = now
         ns = int(self.get_clock().now().nanoseconds)
-        q = self.arm.advance(self.dt)
-        self.pub_states.publish(convert.joint_state(self.chain.joint_names, q, None, ns))
+        q = self.arm.advance(ns * 1e-9)  # as measured latency_s ago
+        stamp = ns - int(round(self.arm.latency_s * 1e9))
+        self.pub_states.publish(convert.joint_state(self.chain.joint_names, q, None, stamp))
         if self.pub_markers is not None:
-            self.pub_markers.publish(self._markers(q, ns))
+            self.pub_markers.publish(self._markers(self.arm.q, ns))
 
     def _markers(self, q: Any, ns: int) -> MarkerArray:
         """Return the arm as a line strip through its joint frames, and the target sphere."""

@@ -1,4 +1,12 @@
-"""The simulated arm of sim_arm_node: joints that follow their commands, ideal or lagged."""
+"""The simulated arm of sim_arm_node and the offline simulator: ideal, or lagging and late.
+
+One model for both, so that offline and live agree. Commands reach the joints ``latency_s``
+after they are received, and the joint states a tick publishes are those of ``latency_s``
+before it (transport delay both ways, as an arm driver adds). The joints follow the command
+at once (``ideal``, the paper's Sec. IV-B) or through a first-order lag of time constant
+``tau_s`` under each joint's velocity limit (``lag``).
+"""
+from collections import deque
 import math
 
 import numpy as np
@@ -8,51 +16,92 @@ from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.transforms import Array
 
 DYNAMICS = ('ideal', 'lag')
+EPS_S = 1e-9  #: times this close count as simultaneous [s]
 
 
 class SimArm:
     """Joint positions driven by position commands, inside the joint and velocity limits.
 
-    ``ideal``: the joints are at the last command (as in the paper's simulations, Sec. IV-B).
-    ``lag``: a first-order lag with time constant tau_s, each joint under its velocity limit.
+    Attributes:
+        q: The joints now (n,), as the arm is; :meth:`advance` returns what it publishes.
+        target: The command the joints follow now (n,).
+
     """
 
-    def __init__(self, chain: Chain, q0: Array, dynamics: str = 'ideal', tau_s: float = 0.05):
-        """Start at q0 (n,); raises ConfigError for a bad option."""
+    def __init__(self, chain: Chain, q0: Array, dynamics: str = 'ideal', tau_s: float = 0.05,
+                 latency_s: float = 0.0) -> None:
+        """Start at rest at q0 (n,); raises ConfigError for a bad option."""
         if dynamics not in DYNAMICS:
             raise ConfigError(f'dynamics {dynamics!r}: use one of {", ".join(DYNAMICS)}')
         if not tau_s > 0:
             raise ConfigError(f'tau_s = {tau_s!r} must be > 0')
+        if not 0 <= latency_s < math.inf:
+            raise ConfigError(f'latency_s = {latency_s!r} must be >= 0')
         q0 = np.asarray(q0, dtype=float)
         if q0.shape != (chain.n,) or not np.all(np.isfinite(q0)):
             raise ConfigError(f'initial_positions needs {chain.n} finite values, got {list(q0)}')
         self.chain = chain
         self.dynamics = dynamics
         self.tau_s = tau_s
+        self.latency_s = latency_s
         self.q = np.clip(q0, chain.lower, chain.upper)
         self.target = self.q.copy()
         self._index = {name: k for k, name in enumerate(chain.joint_names)}
+        self._pending: deque[tuple[float, Array]] = deque()  # (when it acts [s], target)
+        self._history: deque[tuple[float, Array]] = deque([(-math.inf, self.q.copy())])
+        self._t: float | None = None  # time of the last tick [s]
 
-    def command(self, names: list[str], positions: list[float]) -> None:
-        """Take a position command by joint name; unknown joints are ignored."""
+    def command(self, t: float, names: list[str], positions: list[float]) -> None:
+        """Take a position command received at t [s], by joint name; unknown joints ignored.
+
+        It acts ``latency_s`` later; raises InputError for a malformed one.
+        """
         if len(names) != len(positions):
             raise InputError(f'joint_commands has {len(names)} names, {len(positions)} positions')
         if not all(math.isfinite(p) for p in positions):
             raise InputError('joint_commands has a non-finite position')
+        base = self._pending[-1][1] if self._pending else self.target
+        target = base.copy()
         for name, p in zip(names, positions):
             k = self._index.get(name)
             if k is not None:
-                self.target[k] = p
-        self.target = np.clip(self.target, self.chain.lower, self.chain.upper)
+                target[k] = p
+        target = np.clip(target, self.chain.lower, self.chain.upper)
+        self._pending.append((t + self.latency_s, target))
+        if self.dynamics == 'ideal' and self.latency_s == 0.0:
+            self._act(t)
+
+    def advance(self, t: float) -> Array:
+        """Move the joints to time t [s] (a tick) and return the joints it publishes (n,).
+
+        Those are the joints of ``latency_s`` before t (of the start, before any tick).
+        """
+        last = t if self._t is None else self._t
+        while self._pending and self._pending[0][0] <= t + EPS_S:
+            when = max(self._pending[0][0], last)
+            self._move(when - last)
+            last = when
+            self._act(when)
+        self._move(t - last)
+        self._t = t
+        self._history.append((t, self.q.copy()))
+        while len(self._history) > 1 and self._history[1][0] <= t - self.latency_s + EPS_S:
+            self._history.popleft()
+        return self._history[0][1].copy()
+
+    def _act(self, t: float) -> None:
+        """Make the commands due by t [s] the target (ideal: the joints are there)."""
+        while self._pending and self._pending[0][0] <= t + EPS_S:
+            self.target = self._pending.popleft()[1]
         if self.dynamics == 'ideal':
             self.q = self.target.copy()
 
-    def advance(self, dt: float) -> Array:
-        """Move the joints over dt [s] and return them (n,)."""
-        if self.dynamics == 'lag':
-            step = (self.target - self.q) * (1.0 - math.exp(-dt / self.tau_s))
-            peak = float(np.max(np.abs(step) / (self.chain.velocity * dt))) if dt > 0 else 0.0
-            if peak > 1.0:
-                step = step / peak
-            self.q = self.q + step
-        return self.q.copy()
+    def _move(self, dt: float) -> None:
+        """Follow the target over dt [s]: a first-order lag under the velocity limits."""
+        if self.dynamics != 'lag' or dt <= 0:
+            return
+        step = (self.target - self.q) * (1.0 - math.exp(-dt / self.tau_s))
+        peak = float(np.max(np.abs(step) / (self.chain.velocity * dt)))
+        if peak > 1.0:
+            step = step / peak
+        self.q = self.q + step

@@ -1,4 +1,8 @@
-"""The closed-loop simulator of Sec. IV-B: the arm follows the commanded joints at f_c."""
+"""The closed-loop simulator of Sec. IV-B: the arm follows the commanded joints at f_c.
+
+The arm is :class:`~fikm_ros.sim.arm.SimArm`, the model sim_arm_node runs: the paper's
+ideal arm by default, or one that lags and answers late (:class:`ArmModel`).
+"""
 from dataclasses import dataclass, replace
 from typing import NamedTuple
 
@@ -10,9 +14,43 @@ from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Kinematics, task_rows
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.robots import load_robot
+from fikm_ros.sim.arm import SimArm
 from fikm_ros.sim.metrics import Metrics, compute_metrics
 from fikm_ros.sim.scenario import Scenario, load_scenario
 from fikm_ros.sim.solve import solve
+
+
+#: On an arm that lags, runs go on this long after the path ends, to see them settle [s].
+LAG_SETTLE_S = 2.0
+
+
+@dataclass(frozen=True)
+class ArmModel:
+    """The simulated arm: ideal (tau_s 0, as the paper's), or lagging and late.
+
+    Attributes:
+        tau_s: Time constant of the first-order lag [s]; 0: the ideal arm.
+        latency_s: Transport delay of the commands and, again, of the joint states [s].
+        rate_hz: The arm's tick and joint_states rate [Hz] (sim_arm_node's default).
+
+    """
+
+    tau_s: float = 0.0
+    latency_s: float = 0.0
+    rate_hz: float = 100.0
+
+    @property
+    def ideal(self) -> bool:
+        """Whether this is the paper's arm, at its command by the next cycle."""
+        return self.tau_s == 0.0 and self.latency_s == 0.0
+
+    def build(self, chain: Chain, q0: Array) -> SimArm:
+        """Return the arm model at rest at q0 (n,)."""
+        dynamics = 'lag' if self.tau_s > 0 else 'ideal'
+        return SimArm(chain, q0, dynamics, self.tau_s or 0.05, self.latency_s)
+
+
+IDEAL = ArmModel()
 
 
 class Run(NamedTuple):
@@ -20,9 +58,10 @@ class Run(NamedTuple):
 
     t: Array  # (K,) [s]
     desired: Array  # (K, 3) [m]
-    actual: Array  # (K, 3) [m] the end-effector after the cycle's command
+    actual: Array  # (K, 3) [m] the end-effector the next cycle measures
     q: Array  # (K, n) measured joints at the start of the cycle
     command: Array  # (K, n)
+    velocity: Array  # (K, n) commanded velocity [/s]
     gain: Array  # (K,)
     states: list[str]
     metrics: Metrics
@@ -57,45 +96,57 @@ def prepare(name: str) -> Prepared:
 
 
 def simulate(prepared: Prepared, config: ControllerConfig,
-             rulebases: tuple[RuleBase, ...] | None = None) -> Run:
-    """Run the scenario closed loop: each cycle the controller steps and the arm moves there.
+             rulebases: tuple[RuleBase, ...] | None = None, arm: ArmModel = IDEAL) -> Run:
+    """Run the scenario closed loop: each cycle the controller steps and the arm follows.
 
     The desired point is sampled once per cycle (f_s = f_c, Eq. 31); with feed-forward on,
     the target carries as its velocity its motion over the last cycle, (d_k - d_(k-1)) / dt,
     zero at the first: what a teleoperation loop knows at cycle k (no look-ahead), and the
-    motion the error of cycle k contains. The error of cycle k is between desired point k
-    and the end-effector where cycle k's command puts it: the generated trajectory against
-    the desired one, point by point (Sec. IV-B).
+    motion the error of cycle k contains. The arm ticks at ``arm.rate_hz``, half a tick out
+    of phase with the cycles; each cycle steps from the joint states the arm last published.
+    The error of cycle k is between desired point k and the end-effector that cycle k+1
+    measures, as live (:mod:`fikm_ros.live.tracking`): on the ideal arm, where cycle k's
+    command puts it, the generated trajectory against the desired one (Sec. IV-B). On an
+    arm that is not ideal, runs go on :data:`LAG_SETTLE_S` after the path.
     """
     sc, chain = prepared.scenario, prepared.chain
     config = replace(config, rate_hz=sc.rate_hz, task=chain.task)
     controller = Controller(chain, config, rulebases)
     kin = Kinematics(chain)
+    model = arm.build(chain, prepared.q0.astype(float))
     rows = list(task_rows(chain.task)[:3]) if chain.task != 'pose' else [0, 1, 2]
-    dt = 1.0 / sc.rate_hz
-    run_end = sc.duration + (sc.settle if sc.kind == 'track' else 0.0)
+    dt, tick = 1.0 / sc.rate_hz, 1.0 / arm.rate_hz
+    settle = sc.settle if arm.ideal else LAG_SETTLE_S
+    run_end = sc.duration + (settle if sc.kind == 'track' or not arm.ideal else 0.0)
     n_cycles = int(round(run_end * sc.rate_hz)) + 1
-    q = prepared.q0.astype(float).copy()
     t = np.arange(n_cycles, dtype=float) * dt
     desired = np.array([sc.desired(tk) for tk in t])
-    actual = np.empty((n_cycles, 3))
-    qs = np.empty((n_cycles, chain.n))
+    qs = np.empty((n_cycles + 1, chain.n))
     commands = np.empty((n_cycles, chain.n))
+    velocities = np.empty((n_cycles, chain.n))
     gains = np.empty(n_cycles)
     states: list[str] = []
-    for k in range(n_cycles):
+    names = chain.joint_names
+    ticks = 0
+    measured = model.advance(-0.5 * tick)
+    for k in range(n_cycles + 1):
+        while (ticks + 0.5) * tick < k * dt:
+            measured = model.advance((ticks + 0.5) * tick)
+            ticks += 1
+        qs[k] = measured
+        if k == n_cycles:
+            break
         velocity = (desired[k] - desired[k - 1])[rows] / dt if k else np.zeros(len(rows))
-        result = controller.step(q, Target(desired[k], None, velocity))
-        actual[k] = kin.fk(result.command).position
-        qs[k] = q
-        commands[k] = result.command
+        result = controller.step(measured, Target(desired[k], None, velocity))
+        model.command(k * dt, names, list(result.command))
+        commands[k], velocities[k] = result.command, result.velocity
         gains[k] = result.gain
         states.append(result.state)
-        q = result.command
+    actual = np.array([kin.fk(q).position for q in qs[1:]])
     err = np.linalg.norm((desired - actual)[:, rows], axis=1)
     motion_end = sc.duration if sc.kind == 'track' else 0.0
-    return Run(t, desired, actual, qs, commands, gains, states,
-               compute_metrics(t, err, qs, motion_end))
+    return Run(t, desired, actual, qs[:-1], commands, velocities, gains, states,
+               compute_metrics(t, err, qs[:-1], motion_end))
 
 
 def simulate_named(name: str, config: ControllerConfig = ControllerConfig()) -> Run:

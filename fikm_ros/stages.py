@@ -1,0 +1,77 @@
+"""The compiled stages of :meth:`Controller.step <fikm_ros.controller.Controller.step>`.
+
+Error and Jacobian in one call, the error cap, the task motion of a step, and, for the
+closed-form FIKM, everything after the error in one call (:func:`fikm_cycle`).
+"""
+import math
+
+import numpy as np
+
+from fikm_ros.compiled import kernel
+from fikm_ros.gain import gain_apply, gain_record
+from fikm_ros.kinematics.fk import chain_jacobian
+from fikm_ros.kinematics.transforms import Array
+from fikm_ros.limits import limit_step
+from fikm_ros.mapping import fikm_indirect
+
+
+@kernel
+def task_motion(jac: Array, step: Array) -> float:
+    """Return |J dθ|, the task-space motion of the joint step dθ (n,) through J (m, n)."""
+    total = 0.0
+    for i in range(jac.shape[0]):
+        row = 0.0
+        for j in range(jac.shape[1]):
+            row += jac[i, j] * step[j]
+        total += row * row
+    return math.sqrt(total)
+
+
+@kernel
+def cap_error(dr: Array, max_error: float) -> Array:
+    """Return dr (m,) scaled down to norm max_error [m] if longer (max_error <= 0: as is)."""
+    norm = math.sqrt(np.sum(dr * dr))
+    if max_error > 0.0 and norm > max_error:
+        return dr * (max_error / norm)
+    return dr
+
+
+@kernel
+def position_error(q: Array, goal: Array, pos: Array, rot: Array, axis: Array, z_axis: Array,
+                   prismatic: Array, tip_pos: Array, tip_rot: Array, p_out: Array,
+                   r_out: Array, jac_out: Array, error_out: Array) -> float:
+    """Write the tip position (3,), rotation (3, 3), J (m, n) and dr = goal - p (m,); return |dr|.
+
+    For the position tasks (m <= 3); goal (3,) [m]. One call for Eq. 1 and the error; the
+    results go into the caller's arrays (returning new ones costs more than computing them).
+    """
+    m = error_out.shape[0]
+    p, r, jac = chain_jacobian(q, pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot, m)
+    p_out[:] = p
+    r_out[:, :] = r
+    jac_out[:, :] = jac
+    error_out[:] = goal[:m] - p[:m]
+    return math.sqrt(np.sum(error_out * error_out))
+
+
+@kernel
+def fikm_cycle(dr: Array, jac: Array, q: Array, ff: Array, max_error: float, errors: Array,
+               k_applied: Array, dr_previous: Array, last_step: Array, changes: Array,
+               adaptive: bool, detect: bool, filters: bool, lower: Array, upper: Array,
+               vmax: Array, dt: float, position: bool, velocity: bool,
+               margin: float) -> tuple[Array, float, bool, bool, float]:
+    """The step after the error, for the closed-form FIKM, in one compiled call.
+
+    :func:`cap_error` -> Sec. II-F gain (:func:`gain_apply`) -> Eq. 28-30
+    (:func:`fikm_indirect`) -> oscillation history (:func:`gain_record`) -> plus the
+    feed-forward step ff (n,) -> limits (:func:`limit_step`): exactly what
+    :meth:`Controller.step` composes for the other methods. Returns the limited step (n,),
+    K_applied, oscillating, at a position limit, and the step's task motion |J dθ|.
+    """
+    shaped, k, osc = gain_apply(errors, k_applied, dr_previous, changes,
+                                cap_error(dr, max_error), adaptive, detect, filters)
+    d_theta = fikm_indirect(shaped, jac)
+    gain_record(last_step, changes, d_theta)
+    step, _, at_limit = limit_step(lower, upper, vmax, q, d_theta + ff, dt, position, velocity,
+                                   margin)
+    return step, k, osc, at_limit, task_motion(jac, step)
