@@ -17,6 +17,10 @@ fikm_node:
     oscillation_suppression: true   # Fig. 6
     filters: true               # Eq. 26-27 low-pass filters
     feedforward: false          # beyond the paper: the target's velocity as feed-forward
+    # Beyond the paper, for arms that lag and answer late (README "Real arms").
+    loop: commanded             # commanded: step from the last command, re-synced to the arm | measured: from the measured joints (the paper's)
+    max_lead_s: 0.5             # commanded: the command leads the measured joints by at most this at each joint's velocity limit [s] (0: no bound)
+    acceleration_limits: [10.0] # [rad/s^2] one for all joints or one per joint; a robot file's limit wins; [] or [0.0]: off
     position_limits: true       # keep commands inside the joint limits less limit_margin
     velocity_limits: true       # scale steps under each joint's velocity limit, keeping direction
     limit_margin: 0.01          # [rad] or [m]

@@ -20,14 +20,15 @@ from fikm_ros.kinematics.transforms import Array
 def stopping_speed(distance: float, a: float, dt: float) -> float:
     """Return the largest speed [/s] from which a joint stops within distance [rad | m].
 
-    Braking at a [/s²], by a·dt each cycle of dt [s], from v = N a dt the joint travels
-    v dt + Σ_{i<N} (v - i a dt) dt = v²/(2a) + v dt/2, this cycle's step included. Setting
-    that to the distance gives v = a (sqrt(dt²/4 + 2 distance / a) - dt/2); no more than
-    distance / dt either, so a short way is covered in one step without overshoot.
+    Braking at a [/s²], by a·dt each cycle of dt [s], from v = (N + f) a dt (0 <= f < 1) the
+    joint travels, this cycle's step included, v²/(2a) + v dt/2 + f(1 - f) a dt²/2, which is
+    at most (v + a dt/2)²/(2a): so v = sqrt(2 a distance) - a dt/2 stops in time. Below
+    that, a way of at most a dt² is covered in one step and stopped the next; and never
+    more than distance / dt, so a short way is not overshot.
     """
     if distance <= 0.0:
         return 0.0
-    v = a * (math.sqrt(0.25 * dt * dt + 2.0 * distance / a) - 0.5 * dt)
+    v = max(math.sqrt(2.0 * a * distance) - 0.5 * a * dt, min(distance / dt, a * dt))
     return min(v, distance / dt)
 
 
@@ -37,7 +38,9 @@ def follow(q_s: Array, v_s: Array, goal: Array, goal_velocity: Array, lower: Arr
            brake: bool) -> bool:
     """Move the command q_s (n,) with velocity v_s (n,) [/s] one cycle of dt [s], in place.
 
-    Toward goal (n,), which moves at goal_velocity (n,) [/s]; or, with ``brake``, to rest:
+    Toward goal (n,), which moved at goal_velocity (n,) [/s] over the cycle: at that
+    velocity plus a correction that could stop at where the goal was; or, with ``brake``, to
+    rest:
     the whole velocity is scaled down by one factor, so the arm stops along its path. Per
     joint the velocity changes by at most amax·dt (amax (n,) [/s²]), stays within vmax (n,),
     and slows in time before [lower + margin, upper - margin] (a joint beyond that may only
@@ -54,7 +57,7 @@ def follow(q_s: Array, v_s: Array, goal: Array, goal_velocity: Array, lower: Arr
         if brake:
             v = v_s[j] * keep
         else:
-            e = goal[j] - q_s[j]
+            e = goal[j] - goal_velocity[j] * dt - q_s[j]  # from where the goal was
             v = goal_velocity[j] + math.copysign(stopping_speed(abs(e), amax[j], dt), e)
             change = amax[j] * dt
             v = min(max(v, v_s[j] - change), v_s[j] + change)

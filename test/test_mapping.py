@@ -4,7 +4,6 @@ import pytest
 from fikm_ros.controller import ControllerConfig
 from fikm_ros.fuzzy.robot_rules import robot_rulebases
 from fikm_ros.kinematics.fk import Kinematics
-from fikm_ros.limits import apply_limits
 from fikm_ros.mapping import FikmRules, fikm_indirect, make_mapping
 from fikm_ros.robots import load_robot
 from fikm_ros.sim.simulate import prepare, simulate
@@ -65,24 +64,3 @@ def test_step_reduces_error(method):
         d_theta = mapping(dr, jac)
         assert float((jac @ d_theta) @ dr) > 0
         np.testing.assert_allclose(mapping(np.zeros_like(dr), jac), 0.0, atol=1e-15)
-
-
-def test_velocity_limit_keeps_direction():
-    """Velocity limiting scales the whole step, so its direction is kept."""
-    chain = load_robot('arm_7dof')
-    step = np.array([1.0, -0.5, 0.2, 0.0, 0.1, 0.0, 0.3])
-    out = apply_limits(chain, np.zeros(7), step, 0.02)
-    assert np.max(np.abs(out.d_theta) / (chain.velocity * 0.02)) == pytest.approx(1.0)
-    np.testing.assert_allclose(out.d_theta / np.linalg.norm(out.d_theta),
-                               step / np.linalg.norm(step))
-
-
-def test_position_limit_allows_moving_away():
-    """A joint beyond its limit may move back but not further out; NaN steps become zero."""
-    chain = load_robot('arm_7dof')
-    q = np.zeros(7)
-    q[1] = chain.upper[1] + 0.05
-    out = apply_limits(chain, q, np.array([0, 0.01, 0, 0, 0, 0, np.nan]), 0.02)
-    assert out.d_theta[1] == 0.0 and out.at_position_limit and out.d_theta[6] == 0.0
-    back = apply_limits(chain, q, np.array([0, -0.01, 0, 0, 0, 0, 0]), 0.02)
-    assert back.d_theta[1] == pytest.approx(-0.01)

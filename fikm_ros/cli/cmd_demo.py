@@ -3,10 +3,11 @@ import argparse
 import os
 import sys
 
-from fikm_ros.cli.cmd_sim import HEADERS, PAPER_METHODS, _config, _line, row
+from fikm_ros.cli.cmd_sim import HEADERS, PAPER_METHODS, _config, _line, arm_model, row
 from fikm_ros.cli.table import table
-from fikm_ros.controller import ControllerConfig
 from fikm_ros.errors import FikmError
+from fikm_ros.loop import LOOPS
+from fikm_ros.nodes.params import default_parameters, teleop_config
 from fikm_ros.sim.simulate import prepare
 
 
@@ -23,6 +24,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     d.add_argument('--domain-id', type=int, help='ROS_DOMAIN_ID (default: from the pid)')
     d.add_argument('--record', metavar='FILE', help="fikm_node's record_path: keep the run")
     d.add_argument('--offline', action='store_true', help='simulate only, no processes')
+    d.add_argument('--arm-tau', type=float, default=0.0, metavar='S',
+                   help="sim_arm_node's first-order lag [s] (default 0: the ideal arm)")
+    d.add_argument('--arm-latency', type=float, default=0.0, metavar='S',
+                   help="sim_arm_node's delay of the commands and of the joint states [s]")
+    d.add_argument('--loop', choices=LOOPS, help="fikm_node's loop (default: the node's, "
+                   'commanded)')
     d.set_defaults(run=run_demo)
 
 
@@ -33,20 +40,31 @@ def run_demo(args: argparse.Namespace) -> int:
     print(f'{sc.name}: {sc.description}')
     print(f'robot {prep.chain.name}, path {sc.length:.3f} m in {sc.duration:g} s at '
           f'{sc.rate_hz:g} Hz\n')
+    arm = arm_model(args)
     if args.offline:
-        rows = [_line(row(prep, label, _config(m, ff))) for label, m, ff in PAPER_METHODS]
+        rows = [_line(row(prep, label, _config(m, ff), arm)) for label, m, ff in PAPER_METHODS]
         print(table(HEADERS, rows) + '\n(errors in cm)')
         return 0
     from fikm_ros.live.session import LiveRun  # imports rclpy
-    offline = row(prep, 'fikm (offline)', ControllerConfig())
+    node = {**default_parameters('fikm_node'), 'robot': sc.robot}
+    if args.loop:
+        node['loop'] = args.loop
+    config = teleop_config(node, prep.chain).controller  # the node's own options
+    offline = row(prep, 'fikm (offline)', config, arm)
     domain = args.domain_id if args.domain_id is not None else 1 + os.getpid() % 100
     print(f'starting sim_arm_node, fikm_node, target_player on ROS_DOMAIN_ID={domain} ...',
           flush=True)
     extra = {'pose': [], 'twist': ['--twist'], 'joy': ['--joy']}[args.input]
-    params = {'record_path': args.record} if args.record else {}
-    with LiveRun(prep, domain, params) as live:
+    params: dict[str, object] = {'record_path': args.record} if args.record else {}
+    if args.loop:
+        params['loop'] = args.loop
+    if not arm.ideal:
+        print(f'sim_arm_node: lag tau {arm.tau_s:g} s, latency {arm.latency_s:g} s each way; '
+              f'fikm_node loop {config.loop}', flush=True)
+    with LiveRun(prep, domain, params, arm=arm) as live:
         live.wait_ready()
-        print(f'playing {sc.duration + 1.8:g} s of targets ({args.input}) ...', flush=True)
+        print(f'playing {sc.duration + 1.0 + live.settle_s:g} s of targets ({args.input}) ...',
+              flush=True)
         code = live.play(*extra)
         if code != 0:
             raise FikmError(f'target_player exited {code}:\n{live.procs.log("target_player")}')

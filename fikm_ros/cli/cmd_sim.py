@@ -3,16 +3,43 @@ import argparse
 import sys
 from typing import Any
 
+import numpy as np
+
 from fikm_ros.cli.table import dumps, table
 from fikm_ros.controller import ControllerConfig
+from fikm_ros.errors import ConfigError
 from fikm_ros.fuzzy.robot_rules import rulebases_for
 from fikm_ros.gain import GainConfig
+from fikm_ros.loop import LOOPS, MEASURED
 from fikm_ros.mapping import METHODS
 from fikm_ros.sim.scenario import scenario_names
-from fikm_ros.sim.simulate import Prepared, prepare, simulate
+from fikm_ros.sim.simulate import IDEAL, ArmModel, Prepared, prepare, simulate
 
 #: The rows of ``fikm paper``: label, method, feed-forward.
 PAPER_METHODS = (('fikm', 'fikm', False), ('fikm+ff', 'fikm', True), ('dls', 'dls', False))
+
+
+def add_arm_options(p: argparse.ArgumentParser) -> None:
+    """Add the options of the simulated arm and of the loop that drives it."""
+    p.add_argument('--arm-tau', type=float, default=0.0, metavar='S',
+                   help='the arm follows through a first-order lag of this time constant '
+                        '[s] (default 0: the ideal arm of the paper)')
+    p.add_argument('--arm-latency', type=float, default=0.0, metavar='S',
+                   help='transport delay of the commands and of the joint states [s]')
+    p.add_argument('--loop', choices=LOOPS, default=MEASURED,
+                   help="step from the measured joints (the paper's, default) or from the "
+                        'last command (for an arm that lags)')
+    p.add_argument('--acceleration', type=float, default=0.0, metavar='A',
+                   help="joint acceleration limit [/s²] where the robot file gives none "
+                        '(default 0: off, as in the paper)')
+
+
+def arm_model(args: argparse.Namespace) -> ArmModel:
+    """Return the simulated arm the options ask for."""
+    if not (args.arm_tau >= 0 and args.arm_latency >= 0):
+        raise ConfigError(f'--arm-tau {args.arm_tau:g} and --arm-latency '
+                          f'{args.arm_latency:g} must be >= 0')
+    return ArmModel(args.arm_tau, args.arm_latency)
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
@@ -28,6 +55,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     for name in ('adaptive-gain', 'oscillation', 'filters'):
         p.add_argument(f'--no-{name}', action='store_true', help=f'switch off the {name} '
                        '(Sec. II-F), for the ablation of Sec. V-A')
+    add_arm_options(p)
     p.add_argument('--record', metavar='FILE',
                    help='also write the run as an MCAP bag like fikm_node records')
     p.add_argument('--json', action='store_true', help='print JSON')
@@ -35,19 +63,26 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     q = sub.add_parser('paper', help="reproduce the paper's Sec. IV-C/D and Table III",
                        description='Simulate every bundled scenario with FIKM as in the paper, '
                                    'FIKM with feed-forward and DLS; print ours beside the paper.')
+    add_arm_options(q)
     q.add_argument('--json', action='store_true', help='print JSON')
     q.set_defaults(run=run_paper)
 
 
-def _config(method: str, feedforward: bool, gain: GainConfig = GainConfig()) -> ControllerConfig:
-    """Return the controller options of a simulation."""
-    return ControllerConfig(method=method, feedforward=feedforward, gain=gain)
+def _config(method: str, feedforward: bool, gain: GainConfig = GainConfig(),
+            args: argparse.Namespace | None = None) -> ControllerConfig:
+    """Return the controller options of a simulation (loop and limits from args)."""
+    loop = args.loop if args is not None else MEASURED
+    accel = args.acceleration if args is not None else 0.0
+    return ControllerConfig(method=method, feedforward=feedforward, gain=gain, loop=loop,
+                            acceleration=(accel,) if accel else None)
 
 
-def row(prep: Prepared, label: str, config: ControllerConfig) -> dict[str, Any]:
+def row(prep: Prepared, label: str, config: ControllerConfig,
+        arm: ArmModel = IDEAL) -> dict[str, Any]:
     """Simulate and return one result row in the JSON form of ``fikm paper``."""
     rbs = rulebases_for(prep.chain, prep.chain.task, config.method)
-    m = simulate(prep, config, rbs).metrics
+    run = simulate(prep, config, rbs, arm)
+    m = run.metrics
     sc = prep.scenario
     cm = (lambda v: None if v is None else round(v * 100, 4))
     return {
@@ -58,7 +93,18 @@ def row(prep: Prepared, label: str, config: ControllerConfig) -> dict[str, Any]:
         'length_m': round(sc.length, 4), 'duration_s': sc.duration,
         'joint_speed_peak': round(m.joint_speed_peak, 4),
         'joint_accel_peak': round(m.joint_accel_peak, 4),
+        'command_accel_peak': round(command_accel_peak(run.velocity, prep.scenario.rate_hz), 4),
+        'arm_tau_s': arm.tau_s, 'arm_latency_s': arm.latency_s, 'loop': config.loop,
     }
+
+
+def command_accel_peak(velocity: Any, rate_hz: float) -> float:
+    """Return the largest change of a commanded joint velocity (K, n) per cycle, × rate [/s²].
+
+    From rest before the first cycle.
+    """
+    steps = np.diff(np.vstack([np.zeros(velocity.shape[1]), velocity]), axis=0)
+    return float(np.max(np.abs(steps))) * rate_hz
 
 
 HEADERS = ['scenario', 'method', 'e_max', 'paper', 'e_avg', 'paper', 'e_ss', 'paper',
@@ -75,11 +121,11 @@ def run_sim(args: argparse.Namespace) -> int:
     """Simulate one scenario."""
     gain = GainConfig(not args.no_adaptive_gain, not args.no_oscillation, not args.no_filters)
     prep = prepare(args.scenario)
-    config = _config(args.method, args.feedforward, gain)
-    r = row(prep, args.method + ('+ff' if args.feedforward else ''), config)
+    config, arm = _config(args.method, args.feedforward, gain, args), arm_model(args)
+    r = row(prep, args.method + ('+ff' if args.feedforward else ''), config, arm)
     if args.record:
         from fikm_ros.record.sim_record import record_scenario
-        cycles = record_scenario(prep, config, args.record)
+        cycles = record_scenario(prep, config, args.record, arm)
         print(f'recorded {cycles} cycles to {args.record}', file=sys.stderr)
     print(dumps(r) if args.json else table(HEADERS, [_line(r)]) + '\n(errors in cm)')
     return 0
@@ -87,14 +133,17 @@ def run_sim(args: argparse.Namespace) -> int:
 
 def run_paper(args: argparse.Namespace) -> int:
     """Simulate every scenario with the paper's methods."""
-    rows = []
+    rows, arm = [], arm_model(args)
     for name in scenario_names():
         prep = prepare(name)
         for label, method, ff in PAPER_METHODS:
-            rows.append(row(prep, label, _config(method, ff)))
+            rows.append(row(prep, label, _config(method, ff, args=args), arm))
     if args.json:
         print(dumps(rows))
     else:
+        if not arm.ideal:
+            print(f'arm: lag tau {arm.tau_s:g} s, latency {arm.latency_s:g} s each way; loop '
+                  f'{args.loop}; acceleration {args.acceleration:g} (0: off)')
         print(table(HEADERS, [_line(r) for r in rows]))
         print('(errors in cm; "paper" columns from Eq. 33-41 and Table III; - where none)')
     return 0

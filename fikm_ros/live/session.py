@@ -15,7 +15,7 @@ from fikm_ros.live.monitor import Monitor
 from fikm_ros.live.processes import Processes, private_env
 from fikm_ros.live.tracking import moved_cycles, window_metrics
 from fikm_ros.sim.metrics import Metrics
-from fikm_ros.sim.simulate import Prepared
+from fikm_ros.sim.simulate import IDEAL, ArmModel, Prepared
 
 LEAD_IN_S = 1.0
 HOLD_S = 0.8
@@ -37,6 +37,7 @@ class LiveRun:
     prep: Prepared
     domain_id: int
     node_params: dict[str, object] = field(default_factory=dict)
+    arm: ArmModel = IDEAL
     log_dir: Path | None = None
 
     def __enter__(self) -> 'LiveRun':
@@ -48,8 +49,10 @@ class LiveRun:
         self.procs = Processes(env, self.log_dir)
         robot = self.prep.scenario.robot
         q0 = '[' + ', '.join(repr(float(v)) for v in self.prep.q0) + ']'
+        arm = {'dynamics': 'lag', 'tau_s': self.arm.tau_s} if self.arm.tau_s > 0 else {}
         self.procs.start('sim_arm_node', ['sim_arm_node', *ros_args(
-            {'robot': robot, 'initial_positions': q0})])
+            {'robot': robot, 'initial_positions': q0, 'latency_s': self.arm.latency_s,
+             'rate_hz': self.arm.rate_hz, **arm})])
         self.procs.start('fikm_node', ['fikm_node', *ros_args(
             {'robot': robot, **self.node_params})])
         return self
@@ -69,10 +72,11 @@ class LiveRun:
     def play(self, *extra: str, timeout: float | None = None) -> int:
         """Run target_player for the scenario to its end; return its exit code."""
         sc = self.prep.scenario
+        hold = max(HOLD_S, self.settle_s + 0.4)
         player = self.procs.start('target_player', [
             'target_player', '--scenario', sc.name, '--lead-in', str(LEAD_IN_S),
-            '--hold', str(HOLD_S), *extra])
-        limit = timeout or LEAD_IN_S + sc.duration + HOLD_S + 30.0
+            '--hold', str(hold), *extra])
+        limit = timeout or LEAD_IN_S + sc.duration + hold + 30.0
         self.monitor.spin_until(lambda: player.poll() is not None, limit)
         self.monitor.spin_for(0.2)
         if player.poll() is None:
@@ -95,8 +99,13 @@ class LiveRun:
         # first targets can be lost while DDS discovery completes).
         moved = moved_cycles(tr)
         start = float(tr.t[moved[0]]) if moved.size else LEAD_IN_S
-        return window_metrics(tr, q, start, self.prep.scenario.duration,
-                              self.prep.scenario.settle)
+        return window_metrics(tr, q, start, self.prep.scenario.duration, self.settle_s)
+
+    @property
+    def settle_s(self) -> float:
+        """Return how long after the path the run is measured [s] (as the simulator does)."""
+        sc = self.prep.scenario
+        return sc.settle if self.arm.ideal else self.arm.settle_s(sc)
 
     def command_rate(self, seconds: float) -> float:
         """Return the joint_commands rate [Hz] over the last seconds of commands received."""

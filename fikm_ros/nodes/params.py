@@ -2,6 +2,7 @@
 
 ROS-free: the node declares each default and hands the values here as a flat dict.
 """
+import math
 from pathlib import Path
 from typing import Any
 
@@ -63,7 +64,9 @@ def teleop_config(p: dict[str, Any], chain: Chain) -> TeleopConfig:
         feedforward=bool(p['feedforward']), position_limits=bool(p['position_limits']),
         velocity_limits=bool(p['velocity_limits']), limit_margin=float(p['limit_margin']),
         converged_tolerance=float(p['converged_tolerance']), damping=float(p['damping']),
-        max_error=float(p['max_error_m']) or None, stall_cycles=int(p['stall_cycles']) or None)
+        max_error=float(p['max_error_m']) or None, stall_cycles=int(p['stall_cycles']) or None,
+        loop=str(p['loop']), max_lead_s=float(p['max_lead_s']),
+        acceleration=acceleration_limits(p['acceleration_limits'], chain.n))
     joy = JoyConfig(
         axis_linear=tuple(int(p[f'joy.axis_linear.{a}']) for a in LINEAR),  # type: ignore
         axis_angular=tuple(int(p[f'joy.axis_angular.{a}']) for a in ANGULAR),  # type: ignore
@@ -76,6 +79,19 @@ def teleop_config(p: dict[str, Any], chain: Chain) -> TeleopConfig:
                           float(p['joint_state_timeout_s']), float(p['twist_max_lead_m']), joy)
     config.validate()
     return config
+
+
+def acceleration_limits(values: list[float], n: int) -> tuple[float, ...] | None:
+    """Return the ``acceleration_limits`` parameter as the controller takes it (None: off).
+
+    [] or [0.0] is off; one value is for every joint, or one per joint (n).
+    """
+    if not values or list(values) == [0.0]:
+        return None
+    if len(values) not in (1, n) or not all(0 < v < math.inf for v in values):
+        raise ConfigError(f'parameter acceleration_limits = {list(values)}: give one value '
+                          f'> 0 for all joints or one per joint ({n}); [] or [0.0] is off')
+    return tuple(float(v) for v in values)
 
 
 def coerce(values: dict[str, Any], defaults: dict[str, Any]) -> dict[str, Any]:

@@ -22,6 +22,10 @@ from fikm_ros.record.recorder import Recorder
 from fikm_ros.teleop.inputs import Event, PauseIn, ResetIn
 from fikm_ros.teleop.session import Teleop
 
+#: Parameters added after bags were first recorded, with the values that reproduce a bag
+#: recorded without them (the loop of those versions).
+BEFORE = {'loop': 'measured', 'acceleration_limits': []}
+
 #: Roles whose messages a replay regenerates and compares exactly.
 EXACT = ('joint_commands', 'commands_topic', 'ee_pose', 'target')
 
@@ -63,7 +67,7 @@ def build_teleop(bag: Bag) -> tuple[Teleop, dict[str, Any], dict[str, str]]:
     if 'parameters' not in run or 'topics' not in run:
         raise BagError(f'{bag.path}: no fikm_ros run metadata (not recorded by fikm_ros?)')
     defaults = default_parameters('fikm_node')
-    params = coerce({**defaults, **json.loads(run['parameters'])}, defaults)
+    params = coerce({**defaults, **BEFORE, **json.loads(run['parameters'])}, defaults)
     chain = load_chain(params)
     config = teleop_config(params, chain)
     rbs = rulebases_for(chain, chain.task, config.controller.method, params['rules_path'])

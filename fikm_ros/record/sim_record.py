@@ -7,8 +7,6 @@ every message is written as the node writes it. ``fikm replay`` reproduces it ex
 from dataclasses import replace
 from pathlib import Path
 
-import numpy as np
-
 from fikm_ros.controller import ControllerConfig
 from fikm_ros.errors import ConfigError
 from fikm_ros.fuzzy.robot_rules import rulebases_for
@@ -17,7 +15,7 @@ from fikm_ros.nodes import convert
 from fikm_ros.nodes.params import MODES, default_parameters
 from fikm_ros.record.context import run_metadata
 from fikm_ros.record.recorder import Recorder
-from fikm_ros.sim.simulate import Prepared
+from fikm_ros.sim.simulate import IDEAL, ArmModel, Prepared
 from fikm_ros.teleop.session import Teleop, TeleopConfig
 
 START_NS = 1_000_000_000  #: log time of the first cycle [ns]
@@ -35,11 +33,18 @@ def sim_parameters(prep: Prepared, config: ControllerConfig) -> dict[str, object
             'rate_hz': prep.scenario.rate_hz, 'adaptive_gain': config.gain.adaptive_gain,
             'oscillation_suppression': config.gain.oscillation,
             'filters': config.gain.filters, 'max_error_m': config.max_error or 0.0,
-            'stall_cycles': config.stall_cycles or 0}
+            'stall_cycles': config.stall_cycles or 0, 'loop': config.loop,
+            'max_lead_s': config.max_lead_s,
+            'acceleration_limits': list(config.acceleration or [])}
 
 
-def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path) -> int:
-    """Simulate the scenario through Teleop and write it to path; return the cycles run."""
+def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path,
+                    arm: ArmModel = IDEAL) -> int:
+    """Simulate the scenario through Teleop and write it to path; return the cycles run.
+
+    Each cycle takes the joint states the arm model last published (stamped when they were
+    measured, ``arm.latency_s`` before they arrive), as the node takes sim_arm_node's.
+    """
     if config.feedforward:
         raise ConfigError("--record runs the node's loop on pose targets, which carry no "
                           'velocity: record without --feedforward')
@@ -49,15 +54,19 @@ def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path) 
                     rulebases_for(chain, chain.task, config.method))
     rotation = Kinematics(chain).fk(prep.q0).rotation
     dt_ns = int(round(1e9 / sc.rate_hz))
-    run_end = sc.duration + (sc.settle if sc.kind == 'track' else 0.0)
-    cycles = int(round(run_end * sc.rate_hz)) + 1
-    meta = run_metadata(chain.name, sim_parameters(prep, config), 'fikm sim', TOPICS)
-    q = prep.q0.astype(float).copy()
+    cycles = int(round((sc.duration + arm.settle_s(sc)) * sc.rate_hz)) + 1
+    source = 'fikm sim' if arm.ideal else (f'fikm sim (arm: lag tau {arm.tau_s:g} s, '
+                                           f'latency {arm.latency_s:g} s)')
+    meta = run_metadata(chain.name, sim_parameters(prep, config), source, TOPICS)
+    model = arm.build(chain, prep.q0.astype(float))
+    late_ns = int(round(arm.latency_s * 1e9))
     with Recorder(path, meta) as rec:
         for k in range(cycles):
             ns = START_NS + k * dt_ns
+            q = model.measured(k * dt_ns * 1e-9)
             for role, msg in (
-                    ('joint_states', convert.joint_state(chain.joint_names, q, None, ns)),
+                    ('joint_states', convert.joint_state(chain.joint_names, q, None,
+                                                         ns - late_ns)),
                     ('target_pose', convert.pose_stamped(
                         (sc.desired(k * (1.0 / sc.rate_hz)), rotation), chain.base_frame, ns))):
                 rec.write(TOPICS[role], msg, ns)
@@ -68,6 +77,6 @@ def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path) 
             for role, msg in msgs.items():
                 rec.write(TOPICS[role], msg, ns)
             if out.command is not None:
-                q = np.asarray(out.command, dtype=float)
+                model.arm.command(k * dt_ns * 1e-9, chain.joint_names, list(out.command))
     return cycles
 

@@ -105,3 +105,25 @@ class SimArm:
         if peak > 1.0:
             step = step / peak
         self.q = self.q + step
+
+
+class Ticked:
+    """A :class:`SimArm` ticking at rate_hz, half a tick out of phase with t = 0.
+
+    What a loop sees of it: :meth:`measured` returns the joint states the arm last
+    published before t, as sim_arm_node's timer publishes them.
+    """
+
+    def __init__(self, arm: SimArm, rate_hz: float) -> None:
+        """Tick arm at rate_hz [Hz]; its first tick is half a tick before t = 0."""
+        self.arm = arm
+        self.tick = 1.0 / rate_hz
+        self._ticks = 0
+        self._published = arm.advance(-0.5 * self.tick)
+
+    def measured(self, t: float) -> Array:
+        """Run the ticks before t [s]; return the joints (n,) last published."""
+        while (self._ticks + 0.5) * self.tick < t:
+            self._published = self.arm.advance((self._ticks + 0.5) * self.tick)
+            self._ticks += 1
+        return self._published

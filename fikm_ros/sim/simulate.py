@@ -14,7 +14,7 @@ from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Kinematics, task_rows
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.robots import load_robot
-from fikm_ros.sim.arm import SimArm
+from fikm_ros.sim.arm import SimArm, Ticked
 from fikm_ros.sim.metrics import Metrics, compute_metrics
 from fikm_ros.sim.scenario import Scenario, load_scenario
 from fikm_ros.sim.solve import solve
@@ -44,10 +44,17 @@ class ArmModel:
         """Whether this is the paper's arm, at its command by the next cycle."""
         return self.tau_s == 0.0 and self.latency_s == 0.0
 
-    def build(self, chain: Chain, q0: Array) -> SimArm:
-        """Return the arm model at rest at q0 (n,)."""
+    def build(self, chain: Chain, q0: Array) -> Ticked:
+        """Return the arm model at rest at q0 (n,), ticking at rate_hz."""
         dynamics = 'lag' if self.tau_s > 0 else 'ideal'
-        return SimArm(chain, q0, dynamics, self.tau_s or 0.05, self.latency_s)
+        return Ticked(SimArm(chain, q0, dynamics, self.tau_s or 0.05, self.latency_s),
+                      self.rate_hz)
+
+    def settle_s(self, scenario: Scenario) -> float:
+        """Return how long a run of scenario goes on after its path ends [s]."""
+        if self.ideal:
+            return scenario.settle if scenario.kind == 'track' else 0.0
+        return LAG_SETTLE_S
 
 
 IDEAL = ArmModel()
@@ -115,10 +122,8 @@ def simulate(prepared: Prepared, config: ControllerConfig,
     kin = Kinematics(chain)
     model = arm.build(chain, prepared.q0.astype(float))
     rows = list(task_rows(chain.task)[:3]) if chain.task != 'pose' else [0, 1, 2]
-    dt, tick = 1.0 / sc.rate_hz, 1.0 / arm.rate_hz
-    settle = sc.settle if arm.ideal else LAG_SETTLE_S
-    run_end = sc.duration + (settle if sc.kind == 'track' or not arm.ideal else 0.0)
-    n_cycles = int(round(run_end * sc.rate_hz)) + 1
+    dt = 1.0 / sc.rate_hz
+    n_cycles = int(round((sc.duration + arm.settle_s(sc)) * sc.rate_hz)) + 1
     t = np.arange(n_cycles, dtype=float) * dt
     desired = np.array([sc.desired(tk) for tk in t])
     qs = np.empty((n_cycles + 1, chain.n))
@@ -127,18 +132,13 @@ def simulate(prepared: Prepared, config: ControllerConfig,
     gains = np.empty(n_cycles)
     states: list[str] = []
     names = chain.joint_names
-    ticks = 0
-    measured = model.advance(-0.5 * tick)
     for k in range(n_cycles + 1):
-        while (ticks + 0.5) * tick < k * dt:
-            measured = model.advance((ticks + 0.5) * tick)
-            ticks += 1
-        qs[k] = measured
+        qs[k] = measured = model.measured(k * dt)
         if k == n_cycles:
             break
         velocity = (desired[k] - desired[k - 1])[rows] / dt if k else np.zeros(len(rows))
         result = controller.step(measured, Target(desired[k], None, velocity))
-        model.command(k * dt, names, list(result.command))
+        model.arm.command(k * dt, names, list(result.command))
         commands[k], velocities[k] = result.command, result.velocity
         gains[k] = result.gain
         states.append(result.state)

@@ -7,6 +7,7 @@ the target and where it came from, the twist integration, pause, and the
 :class:`~fikm_ros.controller.Controller` with its filters and gain history.
 """
 from dataclasses import dataclass, field
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -17,6 +18,7 @@ from fikm_ros.fuzzy.rulebase import RuleBase
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Pose
 from fikm_ros.kinematics.transforms import Array, axis_angle_matrix, quat_to_matrix
+from fikm_ros.latency import LatencyEstimator
 from fikm_ros.teleop.inputs import (
     Event,
     JointStateIn,
@@ -84,9 +86,10 @@ class CycleOutput(NamedTuple):
     velocity: Array | None  # (n,) [/s]
     ee_pose: Pose | None  # end-effector at the measured joints
     target: Target | None
-    error_m: float  # |task error| before the step (NaN without one)
+    error_m: float  # |task error| before the step, at the loop's joints (NaN without one)
     gain: float  # K_applied (NaN when not tracking)
     oscillating: bool
+    arm_latency_s: float = math.nan  # the arm's estimated latency (fikm_ros.latency) [s]
 
 
 class Teleop:
@@ -112,6 +115,7 @@ class Teleop:
         self._active = False  # the last cycle stepped the controller
         self._rejected: tuple[float, str] | None = None
         self._last_t: float | None = None
+        self.latency = LatencyEstimator(chain.n, self.controller.dt)
 
     # -- inputs ----------------------------------------------------------------------------
 
@@ -178,7 +182,9 @@ class Teleop:
         A message rejected within the last ``target_timeout_s`` shows as INPUT_REJECTED
         (with what was wrong) unless the joint states or a pause already stop the arm.
         """
-        out = self._cycle(t)
+        out, q = self._cycle(t)
+        self.latency.update(q, out.command)
+        out = out._replace(arm_latency_s=self.latency.latency_s)
         recent = self._rejected is not None and t - self._rejected[0] <= \
             self.config.target_timeout_s
         if recent and self._rejected and out.state not in (
@@ -189,36 +195,41 @@ class Teleop:
                                detail=f'{self._rejected[1]}; {doing}')
         return out
 
-    def _cycle(self, t: float) -> CycleOutput:
-        """Hold, stop, or step the controller once."""
+    def _cycle(self, t: float) -> tuple[CycleOutput, Array | None]:
+        """Hold, stop, or step the controller once; return the output and the measured q."""
         dt = self.controller.dt
         step_dt = dt if self._last_t is None else min(max(t - self._last_t, 0.0), 2 * dt)
         self._last_t = t
         q, why = self._measured(t)
         if q is None:
             self._held, self._active = False, False
+            self.controller.command.forget()
             state = NO_JOINT_STATES if why.startswith('no') else STALE_JOINT_STATES
-            return self._output(t, state, why, None, None, None)
+            return self._output(t, state, why, None, None, None), None
         pose_source = self._source == 'pose' and not (self._reset_pending or self._paused)
-        ee = None if pose_source else self.kinematics.fk(q)  # a pose target needs none
+        # The loop's end-effector (where the last command goes, in the commanded loop); a
+        # pose target needs none.
+        ee = None if pose_source else self.kinematics.fk(self.controller.command.start(q))
         if ee is not None and self._reset_pending:
             self._reset_pending = False
             self.controller.reset()
             self._source, self._target_time = 'reset', t
             self._target = Target(ee.position.copy(), ee.rotation.copy())
         if ee is not None and self._paused:
-            return self._hold(t, q, ee, PAUSED, 'paused by ~/pause; call it with false to resume')
+            return self._hold(t, q, PAUSED, 'paused by ~/pause; call it with false to '
+                              'resume'), q
         target, state, why = self._current_target(t, ee, step_dt)
         if target is None:
-            return self._hold(t, q, ee or self.kinematics.fk(q), state, why)
+            return self._hold(t, q, state, why), q
         if not self._active:
             self.controller.reset()
         self._held, self._active = False, True
         result = self.controller.step(q, target)
         state, why = result.state, f'{self._source} target'
+        ee_pose = result.pose if result.start is q else self.kinematics.fk(q)
         return CycleOutput(t, state, LEVELS.get(state, OK), why, result.command,
-                           result.velocity, result.pose, target, result.error_norm,
-                           result.gain, result.oscillating)
+                           result.velocity, ee_pose, target, result.error_norm,
+                           result.gain, result.oscillating), q
 
     def _measured(self, t: float) -> tuple[Array | None, str]:
         """Return the measured joints (n,), or None and why they are not usable."""
@@ -271,12 +282,18 @@ class Teleop:
         self._target = Target(position, rotation, velocity)
         return self._target
 
-    def _hold(self, t: float, q: Array, ee: Pose, state: str, why: str) -> CycleOutput:
-        """Command the measured position once, then nothing."""
-        command = None if self._held else q.copy()
-        velocity = None if self._held else np.zeros_like(q)
-        self._held, self._active = True, False
-        return self._output(t, state, why, command, velocity, ee)
+    def _hold(self, t: float, q: Array, state: str, why: str) -> CycleOutput:
+        """Brake within the acceleration limits, command where it stopped once, then nothing.
+
+        Without acceleration limits the hold is at once: at the measured joints (the paper's
+        loop) or at the last command (the commanded loop). q (n,) is measured.
+        """
+        command = velocity = None
+        if not self._held:
+            command, velocity = self.controller.brake(q)
+            self._held = not self.controller.command.moving
+        self._active = False
+        return self._output(t, state, why, command, velocity, self.kinematics.fk(q))
 
     def _output(self, t: float, state: str, why: str, command: Array | None,
                 velocity: Array | None, ee: Pose | None) -> CycleOutput:
