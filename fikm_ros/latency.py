@@ -3,13 +3,14 @@
 Beyond the paper. Each cycle k gives the velocity of the commands sent, v_c,k = (c_k -
 c_(k-1)) / dt, and that of the joint states measured, v_m,k = (q_k - q_(k-1)) / dt. An arm
 that answers d cycles late moves as it was commanded d cycles before, so the lag d that
-maximises the cross-correlation C(d) = E[v_m,k · v_c,(k-d)] (exponentially weighted, over
-cycles with motion) is the latency. As q_k is measured before c_k is sent, d >= 1, and an
-arm that is at its command by the next cycle (the paper's) has d = 1: latency 0. A parabola
-through C about its peak resolves a fraction of a cycle. A first-order lag of time constant
-tau moves the peak later by up to tau, so the figure is the delay the loop sees: transport
-both ways plus the arm's own lag. It is NaN until the correlation at the peak is clear
-(coefficient >= :data:`MIN_CORRELATION`).
+maximises the cross-correlation E[v_m,k · v_c,(k-d)] (exponentially weighted over cycles
+with motion, and normalised per lag to a correlation coefficient) is the latency. As q_k
+is measured before c_k is sent, d >= 1, and an arm that is at its command by the next
+cycle (the paper's) has d = 1: latency 0. A parabola through the peak resolves a fraction
+of a cycle. A first-order lag of time constant tau moves the peak later by up to tau, so
+the figure is the delay the loop sees: transport both ways plus the arm's own lag. It is
+NaN until every lag has been seen in motion and the peak coefficient is at least
+:data:`MIN_CORRELATION`.
 """
 import math
 
@@ -30,7 +31,8 @@ def correlate(history: Array, head: int, corr: Array, energy: Array, v_m: Array,
     """Add one cycle; return the new head of the ring ``history`` (D + 1, n).
 
     history[head] holds v_c of the last cycle, history[head - d] that of d cycles before
-    (modulo D + 1). corr (D + 1,) is C(d) for d = 1 .. D + 1; energy (2,) E|v_m|², E|v_c|².
+    (modulo D + 1). corr (D + 1,) is C(d) for a lag of d + 1 cycles; energy (D + 2,) holds
+    E|v_c(k - 1 - d)|² for the same lags, then E|v_m|².
     """
     size = history.shape[0]
     n = v_m.shape[0]
@@ -42,16 +44,16 @@ def correlate(history: Array, head: int, corr: Array, energy: Array, v_m: Array,
         for d in range(size):
             row = (head - d) % size
             dot = 0.0
+            ec = 0.0
             for j in range(n):
                 dot += v_m[j] * history[row, j]
+                ec += history[row, j] * history[row, j]
             corr[d] += weight * (dot - corr[d])
+            energy[d] += weight * (ec - energy[d])
         em = 0.0
-        ec = 0.0
         for j in range(n):
             em += v_m[j] * v_m[j]
-            ec += history[head, j] * history[head, j]
-        energy[0] += weight * (em - energy[0])
-        energy[1] += weight * (ec - energy[1])
+        energy[size] += weight * (em - energy[size])
     head = (head + 1) % size
     for j in range(n):
         history[head, j] = v_c[j]
@@ -68,7 +70,7 @@ class LatencyEstimator:
         self._history = np.zeros((size, n))
         self._head = 0
         self._corr = np.zeros(size)
-        self._energy = np.zeros(2)
+        self._energy = np.zeros(size + 1)
         self._last_q: Array | None = None
         self._last_command: Array | None = None
 
@@ -89,10 +91,12 @@ class LatencyEstimator:
     @property
     def latency_s(self) -> float:
         """Return the estimated latency [s], NaN while unknown."""
-        corr = self._corr
+        scale = np.sqrt(self._energy[:-1] * self._energy[-1])
+        if not np.all(scale > 0):
+            return math.nan
+        corr = self._corr / scale  # correlation coefficient per lag
         d = int(np.argmax(corr))
-        scale = math.sqrt(self._energy[0] * self._energy[1])
-        if not scale > 0 or corr[d] < MIN_CORRELATION * scale:
+        if corr[d] < MIN_CORRELATION:
             return math.nan
         offset = 0.0
         if 0 < d < len(corr) - 1:

@@ -54,13 +54,16 @@ def follow(q_s: Array, v_s: Array, goal: Array, goal_velocity: Array, lower: Arr
                 keep = max(keep, 1.0 - amax[j] * dt / abs(v_s[j]))
     at_limit = False
     for j in range(n):
+        reach = False  # the goal is reached this cycle, unconstrained
         if brake:
             v = v_s[j] * keep
         else:
             e = goal[j] - goal_velocity[j] * dt - q_s[j]  # from where the goal was
-            v = goal_velocity[j] + math.copysign(stopping_speed(abs(e), amax[j], dt), e)
+            speed = stopping_speed(abs(e), amax[j], dt)
+            want = goal_velocity[j] + math.copysign(speed, e)
             change = amax[j] * dt
-            v = min(max(v, v_s[j] - change), v_s[j] + change)
+            v = min(max(want, v_s[j] - change), v_s[j] + change)
+            reach = v == want and speed == abs(e) / dt
         v = min(max(v, -vmax[j]), vmax[j])
         room = upper[j] - margin - q_s[j] if v > 0.0 else q_s[j] - lower[j] - margin
         cap = stopping_speed(room, amax[j], dt)
@@ -68,6 +71,10 @@ def follow(q_s: Array, v_s: Array, goal: Array, goal_velocity: Array, lower: Arr
             if abs(v) - cap > 1e-12:
                 at_limit = True
             v = math.copysign(cap, v)
+            reach = False
         v_s[j] = v
-        q_s[j] += v * dt
+        if reach and abs(v) <= vmax[j]:
+            q_s[j] = goal[j]  # exactly: on a path within the limits q_s is q_c
+        else:
+            q_s[j] += v * dt
     return at_limit

@@ -30,7 +30,7 @@ def add_arm_options(p: argparse.ArgumentParser) -> None:
                    help="step from the measured joints (the paper's, default) or from the "
                         'last command (for an arm that lags)')
     p.add_argument('--acceleration', type=float, default=0.0, metavar='A',
-                   help="joint acceleration limit [/s²] where the robot file gives none "
+                   help='joint acceleration limit [/s²] where the robot file gives none '
                         '(default 0: off, as in the paper)')
 
 

@@ -3,7 +3,7 @@ import argparse
 import sys
 
 from fikm_ros import __version__
-from fikm_ros.cli import cmd_bag, cmd_bench, cmd_demo, cmd_rules, cmd_sim, cmd_solve
+from fikm_ros.cli import cmd_bag, cmd_bench, cmd_demo, cmd_lag, cmd_rules, cmd_sim, cmd_solve
 from fikm_ros.errors import FikmError
 
 
@@ -16,6 +16,7 @@ def build_parser() -> argparse.ArgumentParser:
     cmd_rules.add_parser(sub)
     cmd_sim.add_parsers(sub)
     cmd_demo.add_parser(sub)
+    cmd_lag.add_parser(sub)
     cmd_bag.add_parsers(sub)
     cmd_bench.add_parser(sub)
     cmd_solve.add_parser(sub)

@@ -19,7 +19,6 @@ from fikm_ros.sim.metrics import Metrics, compute_metrics
 from fikm_ros.sim.scenario import Scenario, load_scenario
 from fikm_ros.sim.solve import solve
 
-
 #: On an arm that lags, runs go on this long after the path ends, to see them settle [s].
 LAG_SETTLE_S = 2.0
 

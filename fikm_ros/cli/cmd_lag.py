@@ -1,0 +1,46 @@
+"""``fikm lag``: the paper's scenarios on arms that lag and answer late (sim/lag.py)."""
+import argparse
+from typing import Any
+
+from fikm_ros.cli.table import dumps, table
+from fikm_ros.loop import LOOPS
+from fikm_ros.sim.lag import LATENCIES, SCENARIOS, TAUS, Cell, matrix
+
+HEADERS = ['scenario', 'tau [s]', 'latency [s]', 'e_avg', 'bound', 'e_max', 'to 1mm [s]',
+           'bound [s]', 'speed', 'ideal', 'accel', 'limit', 'met']
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register lag."""
+    p = sub.add_parser('lag', help="the scenarios on lagging, late arms, with fikm_node's loop",
+                       description='Simulate each scenario on the ideal arm and on arms with '
+                                   f'a first-order lag tau in {list(TAUS)} s and a latency in '
+                                   f"{list(LATENCIES)} s each way, with fikm_node's default "
+                                   'loop, and check each against the targets of sim/lag.py.')
+    p.add_argument('--scenario', action='append', help='only these (repeatable); default: '
+                   + ', '.join(SCENARIOS))
+    p.add_argument('--loop', choices=LOOPS, help="fikm_node's loop parameter (default: the "
+                   "node's)")
+    p.add_argument('--json', action='store_true', help='print JSON')
+    p.set_defaults(run=run_lag)
+
+
+def _row(c: Cell) -> list[Any]:
+    """Return a table row (errors in cm)."""
+    failed = [k for k, ok in c.ok.items() if not ok]
+    return [c.scenario, c.tau_s, c.latency_s, c.e_avg * 100, c.e_avg_bound * 100,
+            c.e_max * 100, c.settle_1mm, c.settle_bound, c.speed_peak, c.speed_peak_ideal,
+            c.accel_peak, c.accel_limit, 'yes' if not failed else 'NO: ' + ', '.join(failed)]
+
+
+def run_lag(args: argparse.Namespace) -> int:
+    """Print the matrix; exit 1 when a target is missed."""
+    options = {'loop': args.loop} if args.loop else {}
+    cells = matrix(tuple(args.scenario or SCENARIOS), **options)
+    if args.json:
+        print(dumps([dict(c._asdict(), ok=c.ok) for c in cells]))
+    else:
+        print(table(HEADERS, [_row(c) for c in cells]))
+        print('(errors in cm; speed: peak joint speed [rad/s]; accel: largest change of a '
+              'commanded joint velocity per cycle, x rate [rad/s²])')
+    return 0 if all(all(c.ok.values()) for c in cells) else 1

@@ -1,0 +1,93 @@
+"""The lagging-arm matrix: each scenario on the ideal arm and on arms that lag and answer late.
+
+Beyond the paper. The loop is fikm_node's own, with its default parameters (the commanded
+loop, acceleration limits, the error cap and the stall hold); each cell is judged against
+the same loop on the ideal arm:
+
+- settling: a path's arm within 1 mm at most :data:`SETTLE_S` after it ends, and there to
+  the end of the run (no limit cycle); a step within 1 mm at most :data:`SETTLE_S` later
+  than on the ideal arm;
+- tracking: ē <= ē_ideal + v (tau + 2 latency), v the path's mean speed;
+- no overshoot: the peak joint speed at most :data:`SPEED_RATIO` times the ideal arm's,
+  and no commanded velocity changing by more than a·dt in a cycle.
+"""
+from typing import NamedTuple
+
+import numpy as np
+
+from fikm_ros.controller import ControllerConfig
+from fikm_ros.fuzzy.robot_rules import rulebases_for
+from fikm_ros.nodes.params import default_parameters, teleop_config
+from fikm_ros.sim.simulate import IDEAL, ArmModel, Prepared, Run, prepare, simulate
+
+SCENARIOS = ('arm7_line_10s', 'arm7_line_2s', 'arm7_curve', 'planar4_curve', 'planar2_step')
+TAUS = (0.05, 0.15)  #: [s]
+LATENCIES = (0.0, 0.05)  #: [s] each way
+SETTLE_S = 1.5
+SPEED_RATIO = 1.3
+
+
+class Cell(NamedTuple):
+    """One scenario on one arm, against the ideal arm; errors [m], times [s]."""
+
+    scenario: str
+    tau_s: float
+    latency_s: float
+    e_avg: float
+    e_avg_bound: float  # ē_ideal + v (tau + 2 latency)
+    e_max: float
+    settle_1mm: float | None  # after the path ends (None: never, or left again)
+    settle_bound: float  # SETTLE_S, plus the ideal arm's for a step
+    speed_peak: float  # [/s]
+    speed_peak_ideal: float
+    accel_peak: float  # largest change of a commanded velocity per cycle × rate [/s²]
+    accel_limit: float  # the smallest of the joints' limits [/s²]
+
+    @property
+    def ok(self) -> dict[str, bool]:
+        """Each target, met or not."""
+        settle = self.settle_1mm is not None and self.settle_1mm <= self.settle_bound + 1e-9
+        return {'settling': settle, 'tracking': self.e_avg <= self.e_avg_bound,
+                'speed': self.speed_peak <= SPEED_RATIO * self.speed_peak_ideal + 1e-9,
+                'acceleration': self.accel_peak <= self.accel_limit * (1 + 1e-9)}
+
+
+def node_config(prep: Prepared, **options: object) -> ControllerConfig:
+    """Return fikm_node's loop options at its defaults for prep's robot (options override)."""
+    params = {**default_parameters('fikm_node'), 'robot': prep.scenario.robot, **options}
+    return teleop_config(params, prep.chain).controller
+
+
+def accel_peak(run: Run, rate_hz: float) -> float:
+    """Return the largest change of a commanded velocity in a cycle, × rate [/s²]."""
+    velocity = np.vstack([np.zeros(run.velocity.shape[1]), run.velocity])
+    return float(np.max(np.abs(np.diff(velocity, axis=0)))) * rate_hz
+
+
+def cells(name: str, taus: tuple[float, ...] = TAUS,
+          latencies: tuple[float, ...] = LATENCIES, **options: object) -> list[Cell]:
+    """Return the cells of scenario name: the ideal arm first, then each lagging arm.
+
+    ``options`` are fikm_node parameters that differ from its defaults.
+    """
+    prep = prepare(name)
+    sc, config = prep.scenario, node_config(prep, **options)
+    rbs = rulebases_for(prep.chain, prep.chain.task, config.method)
+    limit = float(np.min(config.accelerations(prep.chain)))
+    speed = sc.length / sc.duration if sc.kind == 'track' else 0.0
+    ideal = simulate(prep, config, rbs, IDEAL).metrics
+    out = []
+    for arm in [IDEAL] + [ArmModel(t, lat) for t in taus for lat in latencies]:
+        run = simulate(prep, config, rbs, arm)
+        m = run.metrics
+        settle = SETTLE_S if sc.kind == 'track' else SETTLE_S + (ideal.converge_1mm or 0.0)
+        out.append(Cell(name, arm.tau_s, arm.latency_s, m.e_avg,
+                        ideal.e_avg + speed * (arm.tau_s + 2 * arm.latency_s), m.e_max,
+                        m.converge_1mm, settle, m.joint_speed_peak, ideal.joint_speed_peak,
+                        accel_peak(run, sc.rate_hz), limit))
+    return out
+
+
+def matrix(scenarios: tuple[str, ...] = SCENARIOS, **options: object) -> list[Cell]:
+    """Return every scenario's cells."""
+    return [c for name in scenarios for c in cells(name, TAUS, LATENCIES, **options)]

@@ -1,0 +1,118 @@
+"""Arms that lag and answer late: the arm model, the commanded loop, the latency estimate."""
+import numpy as np
+import pytest
+
+from fikm_ros.kinematics.fk import Kinematics
+from fikm_ros.latency import LatencyEstimator
+from fikm_ros.nodes.params import default_parameters, teleop_config
+from fikm_ros.robots import load_robot
+from fikm_ros.sim.arm import SimArm, Ticked
+from fikm_ros.sim.lag import SCENARIOS, cells, node_config
+from fikm_ros.sim.simulate import ArmModel, prepare, simulate
+from fikm_ros.teleop.inputs import JointStateIn, PoseIn
+from fikm_ros.teleop.session import Teleop
+
+
+def test_sim_arm_delays_commands_and_states():
+    """A command acts latency_s after it is received; a tick publishes joints that old."""
+    chain = load_robot('planar_2dof')
+    arm = SimArm(chain, np.zeros(2), 'ideal', latency_s=0.05)
+    arm.advance(0.0)
+    arm.command(0.0, ['joint1', 'joint2'], [0.3, -0.2])
+    assert np.all(arm.advance(0.04) == 0.0) and np.all(arm.q == 0.0)  # not arrived
+    assert np.all(arm.advance(0.06) == 0.0)  # arrived at 0.05; published state is of 0.01
+    np.testing.assert_array_equal(arm.q, [0.3, -0.2])
+    assert np.all(arm.advance(0.10) == 0.0)  # the newest tick 0.05 before is 0.04's
+    np.testing.assert_array_equal(arm.advance(0.11), [0.3, -0.2])  # the tick of 0.06
+
+
+def test_sim_arm_lag_is_first_order_under_the_velocity_limit():
+    """The lag closes 1 - exp(-dt/tau) of the way per tick, never above the velocity limit."""
+    chain = load_robot('arm_7dof')
+    arm = SimArm(chain, np.zeros(7), 'lag', tau_s=0.1)
+    arm.advance(0.0)
+    arm.command(0.0, chain.joint_names, [0.01] * 7)
+    q = arm.advance(0.01)
+    np.testing.assert_allclose(q, 0.01 * (1 - np.exp(-0.1)))
+    arm.command(0.01, chain.joint_names, [2.0] * 7)
+    step = arm.advance(0.02) - q
+    assert np.max(step / (chain.velocity * 0.01)) == pytest.approx(1.0)
+
+
+def test_the_ideal_arm_model_is_the_papers():
+    """Through the arm model at latency 0, the ideal arm gives the paper loop's run exactly."""
+    prep = prepare('arm7_line_5s')
+    config = node_config(prep, loop='measured', acceleration_limits=[])
+    run = simulate(prep, config)
+    kin = Kinematics(prep.chain)
+    # Each cycle measures exactly the command of the one before (Sec. IV-B).
+    np.testing.assert_array_equal(run.q[1:], run.command[:-1])
+    np.testing.assert_array_equal(run.actual[0], kin.fk(run.command[0]).position)
+
+
+def test_commanded_loop_is_the_papers_on_the_ideal_arm():
+    """On the ideal arm the commanded loop steps from what the paper's measures: same run."""
+    prep = prepare('arm7_curve')
+    paper = simulate(prep, node_config(prep, loop='measured'))
+    ours = simulate(prep, node_config(prep, loop='commanded'))
+    np.testing.assert_array_equal(paper.command, ours.command)
+
+
+@pytest.mark.parametrize('name', SCENARIOS)
+def test_lagging_arm_targets(name):
+    """On every lagging, late arm: settles, tracks within the delay's bound, no overshoot."""
+    for cell in cells(name):
+        assert all(cell.ok.values()), (cell, cell.ok)
+
+
+def test_the_papers_loop_fails_on_a_lagging_arm():
+    """The measured loop, stepping from joints that have not caught up, misses the targets."""
+    line = cells('arm7_line_10s', taus=(0.15,), latencies=(0.05,), loop='measured')[1]
+    assert not line.ok['tracking'] and not line.ok['settling']
+
+
+def _latency(tau: float, latency: float, name: str = 'arm7_curve') -> float:
+    """Run fikm_node's Teleop on the arm model; return its arm_latency_s at the end."""
+    prep = prepare(name)
+    params = {**default_parameters('fikm_node'), 'robot': prep.scenario.robot}
+    teleop = Teleop(prep.chain, teleop_config(params, prep.chain))
+    arm = ArmModel(tau, latency).build(prep.chain, prep.q0)
+    names, sc = tuple(prep.chain.joint_names), prep.scenario
+    dt = 1.0 / sc.rate_hz
+    for k in range(int(sc.duration * sc.rate_hz)):
+        t = k * dt
+        teleop.handle(JointStateIn(t, names, tuple(arm.measured(t))))
+        teleop.handle(PoseIn(t, 0.0, '', tuple(sc.desired(t)), (0.0, 0.0, 0.0, 1.0)))
+        out = teleop.cycle(t)
+        if out.command is not None:
+            arm.arm.command(t, list(names), list(out.command))
+    return out.arm_latency_s
+
+
+def test_latency_estimate_measures_the_round_trip():
+    """An ideal arm answers within the cycle (0 s); a transport delay is found both ways."""
+    assert _latency(0.0, 0.0) == pytest.approx(0.0, abs=0.005)
+    assert _latency(0.0, 0.05) == pytest.approx(0.1, abs=0.005)
+    assert _latency(0.0, 0.1, 'arm7_line_10s') == pytest.approx(0.2, abs=0.01)
+    # A lag of tau adds up to tau: the delay the loop sees.
+    assert 0.1 + 0.05 * 0.5 <= _latency(0.05, 0.05) <= 0.1 + 0.05 + 0.01
+
+
+def test_latency_unknown_without_motion():
+    """At rest, or before enough motion, the estimate is NaN, not a guess."""
+    est = LatencyEstimator(3, 0.02)
+    for _ in range(100):
+        est.update(np.zeros(3), np.zeros(3))
+    assert np.isnan(est.latency_s)
+    est.update(None, None)
+    assert np.isnan(est.latency_s)
+
+
+def test_arm_model_options_are_checked():
+    """A bad tau or latency is a ConfigError naming it."""
+    from fikm_ros.errors import ConfigError
+    chain = load_robot('planar_2dof')
+    with pytest.raises(ConfigError, match='latency_s'):
+        SimArm(chain, np.zeros(2), latency_s=-0.1)
+    with pytest.raises(ConfigError, match='tau_s'):
+        Ticked(SimArm(chain, np.zeros(2), 'lag', tau_s=0.0), 100.0)
