@@ -44,9 +44,11 @@ pytest: setup
 clean:
 	rm -rf $(VENV) build install log *.egg-info .pytest_cache .mypy_cache .ruff_cache
 
-# The golden runs in bags/: three paper scenarios from the simulator, one live joystick session.
+# The golden runs in bags/: three paper scenarios from the simulator, one live joystick session,
+# one live run on a lagging, late arm (tau 0.15 s, latency 0.05 s each way).
 GOLDEN_SIM := planar2_step planar4_curve arm7_line_5s
 bags: setup
 	for s in $(GOLDEN_SIM); do $(BIN)/fikm sim --scenario $$s --record bags/$$s.mcap; done
 	$(BIN)/fikm demo --scenario arm7_curve --input joy --record bags/arm7_joy_session.mcap
+	$(BIN)/fikm demo --scenario arm7_line_5s --arm-tau 0.15 --arm-latency 0.05 --record bags/arm7_line_5s_lag.mcap
 	$(BIN)/fikm report bags/arm7_line_5s.mcap -o bags/arm7_line_5s_report.png

@@ -25,13 +25,20 @@ def warm() -> None:
 
     from fikm_ros.controller import Controller, ControllerConfig, Target
     from fikm_ros.fuzzy.robot_rules import rulebases_for
+    from fikm_ros.latency import LatencyEstimator
     from fikm_ros.robots import load_robot
     chain = load_robot('planar_2dof')
     for method in ('fikm', 'fikm-direct', 'dls'):
-        config = ControllerConfig(task=chain.task, method=method, feedforward=True)
-        controller = Controller(chain, config, rulebases_for(chain, chain.task, method))
-        controller.step(chain.home + 0.3, Target(np.array([1.0, 0.5, 0.0]), None,
-                                                 np.zeros(2)))
+        for lag in ({}, {'loop': 'commanded', 'acceleration': (10.0,)}):
+            config = ControllerConfig(task=chain.task, method=method, feedforward=True, **lag)
+            controller = Controller(chain, config, rulebases_for(chain, chain.task, method))
+            for _ in range(2):
+                controller.step(chain.home + 0.3, Target(np.array([1.0, 0.5, 0.0]), None,
+                                                         np.zeros(2)))
+            controller.brake(chain.home + 0.3)
+    latency = LatencyEstimator(chain.n, 0.02)
+    for k in range(3):
+        latency.update(np.full(chain.n, 0.01 * k), np.full(chain.n, 0.01 * k))
 
 
 if __name__ == '__main__':

@@ -19,7 +19,13 @@ from fikm_ros.limits import limit_step
 from fikm_ros.loop import LOOPS, MEASURED, CommandState, max_lead
 from fikm_ros.mapping import METHODS, ZERO, make_mapping
 from fikm_ros.smoother import follow
-from fikm_ros.stages import cap_error, fikm_cycle, position_error, task_motion
+from fikm_ros.stages import (
+    cap_error,
+    fikm_cycle,
+    fikm_cycle_tracked,
+    position_error,
+    task_motion,
+)
 from fikm_ros.stall import StallDetector
 
 # States a step reports (the node adds the ones about its inputs).
@@ -205,8 +211,8 @@ class Controller:
         if self._accel:
             if state.command is None:
                 state.command = start.copy()
-            follow(state.command, state.velocity, start, state.velocity, *self._limits,
-                   self._amax, self.dt, cfg.limit_margin, True)
+            follow(state.command, state.velocity, start, start, *self._limits, self._amax,
+                   self.dt, cfg.limit_margin, True)
         else:
             state.command = start.copy()
             state.velocity = np.zeros(self.chain.n)
@@ -229,8 +235,8 @@ class Controller:
             return goal, state.velocity, False
         if state.command is None:
             state.command = start.copy()
-        braking = follow(state.command, state.velocity, goal, (goal - previous) / self.dt,
-                         *self._limits, self._amax, self.dt, self.config.limit_margin, False)
+        braking = follow(state.command, state.velocity, goal, previous, *self._limits,
+                         self._amax, self.dt, self.config.limit_margin, False)
         return state.command.copy(), state.velocity.copy(), braking
 
     def warm_up(self) -> None:
@@ -277,7 +283,18 @@ class Controller:
             dr = error - dr_ff
             ff = self._feedforward(dr_ff, jac)
         g, lim, max_error = self.gain, self._limits, cfg.max_error or 0.0
-        if self._closed_form:
+        braking, sent = False, None
+        if self._closed_form and self._accel:
+            gc, cs = g.config, self.command
+            if cs.command is None or cs.virtual is None:
+                cs.command, cs.virtual = q.copy(), q.copy()
+            step, k, osc, at_limit, moved, braking = fikm_cycle_tracked(
+                dr, jac, q, ff, max_error, g.errors, g.k_applied, g.dr_previous, g.last_step,
+                g.changes, gc.adaptive_gain, gc.oscillation, gc.filters, *lim, self.dt,
+                cfg.position_limits, cfg.velocity_limits, cfg.limit_margin, self._amax,
+                cs.command, cs.velocity, cs.virtual)
+            sent = (cs.command.copy(), cs.velocity.copy())
+        elif self._closed_form:
             gc = g.config
             step, k, osc, at_limit, moved = fikm_cycle(
                 dr, jac, q, ff, max_error, g.errors, g.k_applied, g.dr_previous, g.last_step,
@@ -290,14 +307,15 @@ class Controller:
             step, _, at_limit = limit_step(*lim, q, d_theta + ff, self.dt, cfg.position_limits,
                                            cfg.velocity_limits, cfg.limit_margin)
             k, osc, moved = shaped.gain, shaped.oscillating, task_motion(jac, step)
+        if sent is None:
+            command, velocity, braking = self._send(q, step)
+        else:
+            command, velocity = sent
         state = TRACKING
         if error_norm < cfg.converged_tolerance:
             state = CONVERGED
-        elif at_limit:
+        elif at_limit or braking:
             state = JOINT_LIMIT
         elif error_norm > 10 * cfg.converged_tolerance and moved < 1e-3 * error_norm:
             state = UNREACHABLE
-        command, velocity, braking = self._send(q, step)
-        if braking and state == TRACKING:
-            state = JOINT_LIMIT
         return StepResult(command, velocity, step, error, error_norm, k, osc, state, pose, q)

@@ -33,14 +33,13 @@ def stopping_speed(distance: float, a: float, dt: float) -> float:
 
 
 @kernel
-def follow(q_s: Array, v_s: Array, goal: Array, goal_velocity: Array, lower: Array,
+def follow(q_s: Array, v_s: Array, goal: Array, previous: Array, lower: Array,
            upper: Array, vmax: Array, amax: Array, dt: float, margin: float,
            brake: bool) -> bool:
     """Move the command q_s (n,) with velocity v_s (n,) [/s] one cycle of dt [s], in place.
 
-    Toward goal (n,), which moved at goal_velocity (n,) [/s] over the cycle: at that
-    velocity plus a correction that could stop at where the goal was; or, with ``brake``, to
-    rest:
+    Toward goal (n,), which was at previous (n,) a cycle before: at the goal's velocity
+    plus a correction that could stop at where the goal was; or, with ``brake``, to rest:
     the whole velocity is scaled down by one factor, so the arm stops along its path. Per
     joint the velocity changes by at most amax·dt (amax (n,) [/s²]), stays within vmax (n,),
     and slows in time before [lower + margin, upper - margin] (a joint beyond that may only
@@ -58,9 +57,9 @@ def follow(q_s: Array, v_s: Array, goal: Array, goal_velocity: Array, lower: Arr
         if brake:
             v = v_s[j] * keep
         else:
-            e = goal[j] - goal_velocity[j] * dt - q_s[j]  # from where the goal was
+            e = previous[j] - q_s[j]  # from where the goal was
             speed = stopping_speed(abs(e), amax[j], dt)
-            want = goal_velocity[j] + math.copysign(speed, e)
+            want = (goal[j] - previous[j]) / dt + math.copysign(speed, e)
             change = amax[j] * dt
             v = min(max(want, v_s[j] - change), v_s[j] + change)
             reach = v == want and speed == abs(e) / dt

@@ -13,6 +13,7 @@ from fikm_ros.kinematics.fk import chain_jacobian
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.limits import limit_step
 from fikm_ros.mapping import fikm_indirect
+from fikm_ros.smoother import follow
 
 
 @kernel
@@ -75,3 +76,25 @@ def fikm_cycle(dr: Array, jac: Array, q: Array, ff: Array, max_error: float, err
     step, _, at_limit = limit_step(lower, upper, vmax, q, d_theta + ff, dt, position, velocity,
                                    margin)
     return step, k, osc, at_limit, task_motion(jac, step)
+
+
+@kernel
+def fikm_cycle_tracked(dr: Array, jac: Array, q: Array, ff: Array, max_error: float,
+                       errors: Array, k_applied: Array, dr_previous: Array, last_step: Array,
+                       changes: Array, adaptive: bool, detect: bool, filters: bool,
+                       lower: Array, upper: Array, vmax: Array, dt: float, position: bool,
+                       velocity: bool, margin: float, amax: Array, q_s: Array, v_s: Array,
+                       virtual: Array) -> tuple[Array, float, bool, bool, float, bool]:
+    """:func:`fikm_cycle`, then the command through the acceleration limits, in one call.
+
+    The loop's joints go from virtual (n,) to q + step; the command q_s (n,) with velocity
+    v_s (n,) follows them (:func:`fikm_ros.smoother.follow`). All three are updated in
+    place. Returns what fikm_cycle does, and whether braking before a position limit held.
+    """
+    step, k, osc, at_limit, moved = fikm_cycle(
+        dr, jac, q, ff, max_error, errors, k_applied, dr_previous, last_step, changes,
+        adaptive, detect, filters, lower, upper, vmax, dt, position, velocity, margin)
+    goal = q + step
+    braking = follow(q_s, v_s, goal, virtual, lower, upper, vmax, amax, dt, margin, False)
+    virtual[:] = goal
+    return step, k, osc, at_limit, moved, braking

@@ -60,7 +60,7 @@ def test_follow_reaches_a_far_goal_within_the_acceleration_limit():
     q, v = np.zeros(2), np.zeros(2)
     goal, velocities = np.array([1.5, -0.8]), []
     for _ in range(200):
-        follow(q, v, goal, np.zeros(2), *_limits(chain, 20.0), DT, 0.01, False)
+        follow(q, v, goal, goal, *_limits(chain, 20.0), DT, 0.01, False)
         velocities.append(v.copy())
         assert q[0] <= 1.5 + 1e-12 and q[1] >= -0.8 - 1e-12  # no overshoot
     changes = np.abs(np.diff(np.vstack([np.zeros(2), velocities]), axis=0))
@@ -76,7 +76,7 @@ def test_follow_tracks_a_moving_goal_exactly():
     for k in range(1, 100):
         goal = np.full(7, 0.001 * k * k * DT * DT)  # accelerating at 0.002 rad/s²
         previous = np.full(7, 0.001 * (k - 1) ** 2 * DT * DT)
-        follow(q, v, goal, (goal - previous) / DT, *_limits(chain, 10.0), DT, 0.01, False)
+        follow(q, v, goal, previous, *_limits(chain, 10.0), DT, 0.01, False)
         np.testing.assert_allclose(q, goal, atol=1e-12)
 
 
@@ -88,7 +88,7 @@ def test_brake_keeps_the_direction_and_the_limit():
     direction = v / np.linalg.norm(v)
     while np.any(v != 0.0):
         before = v.copy()
-        follow(q, v, q, v, *_limits(chain, 10.0), DT, 0.01, True)
+        follow(q, v, q, q, *_limits(chain, 10.0), DT, 0.01, True)
         assert np.abs(v - before).max() <= 10.0 * DT + 1e-12
         if np.any(v != 0.0):
             np.testing.assert_allclose(v / np.linalg.norm(v), direction)
@@ -103,7 +103,7 @@ def test_a_joint_brakes_in_time_before_its_position_limit():
     braked = False
     for _ in range(300):
         before = v.copy()
-        braked |= follow(q, v, goal, np.zeros(7), *_limits(chain, 10.0), DT, 0.01, False)
+        braked |= follow(q, v, goal, goal, *_limits(chain, 10.0), DT, 0.01, False)
         assert abs(v[0] - before[0]) <= 10.0 * DT + 1e-12
         assert q[0] <= chain.upper[0] - 0.01 + 1e-12
     assert braked and v[0] == 0.0 and q[0] == pytest.approx(chain.upper[0] - 0.01, abs=1e-3)

@@ -22,6 +22,11 @@ ROBOTS = ('planar_2dof', 'planar_4dof', 'puma560', 'arm_7dof')
 METHODS = ('fikm', 'fikm-direct', 'dls', 'pinv', 'transpose')
 
 
+#: fikm_node's loop for an arm that lags: from the last command, with acceleration limits.
+LAG_LOOP: dict[str, Any] = {'method': 'fikm', 'loop': 'commanded', 'acceleration': (10.0,)}
+LAG_METHOD = 'fikm+lag-loop'
+
+
 def percentiles(samples_ns: list[int]) -> tuple[float, float]:
     """Return the median and p99 [µs] of timings in ns."""
     a = np.array(samples_ns) * 1e-3
@@ -88,11 +93,18 @@ def bench_robot(robot: str, n: int) -> list[dict[str, Any]]:
         steps[method] = partial(_step, controller, qs, goals)
         jacs = [controller.kinematics.jacobian(q, chain.task)[1] for q in qs]
         maps[method] = partial(_mapping, make_mapping(method, rbs), jacs, drs)
+    # The same FIKM step in the loop for a lagging arm, timed in the same turns (issue 12).
+    lag = Controller(chain, ControllerConfig(task=chain.task, **LAG_LOOP))
+    steps[LAG_METHOD] = partial(_step, lag, qs, goals)
     step_t, map_t = time_interleaved(steps, n), time_interleaved(maps, n)
-    return [{'robot': robot, 'rows': m, 'dof': chain.n, 'method': method,
+    rows = [{'robot': robot, 'rows': m, 'dof': chain.n, 'method': method,
              'step_median_us': step_t[method][0], 'step_p99_us': step_t[method][1],
              'mapping_median_us': map_t[method][0], 'mapping_p99_us': map_t[method][1]}
             for method in METHODS]
+    return rows + [{'robot': robot, 'rows': m, 'dof': chain.n, 'method': LAG_METHOD,
+                    'step_median_us': step_t[LAG_METHOD][0],
+                    'step_p99_us': step_t[LAG_METHOD][1], 'mapping_median_us': None,
+                    'mapping_p99_us': None}]
 
 
 def bench_pinocchio(robot: str, n: int) -> dict[str, Any] | None:

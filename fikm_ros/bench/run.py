@@ -5,7 +5,7 @@ import sys
 import time
 from typing import Any
 
-from fikm_ros.bench.compute import ROBOTS, bench_pinocchio, bench_robot
+from fikm_ros.bench.compute import LAG_METHOD, ROBOTS, bench_pinocchio, bench_robot
 from fikm_ros.bench.opcount import table_rows
 from fikm_ros.paths import share_dir
 
@@ -96,6 +96,9 @@ def targets(out: dict[str, Any]) -> list[dict[str, Any]]:
         ('arm_7dof FIKM step / DLS step', fikm['step_median_us'] / dls['step_median_us'],
          '<=', 0.8),
         ('arm_7dof FIKM step median [µs]', fikm['step_median_us'], '<=', 25.0),
+        ('arm_7dof step: lag loop - paper loop [µs]',
+         _row(out, 'arm_7dof', LAG_METHOD)['step_median_us'] - fikm['step_median_us'], '<=',
+         3.0),
         ('replay [cycles/s]', out['replay']['cycles_per_s'], '>=', 20000.0),
         ('slowest rule generation [s]', max(r['seconds'] for r in out['rules']), '<=', 1.0),
     ]

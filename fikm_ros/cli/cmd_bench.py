@@ -30,7 +30,7 @@ def run(args: argparse.Namespace) -> int:
 
 def render(out: dict[str, Any]) -> str:
     """Return the benchmark as plain tables."""
-    f1 = (lambda v: round(v, 1))
+    f1 = (lambda v: None if v is None else round(v, 1))
     parts = [f'fikm bench, {out["date"]}, {out["machine"]}, {out["samples"]} samples per row\n',
              'Per-cycle compute [µs] (whole step: FK, Jacobian, mapping, gain, limits):',
              table(['robot', 'rows', 'method', 'step p50', 'step p99', 'mapping p50',

@@ -1,0 +1,46 @@
+"""A lagging, late arm with real processes: sim_arm_node (tau 0.15 s, latency 0.05 s)."""
+import numpy as np
+import pytest
+
+pytest.importorskip('rclpy')
+
+from live_helpers import DOMAIN_ID, all_commands_finite  # noqa: E402
+
+from fikm_ros.cli.cmd_sim import row  # noqa: E402
+from fikm_ros.live.session import LiveRun  # noqa: E402
+from fikm_ros.sim.lag import SETTLE_S, SPEED_RATIO, node_config  # noqa: E402
+from fikm_ros.sim.simulate import ArmModel, prepare  # noqa: E402
+
+ARM = ArmModel(tau_s=0.15, latency_s=0.05)
+
+
+def test_table_iii_line_on_a_lagging_late_arm():
+    """Live on the lagging arm: ē within the delay's bound, settled in 1.5 s, no overshoot."""
+    prep = prepare('arm7_line_10s')
+    sc, config = prep.scenario, node_config(prep)
+    ideal = row(prep, 'ideal', config)
+    offline = row(prep, 'lag', config, ARM)
+    bound = ideal['e_avg_cm'] / 100 + sc.length / sc.duration * (ARM.tau_s + 2 * ARM.latency_s)
+    with LiveRun(prep, DOMAIN_ID, arm=ARM) as live:
+        live.wait_ready()
+        assert live.play() == 0
+        m = live.metrics()
+        commands = [(c[1], c[4]) for c in live.monitor.commands]
+        latencies = [s[2].get('arm_latency_s', '') for s in live.monitor.status]
+    assert all(code in (0, -2) for code in live.codes.values()), live.codes
+    assert m.e_avg <= bound, (m.e_avg, bound)
+    # Live agrees with the simulator's arm model.
+    assert m.e_avg == pytest.approx(offline['e_avg_cm'] / 100, rel=0.15)
+    assert m.converge_1mm is not None and m.converge_1mm <= SETTLE_S, m.converge_1mm
+    assert m.joint_speed_peak <= SPEED_RATIO * ideal['joint_speed_peak']
+    # The commanded velocity changes by at most a dt per cycle (by the commands' stamps).
+    commands.sort(key=lambda c: c[0])
+    stamps = np.array([c[0] for c in commands]) * 1e-9
+    velocity = np.array([c[1] for c in commands])
+    consecutive = np.abs(np.diff(stamps) - 0.02) < 0.005
+    dv = np.abs(np.diff(velocity, axis=0))[consecutive]
+    assert dv.max() <= 10.0 * 0.02 + 1e-9
+    assert all_commands_finite(live.monitor)
+    # ~/status reports the round trip (0.1 s) plus what the lag adds (up to tau).
+    known = [float(v) for v in latencies if v]
+    assert known and 0.09 <= known[-1] <= 0.1 + ARM.tau_s + 0.03, known[-5:]
