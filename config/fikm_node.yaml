@@ -16,7 +16,8 @@ fikm_node:
     adaptive_gain: true         # Sec. II-F gain (Table I)
     oscillation_suppression: true   # Fig. 6
     filters: true               # Eq. 26-27 low-pass filters
-    feedforward: false          # beyond the paper: the target's velocity as feed-forward
+    feedforward: false          # beyond the paper: the target's velocity (a twist's, or a pose stream's) as feed-forward
+    anticipate_s: 0.0           # with feedforward: aim this far ahead along the target's velocity [s]; about the arm's tau + 2 latency (0: off)
     # Beyond the paper, for arms that lag and answer late (README "Real arms").
     loop: commanded             # commanded: step from the last command, re-synced to the arm | measured: from the measured joints (the paper's)
     max_lead_s: 0.5             # commanded: the command leads the measured joints by at most this at each joint's velocity limit [s] (0: no bound)

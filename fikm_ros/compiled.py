@@ -29,8 +29,9 @@ def warm() -> None:
     from fikm_ros.robots import load_robot
     chain = load_robot('planar_2dof')
     for method in ('fikm', 'fikm-direct', 'dls'):
-        for lag in ({}, {'loop': 'commanded', 'acceleration': (10.0,)}):
-            config = ControllerConfig(task=chain.task, method=method, feedforward=True, **lag)
+        for loop, accel in (('measured', None), ('commanded', (10.0,))):
+            config = ControllerConfig(task=chain.task, method=method, feedforward=True,
+                                      loop=loop, acceleration=accel, anticipate_s=0.1)
             controller = Controller(chain, config, rulebases_for(chain, chain.task, method))
             for _ in range(2):
                 controller.step(chain.home + 0.3, Target(np.array([1.0, 0.5, 0.0]), None,

@@ -46,6 +46,9 @@ class ControllerConfig:
         gain: Which Sec. II-F modifications are on (only for the FIKM methods).
         feedforward: Beyond the paper: feed the target's motion over a cycle forward
             (:meth:`Controller._feedforward`); the feedback sees only the rest of the error.
+        anticipate_s: Beyond the paper, with feed-forward: aim this far ahead along the
+            target's velocity [s], to make up for the delay of an arm that lags and answers
+            late (about tau + 2 latency; 0: off).
         position_limits: Keep commands inside the joint limits less ``limit_margin``.
         velocity_limits: Scale steps so no joint exceeds its velocity limit.
         limit_margin: Margin inside the position limits [rad] or [m].
@@ -76,6 +79,7 @@ class ControllerConfig:
     rate_hz: float = 50.0
     gain: GainConfig = field(default_factory=GainConfig)
     feedforward: bool = False
+    anticipate_s: float = 0.0
     position_limits: bool = True
     velocity_limits: bool = True
     limit_margin: float = 0.01
@@ -102,6 +106,8 @@ class ControllerConfig:
             raise ConfigError(f'limit_margin = {self.limit_margin!r} must be >= 0')
         if self.loop not in LOOPS:
             raise ConfigError(f'loop {self.loop!r}: use one of {", ".join(LOOPS)}')
+        if not 0 <= self.anticipate_s < math.inf:
+            raise ConfigError(f'anticipate_s = {self.anticipate_s!r} must be >= 0 (0: off)')
         if not self.max_lead_s >= 0:
             raise ConfigError(f'max_lead_s = {self.max_lead_s!r} must be >= 0 (0: no bound)')
         if self.acceleration is not None and not (
@@ -169,6 +175,7 @@ class Controller:
         #: The loop's joints and the command sent, what the next step starts from.
         self.command = CommandState(config.loop, max_lead(config.max_lead_s, chain.velocity))
         self._no_ff = np.zeros(chain.n)
+        self._lead = np.zeros(self._m)  # the anticipation of the target's motion [m]
         #: position_error's outputs: tip position, rotation, J and error, reused every cycle.
         self._work = (np.empty(3), np.empty((3, 3)), np.empty((self._m, chain.n)),
                       np.empty(self._m))
@@ -279,8 +286,18 @@ class Controller:
         if cfg.feedforward and target.velocity is not None:
             # The target's motion over a cycle is fed forward; the feedback path (gain,
             # filters, mapping) sees only the error that motion does not explain.
-            dr_ff = np.asarray(target.velocity, dtype=float)[:m] * self.dt
+            velocity = np.asarray(target.velocity, dtype=float)[:m]
+            dr_ff = velocity * self.dt
             dr = error - dr_ff
+            if cfg.anticipate_s:  # toward where the target will be when the arm gets there
+                # The lead v·anticipate_s grows over anticipate_s, not in one cycle (a target
+                # that starts to move must not throw the arm ahead), and shrinks at once.
+                lead, want = self._lead, velocity * cfg.anticipate_s
+                if float(want @ want) < float(lead @ lead):
+                    lead[:] = want
+                else:
+                    lead += (want - lead) * min(1.0, self.dt / cfg.anticipate_s)
+                dr = dr + lead
             ff = self._feedforward(dr_ff, jac)
         g, lim, max_error = self.gain, self._limits, cfg.max_error or 0.0
         braking, sent = False, None

@@ -5,19 +5,28 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from fikm_ros.controller import Controller, ControllerConfig, Target
 from fikm_ros.robots import load_robot
-from fikm_ros.sim.simulate import simulate_named
+from fikm_ros.sim.simulate import ArmModel, prepare, simulate, simulate_named
 
 CASES = ('arm7_curve', 'planar4_step', 'planar2_curve')
 NODE_LIKE = ControllerConfig(feedforward=True, max_error=0.1, stall_cycles=25)
+#: fikm_node's loop for a lagging arm, and such an arm.
+LAG = ControllerConfig(feedforward=True, max_error=0.1, stall_cycles=25, loop='commanded',
+                       acceleration=(10.0,))
+ARM = ArmModel(0.15, 0.05)
 RUN = f"""
 import json
 from fikm_ros.controller import ControllerConfig
-from fikm_ros.sim.simulate import simulate_named
+from fikm_ros.sim.simulate import ArmModel, prepare, simulate, simulate_named
 config = ControllerConfig(feedforward=True, max_error=0.1, stall_cycles=25)
-print(json.dumps({{n: simulate_named(n, config).command.tolist() for n in {CASES!r}}}))
+out = {{n: simulate_named(n, config).command.tolist() for n in {CASES!r}}}
+lag = ControllerConfig(feedforward=True, max_error=0.1, stall_cycles=25, loop='commanded',
+                       acceleration=(10.0,))
+out['lag'] = simulate(prepare('arm7_line_2s'), lag, None, ArmModel(0.15, 0.05)).command.tolist()
+print(json.dumps(out))
 """
 
 
@@ -29,13 +38,16 @@ def test_uncompiled_source_gives_the_same_commands_bit_for_bit():
     plain = json.loads(done.stdout)
     for name in CASES:
         assert simulate_named(name, NODE_LIKE).command.tolist() == plain[name], name
+    lag = simulate(prepare('arm7_line_2s'), LAG, None, ARM)
+    assert lag.command.tolist() == plain['lag']
 
 
-def test_fused_fikm_cycle_equals_the_composed_step():
+@pytest.mark.parametrize('config', [NODE_LIKE, LAG], ids=['paper-loop', 'lag-loop'])
+def test_fused_fikm_cycle_equals_the_composed_step(config):
     """The one-call closed-form path gives what gain, mapping and limits give one by one."""
     chain = load_robot('arm_7dof')
-    fused = Controller(chain, NODE_LIKE)
-    composed = Controller(chain, NODE_LIKE)
+    fused = Controller(chain, config)
+    composed = Controller(chain, config)
     composed._closed_form = False  # the path the rule-based methods and baselines take
     rng = np.random.default_rng(3)
     q_a = q_b = chain.home + 0.2

@@ -116,3 +116,49 @@ def test_arm_model_options_are_checked():
         SimArm(chain, np.zeros(2), latency_s=-0.1)
     with pytest.raises(ConfigError, match='tau_s'):
         Ticked(SimArm(chain, np.zeros(2), 'lag', tau_s=0.0), 100.0)
+
+
+def test_teleop_holds_brake_then_command_once():
+    """A stale target mid-motion brakes within a·dt per cycle, commands rest once, then none."""
+    prep = prepare('arm7_line_10s')
+    params = {**default_parameters('fikm_node'), 'robot': prep.scenario.robot}
+    teleop = Teleop(prep.chain, teleop_config(params, prep.chain))
+    names, q = tuple(prep.chain.joint_names), prep.q0.copy()
+    far = Kinematics(prep.chain).fk(q).position + np.array([0.2, 0.2, -0.2])
+    velocities, commands = [], []
+    for k in range(80):
+        t = 0.02 * k
+        teleop.handle(JointStateIn(t, names, tuple(q)))
+        if k < 20:  # then the target stops coming: stale after target_timeout_s (0.5 s)
+            teleop.handle(PoseIn(t, 0.0, '', tuple(far), (0.0, 0.0, 0.0, 1.0)))
+        out = teleop.cycle(t)
+        commands.append(out.command)
+        if out.command is not None:
+            velocities.append(out.velocity)
+            q = out.command  # the ideal arm
+    stale = [k for k, c in enumerate(commands) if c is None]
+    assert stale and all(c is None for c in commands[stale[0]:])  # nothing after the hold
+    assert np.all(velocities[-1] == 0.0) and np.abs(velocities[20]).max() > 0.1  # braked
+    dv = np.abs(np.diff(np.vstack([np.zeros(7), velocities]), axis=0))
+    assert dv.max() <= 10.0 * 0.02 + 1e-9
+    assert out.state == 'STALE_TARGET'
+
+
+def test_pose_stream_velocity_is_fed_forward():
+    """With feedforward on, a stream of poses carries its velocity: its motion over its stamps."""
+    prep = prepare('arm7_line_10s')
+    params = {**default_parameters('fikm_node'), 'robot': prep.scenario.robot,
+              'feedforward': True}
+    teleop = Teleop(prep.chain, teleop_config(params, prep.chain))
+    names, q = tuple(prep.chain.joint_names), prep.q0.copy()
+    start = Kinematics(prep.chain).fk(q).position
+    v = np.array([0.05, -0.02, 0.01])
+    for k in range(5):
+        t = 1.0 + 0.02 * k
+        teleop.handle(JointStateIn(t, names, tuple(q)))
+        teleop.handle(PoseIn(t, t, '', tuple(start + v * 0.02 * k), (0.0, 0.0, 0.0, 1.0)))
+        out = teleop.cycle(t)
+        q = out.command
+        if k == 0:
+            np.testing.assert_array_equal(out.target.velocity, np.zeros(3))  # the first
+    np.testing.assert_allclose(out.target.velocity, v, rtol=1e-9)

@@ -126,11 +126,17 @@ def test_truncated_and_foreign_files(sim_bag, tmp_path, capsys):
         read_bag(cut)
 
 
-def test_sim_record_refuses_feedforward(tmp_path, capsys):
-    """--record with --feedforward is refused with a reason (pose targets carry no velocity)."""
-    assert main(['sim', '--scenario', 'planar2_step', '--feedforward', '--record',
-                 str(tmp_path / 'x.mcap')]) == 2
-    assert 'without --feedforward' in capsys.readouterr().err
+def test_sim_record_on_a_lagging_arm_with_feedforward_replays_exactly(tmp_path, capsys):
+    """A run on a lagging, late arm, with feed-forward from the pose stream, replays exactly."""
+    path = tmp_path / 'lag.mcap'
+    assert main(['sim', '--scenario', 'arm7_line_2s', '--arm-tau', '0.15', '--arm-latency',
+                 '0.05', '--loop', 'commanded', '--acceleration', '10', '--feedforward',
+                 '--anticipate', '0.25', '--record', str(path)]) == 0
+    assert 'recorded' in capsys.readouterr().err
+    bag = read_bag(path)
+    assert 'lag tau 0.15 s' in bag.run['source']
+    r = replay(bag)
+    assert r.matches and r.cycles > 100, r.first_mismatch
 
 
 @pytest.mark.parametrize('name', sorted(p.name for p in BAGS.glob('*.mcap')))

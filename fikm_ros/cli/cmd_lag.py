@@ -21,6 +21,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    + ', '.join(SCENARIOS))
     p.add_argument('--loop', choices=LOOPS, help="fikm_node's loop parameter (default: the "
                    "node's)")
+    p.add_argument('--feedforward', action='store_true',
+                   help="fikm_node's feedforward (from the pose stream's motion)")
+    p.add_argument('--anticipate', action='store_true',
+                   help="with --feedforward: anticipate_s = each arm's tau + 2 latency")
     p.add_argument('--json', action='store_true', help='print JSON')
     p.set_defaults(run=run_lag)
 
@@ -35,8 +39,10 @@ def _row(c: Cell) -> list[Any]:
 
 def run_lag(args: argparse.Namespace) -> int:
     """Print the matrix; exit 1 when a target is missed."""
-    options = {'loop': args.loop} if args.loop else {}
-    cells = matrix(tuple(args.scenario or SCENARIOS), **options)
+    options: dict[str, object] = {'loop': args.loop} if args.loop else {}
+    if args.feedforward:
+        options['feedforward'] = True
+    cells = matrix(tuple(args.scenario or SCENARIOS), args.anticipate, **options)
     if args.json:
         print(dumps([dict(c._asdict(), ok=c.ok) for c in cells]))
     else:

@@ -29,6 +29,9 @@ def add_arm_options(p: argparse.ArgumentParser) -> None:
     p.add_argument('--loop', choices=LOOPS, default=MEASURED,
                    help="step from the measured joints (the paper's, default) or from the "
                         'last command (for an arm that lags)')
+    p.add_argument('--anticipate', type=float, default=0.0, metavar='S',
+                   help="with --feedforward: aim this far ahead along the target's velocity "
+                        "[s], about the arm's tau + 2 latency (default 0: off)")
     p.add_argument('--acceleration', type=float, default=0.0, metavar='A',
                    help='joint acceleration limit [/s²] where the robot file gives none '
                         '(default 0: off, as in the paper)')
@@ -73,8 +76,9 @@ def _config(method: str, feedforward: bool, gain: GainConfig = GainConfig(),
     """Return the controller options of a simulation (loop and limits from args)."""
     loop = args.loop if args is not None else MEASURED
     accel = args.acceleration if args is not None else 0.0
+    anticipate = args.anticipate if args is not None and feedforward else 0.0
     return ControllerConfig(method=method, feedforward=feedforward, gain=gain, loop=loop,
-                            acceleration=(accel,) if accel else None)
+                            acceleration=(accel,) if accel else None, anticipate_s=anticipate)
 
 
 def row(prep: Prepared, label: str, config: ControllerConfig,

@@ -61,7 +61,8 @@ def teleop_config(p: dict[str, Any], chain: Chain) -> TeleopConfig:
                       bool(p['filters']))
     controller = ControllerConfig(
         task=chain.task, method=MODES[p['mode']], rate_hz=float(p['rate_hz']), gain=gain,
-        feedforward=bool(p['feedforward']), position_limits=bool(p['position_limits']),
+        feedforward=bool(p['feedforward']), anticipate_s=float(p['anticipate_s']),
+        position_limits=bool(p['position_limits']),
         velocity_limits=bool(p['velocity_limits']), limit_margin=float(p['limit_margin']),
         converged_tolerance=float(p['converged_tolerance']), damping=float(p['damping']),
         max_error=float(p['max_error_m']) or None, stall_cycles=int(p['stall_cycles']) or None,

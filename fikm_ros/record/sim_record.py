@@ -8,7 +8,6 @@ from dataclasses import replace
 from pathlib import Path
 
 from fikm_ros.controller import ControllerConfig
-from fikm_ros.errors import ConfigError
 from fikm_ros.fuzzy.robot_rules import rulebases_for
 from fikm_ros.kinematics.fk import Kinematics
 from fikm_ros.nodes import convert
@@ -30,7 +29,8 @@ def sim_parameters(prep: Prepared, config: ControllerConfig) -> dict[str, object
     """Return the fikm_node parameters equivalent to a simulation's options."""
     mode = {method: mode for mode, method in MODES.items()}[config.method]
     return {**default_parameters('fikm_node'), 'robot': prep.scenario.robot, 'mode': mode,
-            'rate_hz': prep.scenario.rate_hz, 'adaptive_gain': config.gain.adaptive_gain,
+            'rate_hz': prep.scenario.rate_hz, 'feedforward': config.feedforward,
+            'anticipate_s': config.anticipate_s, 'adaptive_gain': config.gain.adaptive_gain,
             'oscillation_suppression': config.gain.oscillation,
             'filters': config.gain.filters, 'max_error_m': config.max_error or 0.0,
             'stall_cycles': config.stall_cycles or 0, 'loop': config.loop,
@@ -45,9 +45,6 @@ def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path,
     Each cycle takes the joint states the arm model last published (stamped when they were
     measured, ``arm.latency_s`` before they arrive), as the node takes sim_arm_node's.
     """
-    if config.feedforward:
-        raise ConfigError("--record runs the node's loop on pose targets, which carry no "
-                          'velocity: record without --feedforward')
     sc, chain = prep.scenario, prep.chain
     config = replace(config, rate_hz=sc.rate_hz, task=chain.task)
     teleop = Teleop(chain, TeleopConfig(controller=config, base_frame=chain.base_frame),

@@ -65,29 +65,36 @@ def accel_peak(run: Run, rate_hz: float) -> float:
 
 
 def cells(name: str, taus: tuple[float, ...] = TAUS,
-          latencies: tuple[float, ...] = LATENCIES, **options: object) -> list[Cell]:
+          latencies: tuple[float, ...] = LATENCIES, anticipate: bool = False,
+          **options: object) -> list[Cell]:
     """Return the cells of scenario name: the ideal arm first, then each lagging arm.
 
-    ``options`` are fikm_node parameters that differ from its defaults.
+    ``options`` are fikm_node parameters that differ from its defaults; ``anticipate``
+    sets ``anticipate_s`` to each arm's tau + 2 latency. The targets are judged against the
+    node's defaults on the ideal arm.
     """
     prep = prepare(name)
-    sc, config = prep.scenario, node_config(prep, **options)
-    rbs = rulebases_for(prep.chain, prep.chain.task, config.method)
-    limit = float(np.min(config.accelerations(prep.chain)))
+    sc = prep.scenario
+    base = node_config(prep)
+    rbs = rulebases_for(prep.chain, prep.chain.task, base.method)
+    limit = float(np.min(base.accelerations(prep.chain)))
     speed = sc.length / sc.duration if sc.kind == 'track' else 0.0
-    ideal = simulate(prep, config, rbs, IDEAL).metrics
+    ideal = simulate(prep, base, rbs, IDEAL).metrics
     out = []
     for arm in [IDEAL] + [ArmModel(t, lat) for t in taus for lat in latencies]:
+        delay = arm.tau_s + 2 * arm.latency_s
+        config = node_config(prep, **options, **({'anticipate_s': delay} if anticipate else {}))
         run = simulate(prep, config, rbs, arm)
         m = run.metrics
         settle = SETTLE_S if sc.kind == 'track' else SETTLE_S + (ideal.converge_1mm or 0.0)
-        out.append(Cell(name, arm.tau_s, arm.latency_s, m.e_avg,
-                        ideal.e_avg + speed * (arm.tau_s + 2 * arm.latency_s), m.e_max,
-                        m.converge_1mm, settle, m.joint_speed_peak, ideal.joint_speed_peak,
-                        accel_peak(run, sc.rate_hz), limit))
+        out.append(Cell(name, arm.tau_s, arm.latency_s, m.e_avg, ideal.e_avg + speed * delay,
+                        m.e_max, m.converge_1mm, settle, m.joint_speed_peak,
+                        ideal.joint_speed_peak, accel_peak(run, sc.rate_hz), limit))
     return out
 
 
-def matrix(scenarios: tuple[str, ...] = SCENARIOS, **options: object) -> list[Cell]:
-    """Return every scenario's cells."""
-    return [c for name in scenarios for c in cells(name, TAUS, LATENCIES, **options)]
+def matrix(scenarios: tuple[str, ...] = SCENARIOS, anticipate: bool = False,
+           **options: object) -> list[Cell]:
+    """Return every scenario's cells (see :func:`cells`)."""
+    return [c for name in scenarios
+            for c in cells(name, TAUS, LATENCIES, anticipate, **options)]

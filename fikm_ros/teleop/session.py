@@ -17,7 +17,12 @@ from fikm_ros.errors import InputError, require_positive
 from fikm_ros.fuzzy.rulebase import RuleBase
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Pose
-from fikm_ros.kinematics.transforms import Array, axis_angle_matrix, quat_to_matrix
+from fikm_ros.kinematics.transforms import (
+    Array,
+    axis_angle_matrix,
+    quat_to_matrix,
+    rotation_vector,
+)
 from fikm_ros.latency import LatencyEstimator
 from fikm_ros.teleop.inputs import (
     Event,
@@ -139,8 +144,14 @@ class Teleop:
             check_frame('target_pose', event.frame, base)
             position = check_finite('target_pose position', event.position)
             rotation = quat_to_matrix(unit_quaternion(event.orientation))
-            self._set_source('pose', stamp_or(event.t, event.stamp))
-            self._target = Target(position, rotation)
+            previous, since = self._target, self._target_time
+            stamp = stamp_or(event.t, event.stamp)
+            self._set_source('pose', stamp)
+            velocity = None
+            if self.config.controller.feedforward:
+                velocity = self._pose_velocity(previous if self._target else None,
+                                               position, rotation, stamp - since)
+            self._target = Target(position, rotation, velocity)
         elif isinstance(event, TwistIn):
             check_frame('target_twist', event.frame, base)
             linear = check_finite('target_twist linear', event.linear)
@@ -160,6 +171,22 @@ class Teleop:
             self._paused = event.paused
         elif isinstance(event, ResetIn):
             self._reset_pending = True
+
+    def _pose_velocity(self, previous: Target | None, position: Array, rotation: Array,
+                       dt: float) -> Array:
+        """Return a pose stream's task velocity (m,): its motion since the last pose target.
+
+        Zero for the first pose, or after more than ``target_timeout_s`` [s].
+        """
+        task = self.config.controller.task
+        size = {'xy': 2, 'xyz': 3, 'pose': 6}[task]
+        if previous is None or not 0 < dt <= self.config.target_timeout_s:
+            return np.zeros(size)
+        linear = (position - previous.position) / dt
+        if task != 'pose':
+            return linear[:size]
+        turn = rotation @ previous.rotation.T if previous.rotation is not None else np.eye(3)
+        return np.concatenate([linear, rotation_vector(turn) / dt])
 
     def _set_source(self, source: str, stamp: float) -> None:
         """Switch the target's source; a new velocity source starts from the end-effector."""
