@@ -18,7 +18,6 @@ from fikm_ros.kinematics.transforms import Array
 from fikm_ros.limits import limit_step
 from fikm_ros.loop import LOOPS, MEASURED, CommandState, max_lead
 from fikm_ros.mapping import METHODS, ZERO, make_mapping
-from fikm_ros.smoother import follow
 from fikm_ros.stages import (
     cap_error,
     fikm_cycle,
@@ -173,7 +172,9 @@ class Controller:
         self._limits = (chain.lower, chain.upper, chain.velocity)
         self._amax = config.accelerations(chain)
         #: The loop's joints and the command sent, what the next step starts from.
-        self.command = CommandState(config.loop, max_lead(config.max_lead_s, chain.velocity))
+        self.command = CommandState(
+            config.loop, max_lead(config.max_lead_s, chain.velocity),
+            (*self._limits, self._amax) if self._accel else None, self.dt, config.limit_margin)
         self._no_ff = np.zeros(chain.n)
         self._lead = np.zeros(self._m)  # the anticipation of the target's motion [m]
         #: position_error's outputs: tip position, rotation, J and error, reused every cycle.
@@ -210,41 +211,9 @@ class Controller:
     def brake(self, q: Array) -> tuple[Array, Array]:
         """Return the command (n,) and velocity (n,) [/s] of a hold from the measured q (n,).
 
-        With acceleration limits the command brakes along its path, as fast as they allow,
-        and the loop's joints stay with it; without, it stops where the step would start.
+        See :meth:`fikm_ros.loop.CommandState.brake`.
         """
-        state, cfg = self.command, self.config
-        start = state.start(np.asarray(q, dtype=float))
-        if self._accel:
-            if state.command is None:
-                state.command = start.copy()
-            follow(state.command, state.velocity, start, start, *self._limits, self._amax,
-                   self.dt, cfg.limit_margin, True)
-        else:
-            state.command = start.copy()
-            state.velocity = np.zeros(self.chain.n)
-        state.virtual = state.command.copy()
-        return state.command.copy(), state.velocity.copy()
-
-    def _send(self, start: Array, step: Array) -> tuple[Array, Array, bool]:
-        """Take the loop's step from start (n,); return the command, its velocity, braking.
-
-        Without acceleration limits the command is start + step (the paper's); with them it
-        follows that (:func:`fikm_ros.smoother.follow`).
-        """
-        state = self.command
-        goal = start + step
-        previous = state.virtual if state.virtual is not None else start
-        state.virtual = goal
-        if not self._accel:
-            state.command = goal
-            state.velocity = step / self.dt
-            return goal, state.velocity, False
-        if state.command is None:
-            state.command = start.copy()
-        braking = follow(state.command, state.velocity, goal, previous, *self._limits,
-                         self._amax, self.dt, self.config.limit_margin, False)
-        return state.command.copy(), state.velocity.copy(), braking
+        return self.command.brake(self.command.start(np.asarray(q, dtype=float)))
 
     def warm_up(self) -> None:
         """Run one step at home and forget it, so the compiled kernels are ready.
@@ -325,7 +294,7 @@ class Controller:
                                            cfg.velocity_limits, cfg.limit_margin)
             k, osc, moved = shaped.gain, shaped.oscillating, task_motion(jac, step)
         if sent is None:
-            command, velocity, braking = self._send(q, step)
+            command, velocity, braking = self.command.send(q, step)
         else:
             command, velocity = sent
         state = TRACKING

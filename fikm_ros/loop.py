@@ -17,6 +17,7 @@ import numpy as np
 from fikm_ros.compiled import kernel
 from fikm_ros.errors import ConfigError
 from fikm_ros.kinematics.transforms import Array
+from fikm_ros.smoother import follow
 
 MEASURED = 'measured'
 COMMANDED = 'commanded'
@@ -57,11 +58,24 @@ class CommandState:
 
     """
 
-    def __init__(self, loop: str, max_lead: Array) -> None:
-        """Start with no command; max_lead (n,) [rad | m] bounds the lead over the arm."""
+    def __init__(self, loop: str, max_lead: Array,
+                 limits: tuple[Array, Array, Array, Array] | None = None, dt: float = 0.02,
+                 margin: float = 0.01) -> None:
+        """Start with no command.
+
+        Args:
+            loop: ``measured`` or ``commanded``.
+            max_lead: (n,) [rad | m] bounds the lead of the loop's joints over the arm.
+            limits: The lower, upper, velocity and acceleration limits (n,) each, for the
+                acceleration-limited command; None: the command is the loop's joints.
+            dt: The cycle [s].
+            margin: Kept inside the position limits [rad | m].
+
+        """
         if loop not in LOOPS:
             raise ConfigError(f'loop {loop!r}: use one of {", ".join(LOOPS)}')
         self.loop = loop
+        self.limits, self.dt, self.margin = limits, dt, margin
         self.max_lead = np.asarray(max_lead, dtype=float)
         self.virtual: Array | None = None
         self.command: Array | None = None
@@ -81,6 +95,43 @@ class CommandState:
         out = np.empty_like(q_measured)
         self.resynced = resync(q_measured, self.virtual, self.max_lead, out)
         return out
+
+    def send(self, start: Array, step: Array) -> tuple[Array, Array, bool]:
+        """Take the loop's step (n,) from start (n,); return the command, velocity, braking.
+
+        Without acceleration limits the command is start + step (the paper's); with them it
+        follows that (:func:`fikm_ros.smoother.follow`), and ``braking`` tells whether the
+        braking before a position limit held a joint.
+        """
+        goal = start + step
+        previous = self.virtual if self.virtual is not None else start
+        self.virtual = goal
+        if self.limits is None:
+            self.command = goal
+            self.velocity = step / self.dt
+            return goal, self.velocity, False
+        if self.command is None:
+            self.command = start.copy()
+        braking = follow(self.command, self.velocity, goal, previous, *self.limits, self.dt,
+                         self.margin, False)
+        return self.command.copy(), self.velocity.copy(), braking
+
+    def brake(self, start: Array) -> tuple[Array, Array]:
+        """Return the command (n,) and velocity (n,) [/s] of a hold; start (n,): see start().
+
+        With acceleration limits the command brakes along its path as fast as they allow,
+        and the loop's joints stay with it; without, it stops at start.
+        """
+        if self.limits is None:
+            self.command = start.copy()
+            self.velocity = np.zeros(len(start))
+        else:
+            if self.command is None:
+                self.command = start.copy()
+            follow(self.command, self.velocity, start, start, *self.limits, self.dt,
+                   self.margin, True)
+        self.virtual = self.command.copy()
+        return self.command.copy(), self.velocity.copy()
 
     def forget(self) -> None:
         """Drop the command (the joint states were lost): start again from the arm."""

@@ -17,12 +17,7 @@ from fikm_ros.errors import InputError, require_positive
 from fikm_ros.fuzzy.rulebase import RuleBase
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Pose
-from fikm_ros.kinematics.transforms import (
-    Array,
-    axis_angle_matrix,
-    quat_to_matrix,
-    rotation_vector,
-)
+from fikm_ros.kinematics.transforms import Array, quat_to_matrix
 from fikm_ros.latency import LatencyEstimator
 from fikm_ros.teleop.inputs import (
     Event,
@@ -39,6 +34,7 @@ from fikm_ros.teleop.inputs import (
     unit_quaternion,
 )
 from fikm_ros.teleop.joy import JoyConfig, joy_to_twist
+from fikm_ros.teleop.motion import integrate_twist, pose_velocity
 
 NO_TARGET = 'NO_TARGET'
 STALE_TARGET = 'STALE_TARGET'
@@ -149,8 +145,10 @@ class Teleop:
             self._set_source('pose', stamp)
             velocity = None
             if self.config.controller.feedforward:
-                velocity = self._pose_velocity(previous if self._target else None,
-                                               position, rotation, stamp - since)
+                velocity = pose_velocity(previous if self._target else None, position,
+                                         rotation, stamp - since,
+                                         self.config.target_timeout_s,
+                                         self.config.controller.task)
             self._target = Target(position, rotation, velocity)
         elif isinstance(event, TwistIn):
             check_frame('target_twist', event.frame, base)
@@ -171,22 +169,6 @@ class Teleop:
             self._paused = event.paused
         elif isinstance(event, ResetIn):
             self._reset_pending = True
-
-    def _pose_velocity(self, previous: Target | None, position: Array, rotation: Array,
-                       dt: float) -> Array:
-        """Return a pose stream's task velocity (m,): its motion since the last pose target.
-
-        Zero for the first pose, or after more than ``target_timeout_s`` [s].
-        """
-        task = self.config.controller.task
-        size = {'xy': 2, 'xyz': 3, 'pose': 6}[task]
-        if previous is None or not 0 < dt <= self.config.target_timeout_s:
-            return np.zeros(size)
-        linear = (position - previous.position) / dt
-        if task != 'pose':
-            return linear[:size]
-        turn = rotation @ previous.rotation.T if previous.rotation is not None else np.eye(3)
-        return np.concatenate([linear, rotation_vector(turn) / dt])
 
     def _set_source(self, source: str, stamp: float) -> None:
         """Switch the target's source; a new velocity source starts from the end-effector."""
@@ -292,21 +274,9 @@ class Teleop:
     def _integrate(self, ee: Pose, dt: float) -> Target:
         """Move the twist target by v dt from where it was (or from the end-effector)."""
         linear, angular = self._twist
-        if self._target is None:
-            self._target = Target(ee.position.copy(), ee.rotation.copy())
-        rotation = self._target.rotation if self._target.rotation is not None else ee.rotation
-        position = self._target.position + linear * dt
-        lead = position - ee.position
-        norm = float(np.linalg.norm(lead))
-        if norm > self.config.twist_max_lead_m:
-            position = ee.position + lead * (self.config.twist_max_lead_m / norm)
-        speed = float(np.linalg.norm(angular))
-        if speed > 0:
-            rotation = axis_angle_matrix(angular / speed, speed * dt) @ rotation
-        task = self.config.controller.task
-        velocity = {'xy': linear[:2], 'xyz': linear,
-                    'pose': np.concatenate([linear, angular])}[task]
-        self._target = Target(position, rotation, velocity)
+        self._target = integrate_twist(self._target, ee, linear, angular, dt,
+                                       self.config.twist_max_lead_m,
+                                       self.config.controller.task)
         return self._target
 
     def _hold(self, t: float, q: Array, state: str, why: str) -> CycleOutput:
