@@ -7,7 +7,7 @@ SCENARIO ?= arm7_line_10s
 
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
-.PHONY: setup demo test lint typecheck pytest clean bags bench
+.PHONY: setup demo test test-unit lint typecheck pytest clean bags bench
 
 setup: $(STAMP)
 
@@ -18,8 +18,8 @@ $(STAMP): requirements.txt constraints.txt setup.py setup.cfg package.xml
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	# setup.cfg puts the executables in lib/fikm_ros for `ros2 run`; link them into the venv's bin.
 	for exe in $(VENV)/lib/fikm_ros/*; do ln -sf ../lib/fikm_ros/$$(basename $$exe) $(BIN)/; done
-	# Compile the numba kernels of the step once, into their on-disk cache (fikm_ros/compiled.py).
-	$(BIN)/python -m fikm_ros.compiled
+	# Compile the numba kernels of the step once, into their on-disk cache (fikm_ros/warm.py).
+	$(BIN)/python -m fikm_ros.warm
 	touch $(STAMP)
 
 demo: setup
@@ -40,6 +40,10 @@ typecheck: setup
 
 pytest: setup
 	$(BIN)/python -m pytest -q test
+
+# The unit layer only (no DDS, no bags): under a minute.
+test-unit: setup
+	$(BIN)/python -m pytest -q -m unit test
 
 clean:
 	rm -rf $(VENV) build install log *.egg-info .pytest_cache .mypy_cache .ruff_cache

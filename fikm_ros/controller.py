@@ -17,7 +17,7 @@ from fikm_ros.kinematics.fk import Kinematics, Pose, task_error, task_rows
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.limits import limit_step
 from fikm_ros.loop import LOOPS, MEASURED, CommandState, max_lead
-from fikm_ros.mapping import METHODS, ZERO, make_mapping
+from fikm_ros.mapping import METHODS, ZERO, make_mapping, method_spec
 from fikm_ros.stages import (
     cap_error,
     fikm_cycle,
@@ -26,12 +26,11 @@ from fikm_ros.stages import (
     task_motion,
 )
 from fikm_ros.stall import StallDetector
+from fikm_ros.states import State
 
 # States a step reports (the node adds the ones about its inputs).
-TRACKING = 'TRACKING'
-CONVERGED = 'CONVERGED'
-UNREACHABLE = 'UNREACHABLE'
-JOINT_LIMIT = 'JOINT_LIMIT'
+TRACKING, CONVERGED = State.TRACKING, State.CONVERGED
+UNREACHABLE, JOINT_LIMIT = State.UNREACHABLE, State.JOINT_LIMIT
 
 
 @dataclass(frozen=True)
@@ -65,6 +64,8 @@ class ControllerConfig:
             :mod:`fikm_ros.loop`).
         max_lead_s: ``commanded``: the command leads the measured joints by at most what
             each joint covers at its velocity limit in this time [s] (0: no bound).
+        fused: Run the closed-form FIKM's step after the error as one compiled call (False:
+            stage by stage, as the other methods; the same result to the bit).
         acceleration: Beyond the paper (None there: off): the acceleration limit [/s²] of
             the joints the robot file gives none, one value for all or one per joint. The
             command sent follows the loop's with its velocity changed by at most a·dt per
@@ -90,6 +91,7 @@ class ControllerConfig:
     loop: str = MEASURED
     max_lead_s: float = 0.5
     acceleration: tuple[float, ...] | None = None
+    fused: bool = True
 
     def validate(self) -> None:
         """Raise ConfigError naming the first bad value."""
@@ -146,7 +148,7 @@ class StepResult(NamedTuple):
     error_norm: float  # |error| [m]
     gain: float  # K_applied
     oscillating: bool
-    state: str  # TRACKING, CONVERGED, UNREACHABLE or JOINT_LIMIT
+    state: State  # TRACKING, CONVERGED, UNREACHABLE or JOINT_LIMIT
     pose: Pose  # end-effector pose at the joints the step started from
     start: Array  # (n,) those joints: the measured ones, or the last command (``loop``)
 
@@ -161,13 +163,13 @@ class Controller:
         self.config = config
         self.kinematics = Kinematics(chain)
         self.mapping = make_mapping(config.method, rulebases, config.damping)
-        fikm = config.method.startswith('fikm')
-        gain_config = config.gain if fikm else GainConfig(False, False, False)
+        spec = method_spec(config.method)
+        gain_config = config.gain if spec.adaptive_gain else GainConfig(False, False, False)
         self.gain = AdaptiveGain(gain_config)
         self._m = len(task_rows(config.task))
         self.gain.size(self._m, chain.n)
         self.dt = 1.0 / config.rate_hz
-        self._closed_form = config.method == 'fikm'
+        self._closed_form = spec.closed_form and config.fused
         self._accel = config.acceleration is not None
         self._limits = (chain.lower, chain.upper, chain.velocity)
         self._amax = config.accelerations(chain)

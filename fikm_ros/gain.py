@@ -152,10 +152,6 @@ class AdaptiveGain:
             self.last_step = np.full(n, np.nan)
             self.changes = np.zeros(n, dtype=np.int64)
 
-    def oscillating(self) -> bool:
-        """Fig. 6: ON when some dθ_j changed sign 4 or more times in the last ten cycles."""
-        return bool(self.config.oscillation and oscillating(self.changes))
-
     def apply(self, dr: Array) -> GainOutput:
         """Amplify and filter the error dr (m,) for this cycle (Eq. 26-27)."""
         dr = np.asarray(dr, dtype=float)

@@ -1,4 +1,10 @@
-"""Inverse kinematic mappings dr -> dθ: FIKM (Sec. II-E, IV-A) and the usual baselines."""
+"""Inverse kinematic mappings dr -> dθ: FIKM (Sec. II-E, IV-A) and the usual baselines.
+
+:data:`REGISTRY` is the one table of methods: everything that offers a choice of method
+(the controller, fikm_node's ``mode``, the command line, the benchmark, rule generation)
+reads it. A new method is one :class:`MethodSpec` there plus its mapping.
+"""
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -6,10 +12,10 @@ import numpy as np
 
 from fikm_ros.compiled import kernel
 from fikm_ros.errors import ConfigError
+from fikm_ros.fuzzy.robot_rules import rulebases_of_kind
 from fikm_ros.fuzzy.rulebase import RuleBase
+from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.transforms import Array
-
-METHODS = ('fikm', 'fikm-direct', 'fikm-rules', 'pinv', 'dls', 'transpose')
 
 
 class Mapping(Protocol):
@@ -112,19 +118,74 @@ def jacobian_transpose(dr: Array, jac: Array) -> Array:
     return g * (float(dr @ jg) / den) if den > 0 else g * 0.0
 
 
+@dataclass(frozen=True)
+class MethodSpec:
+    """One method of the registry.
+
+    Attributes:
+        name: Its name (``ControllerConfig.method``, ``fikm sim --method``).
+        mode: fikm_node's ``mode`` parameter for it.
+        build: Returns the mapping, given the rule bases (None unless ``rules``) and the
+            damping λ.
+        rules: The rule-base kind it evaluates (``direct`` or ``indirect``), or None.
+        adaptive_gain: Whether Sec. II-F's gain and filters apply (the FIKM methods).
+        closed_form: Whether the step after the error is one compiled call (Eq. 28-30).
+        benchmarked: Whether ``fikm bench`` times it.
+
+    """
+
+    name: str
+    mode: str
+    build: Callable[[tuple[RuleBase, ...] | None, float], Mapping]
+    rules: str | None = None
+    adaptive_gain: bool = False
+    closed_form: bool = False
+    benchmarked: bool = True
+
+
+def _rules(rulebases: tuple[RuleBase, ...] | None, _damping: float) -> Mapping:
+    """Return FIKM through the rule bases."""
+    if rulebases is None:
+        raise ConfigError('a rule-based method needs rule bases')
+    return FikmRules(rulebases)
+
+
+REGISTRY: dict[str, MethodSpec] = {spec.name: spec for spec in (
+    MethodSpec('fikm', 'indirect', lambda _r, _d: fikm_indirect, adaptive_gain=True,
+               closed_form=True),
+    MethodSpec('fikm-direct', 'direct', _rules, rules='direct', adaptive_gain=True),
+    MethodSpec('fikm-rules', 'indirect-rules', _rules, rules='indirect', adaptive_gain=True,
+               benchmarked=False),
+    MethodSpec('pinv', 'pinv', lambda _r, _d: pseudo_inverse),
+    MethodSpec('dls', 'dls', lambda _r, d: DampedLeastSquares(d)),
+    MethodSpec('transpose', 'transpose', lambda _r, _d: jacobian_transpose),
+)}
+METHODS = tuple(REGISTRY)  #: the method names
+MODES = {spec.mode: spec.name for spec in REGISTRY.values()}  #: fikm_node's mode -> method
+
+
+def method_spec(name: str) -> MethodSpec:
+    """Return the registry's entry of method name; ConfigError names the valid ones."""
+    spec = REGISTRY.get(name)
+    if spec is None:
+        raise ConfigError(f'unknown method {name!r}: use one of {list(METHODS)}')
+    return spec
+
+
 def make_mapping(method: str, rulebases: tuple[RuleBase, ...] | None = None,
                  damping: float = 0.05) -> Mapping:
     """Return the mapping of ``method`` (one of METHODS); rule-based ones need ``rulebases``."""
-    if method == 'fikm':
-        return fikm_indirect
-    if method in ('fikm-direct', 'fikm-rules'):
-        if rulebases is None:
-            raise ConfigError(f'method {method!r} needs rule bases')
-        return FikmRules(rulebases)
-    if method == 'pinv':
-        return pseudo_inverse
-    if method == 'dls':
-        return DampedLeastSquares(damping)
-    if method == 'transpose':
-        return jacobian_transpose
-    raise ConfigError(f'unknown method {method!r}: use one of {list(METHODS)}')
+    spec = method_spec(method)
+    if spec.rules and rulebases is None:
+        raise ConfigError(f'method {method!r} needs rule bases')
+    return spec.build(rulebases, damping)
+
+
+def rulebases_for(chain: Chain, task: str, method: str,
+                  rules_path: str = '') -> tuple[RuleBase, ...] | None:
+    """Return the rule bases method needs (None for one that needs none).
+
+    Generated from the robot, or read from ``rules_path`` (a ``fikm rules -o`` file).
+    """
+    kind = method_spec(method).rules
+    return None if kind is None else rulebases_of_kind(chain, task, kind, rules_path)

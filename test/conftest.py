@@ -1,4 +1,8 @@
-"""Shared fixtures: the bundled robots and the test data folder."""
+"""Shared fixtures (the bundled robots, the test data folder) and the test layers.
+
+Each test file is in one layer, marked here: ``live`` (real processes over DDS), ``bag``
+(recordings) or else ``unit``. ``make test-unit`` runs ``-m unit``.
+"""
 from pathlib import Path
 
 import pytest
@@ -14,3 +18,16 @@ def chain(request):
     return load_robot(request.param)
 
 BAGS = Path(__file__).parent.parent / 'bags'
+
+#: The files of the live and bag layers; every other test file is a unit test.
+LIVE = {'test_live', 'test_bags_live', 'test_faults_live', 'test_lag_live', 'test_spin',
+        'test_colcon_build', 'test_bench', 'test_private_apis'}
+BAG = {'test_record', 'test_plain'}
+
+
+def pytest_collection_modifyitems(items):
+    """Mark each test with its layer, by its file."""
+    for item in items:
+        module = item.path.stem
+        layer = 'live' if module in LIVE else 'bag' if module in BAG else 'unit'
+        item.add_marker(getattr(pytest.mark, layer))

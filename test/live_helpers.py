@@ -5,7 +5,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 import numpy as np
 from sensor_msgs.msg import Joy
 
-from fikm_ros.nodes.convert import to_stamp
+from fikm_ros.msgs.convert import to_stamp
 
 #: This test run's private DDS domain (tests started by another run never hear it).
 DOMAIN_ID = 1 + os.getpid() % 100

@@ -9,7 +9,7 @@ from geometry_msgs.msg import PoseStamped
 import rclpy
 from sensor_msgs.msg import JointState
 
-from fikm_ros.nodes.convert import to_stamp
+from fikm_ros.msgs.convert import to_stamp
 
 
 def main() -> None:

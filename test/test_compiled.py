@@ -1,4 +1,5 @@
 """The compiled step is the Python source, compiled: same results, fused or composed."""
+from dataclasses import replace
 import json
 import os
 import subprocess
@@ -9,7 +10,7 @@ import pytest
 
 from fikm_ros.controller import Controller, ControllerConfig, Target
 from fikm_ros.robots import load_robot
-from fikm_ros.sim.simulate import ArmModel, prepare, simulate, simulate_named
+from fikm_ros.sim.simulate import ArmModel, prepare, simulate
 
 CASES = ('arm7_curve', 'planar4_step', 'planar2_curve')
 NODE_LIKE = ControllerConfig(feedforward=True, max_error=0.1, stall_cycles=25)
@@ -18,11 +19,12 @@ LAG = ControllerConfig(feedforward=True, max_error=0.1, stall_cycles=25, loop='c
                        acceleration=(10.0,))
 ARM = ArmModel(0.15, 0.05)
 RUN = f"""
+from dataclasses import replace
 import json
 from fikm_ros.controller import ControllerConfig
-from fikm_ros.sim.simulate import ArmModel, prepare, simulate, simulate_named
+from fikm_ros.sim.simulate import ArmModel, prepare, simulate
 config = ControllerConfig(feedforward=True, max_error=0.1, stall_cycles=25)
-out = {{n: simulate_named(n, config).command.tolist() for n in {CASES!r}}}
+out = {{n: simulate(prepare(n), config).command.tolist() for n in {CASES!r}}}
 lag = ControllerConfig(feedforward=True, max_error=0.1, stall_cycles=25, loop='commanded',
                        acceleration=(10.0,))
 out['lag'] = simulate(prepare('arm7_line_2s'), lag, None, ArmModel(0.15, 0.05)).command.tolist()
@@ -37,7 +39,7 @@ def test_uncompiled_source_gives_the_same_commands_bit_for_bit():
                           timeout=300, check=True)
     plain = json.loads(done.stdout)
     for name in CASES:
-        assert simulate_named(name, NODE_LIKE).command.tolist() == plain[name], name
+        assert simulate(prepare(name), NODE_LIKE).command.tolist() == plain[name], name
     lag = simulate(prepare('arm7_line_2s'), LAG, None, ARM)
     assert lag.command.tolist() == plain['lag']
 
@@ -47,8 +49,7 @@ def test_fused_fikm_cycle_equals_the_composed_step(config):
     """The one-call closed-form path gives what gain, mapping and limits give one by one."""
     chain = load_robot('arm_7dof')
     fused = Controller(chain, config)
-    composed = Controller(chain, config)
-    composed._closed_form = False  # the path the rule-based methods and baselines take
+    composed = Controller(chain, replace(config, fused=False))  # the other methods' path
     rng = np.random.default_rng(3)
     q_a = q_b = chain.home + 0.2
     for k in range(200):

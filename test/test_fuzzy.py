@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from fikm_ros.fuzzy.generate import data_table, generate
-from fikm_ros.fuzzy.membership import membership_matrix
+from fikm_ros.fuzzy.membership import memberships
 from fikm_ros.fuzzy.robot_rules import robot_rulebases
 from fikm_ros.fuzzy.rulebase import RuleBase, load_rulebases, save_rulebases
 from fikm_ros.robots import load_robot
@@ -17,7 +17,12 @@ def test_memberships_sum_to_one():
     """Triangular functions of any partition sum to 1 across (and beyond) the range."""
     breaks = np.array([-1.5, -0.2, 0.0, 0.3, 1.5])
     x = np.linspace(-2, 2, 401)
-    np.testing.assert_allclose(membership_matrix(breaks, x).sum(axis=1), 1.0)
+    k, t = memberships(breaks, x)  # the two functions that are non-zero at each x
+    truth = np.zeros((len(x), len(breaks)))
+    truth[np.arange(len(x)), k] = 1.0 - t
+    truth[np.arange(len(x)), k + 1] += t
+    assert np.all((truth >= 0) & (truth <= 1))
+    np.testing.assert_allclose(truth.sum(axis=1), 1.0)
 
 
 def test_data_table_eq9():

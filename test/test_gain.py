@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from fikm_ros.gain import HISTORY, TABLE_I, AdaptiveGain, GainConfig, k_fuzzy
+from fikm_ros.gain import HISTORY, TABLE_I, AdaptiveGain, GainConfig, k_fuzzy, oscillating
 
 
 def test_table_i_consequents():
@@ -23,13 +23,12 @@ def test_oscillation_on_at_four_sign_changes():
     g = AdaptiveGain()
     for s in (1, -1, 1, -1):
         g.record(np.array([s, 1.0]))
-    assert not g.oscillating()  # 3 changes
+    assert not oscillating(g.changes)  # 3 changes
     g.record(np.array([1.0, 1.0]))
-    assert g.oscillating()  # 4 changes
-    assert not AdaptiveGain(GainConfig(oscillation=False), changes=g.changes).oscillating()
+    assert oscillating(g.changes)  # 4 changes
     for _ in range(HISTORY - 1):  # the changes age out of the ten-cycle window
         g.record(np.array([1.0, 1.0]))
-    assert not g.oscillating()
+    assert not oscillating(g.changes)
 
 
 def test_low_pass_filters_eq26_27():

@@ -4,12 +4,12 @@ import pytest
 
 from fikm_ros.kinematics.fk import Kinematics
 from fikm_ros.latency import LatencyEstimator
-from fikm_ros.nodes.params import default_parameters, teleop_config
 from fikm_ros.robots import load_robot
 from fikm_ros.sim.arm import SimArm, Ticked
 from fikm_ros.sim.lag import SCENARIOS, cells, node_config
 from fikm_ros.sim.simulate import ArmModel, prepare, simulate
 from fikm_ros.teleop.inputs import JointStateIn, PoseIn
+from fikm_ros.teleop.params import default_parameters, teleop_config
 from fikm_ros.teleop.session import Teleop
 
 

@@ -6,7 +6,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState, Joy
 from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension
 
-from fikm_ros.record import plain
+from fikm_ros.msgs import plain
 
 
 def _as_plain(msg):

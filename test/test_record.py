@@ -10,7 +10,7 @@ import pytest
 from fikm_ros.cli.main import main
 from fikm_ros.controller import ControllerConfig
 from fikm_ros.gain import GainConfig
-from fikm_ros.record.bag import BagError, read_bag
+from fikm_ros.record.bag import BagError, read_bag, read_messages
 from fikm_ros.record.definitions import full_text
 from fikm_ros.record.replay import replay
 from fikm_ros.record.sim_record import record_scenario
@@ -159,3 +159,16 @@ def test_golden_line_against_a_regression(tmp_path, capsys):
     capsys.readouterr()
     assert main(['compare', str(BAGS / 'arm7_line_5s.mcap'), str(worse)]) == 1
     assert 'WORSE: e_max' in capsys.readouterr().out
+
+
+def test_read_messages_filters_by_topic_and_time():
+    """read_messages yields only the asked topics within [start, end), decoded, in order."""
+    bag = BAGS / 'planar2_step.mcap'
+    every = list(read_messages(bag))
+    states = list(read_messages(bag, topics=['/joint_states']))
+    assert states and all(m.topic == '/joint_states' for m in states)
+    assert len(states) == sum(m.topic == '/joint_states' for m in every)
+    start, end = states[5].log_time, states[10].log_time
+    window = list(read_messages(bag, ['/joint_states'], start, end))
+    assert [m.log_time for m in window] == [m.log_time for m in states[5:10]]
+    assert list(window[0].message.position) == list(states[5].message.position)

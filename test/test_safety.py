@@ -6,9 +6,9 @@ import pytest
 
 from fikm_ros.controller import Controller, ControllerConfig, Target
 from fikm_ros.mapping import METHODS
-from fikm_ros.nodes.params import default_parameters, teleop_config
 from fikm_ros.robots import bundled_robots, load_robot
 from fikm_ros.teleop.inputs import JointStateIn, JoyIn, PoseIn, TwistIn
+from fikm_ros.teleop.params import default_parameters, teleop_config
 from fikm_ros.teleop.session import Teleop
 
 DT = 0.02
@@ -110,7 +110,7 @@ def test_random_inputs_give_finite_limited_steps(robot, method, u, target, scale
     config = ControllerConfig(task=chain.task, method=method)
     rbs = None
     if method in ('fikm-direct', 'fikm-rules'):
-        from fikm_ros.fuzzy.robot_rules import rulebases_for
+        from fikm_ros.mapping import rulebases_for
         rbs = rulebases_for(chain, chain.task, method)
     controller = Controller(chain, config, rbs)
     result = controller.step(q, Target(np.array(target) * scale))

@@ -11,7 +11,7 @@ from fikm_ros.kinematics.urdf import load_urdf
 from fikm_ros.paths import config_dir
 from fikm_ros.robots import load_robot
 from fikm_ros.sim.scenario import scenario_names
-from fikm_ros.sim.simulate import prepare, simulate, simulate_named
+from fikm_ros.sim.simulate import prepare, simulate
 from fikm_ros.sim.solve import solve
 
 DATA = Path(__file__).parent / 'data'
@@ -35,20 +35,20 @@ def test_scenarios_keep_papers_length_and_duration(name):
 
 def test_two_dof_large_step_converges_within_1mm_in_1s():
     """Sec. IV-C.1: (1.5, 0) -> (0, 1.5), singular at both ends, within 1 mm in 1 s."""
-    m = simulate_named('planar2_step').metrics
+    m = simulate(prepare('planar2_step'), ControllerConfig()).metrics
     assert m.converge_1mm is not None and m.converge_1mm <= 1.0
 
 
 def test_four_dof_large_step_converges_within_01mm_in_1s():
     """Sec. IV-C.2: (1.5, 0) -> (0, 1.0) within 0.1 mm in 1 s."""
-    m = simulate_named('planar4_step').metrics
+    m = simulate(prepare('planar4_step'), ControllerConfig()).metrics
     assert m.converge_01mm is not None and m.converge_01mm <= 1.0
 
 
 @pytest.mark.parametrize('name', sorted(PAPER_LENGTHS))
 def test_paper_mode_within_1mm_04s_after_the_path(name):
     """Sec. V-A: every tracking run is within 1 mm 0.4 s after the path stops (e_ss < 1 mm)."""
-    m = simulate_named(name).metrics
+    m = simulate(prepare(name), ControllerConfig()).metrics
     assert m.e_ss < 1e-3
     assert m.converge_1mm is not None and m.converge_1mm <= 0.4
 
@@ -77,7 +77,8 @@ def test_four_dof_curve_does_not_hinge_on_its_start(tmp_path, start_deg, turn):
 
 def test_average_error_grows_more_slowly_than_speed():
     """Table III: from the 10 s to the 5 s to the 2 s line, ē grows by less than the speed."""
-    e = [simulate_named(f'arm7_line_{t}s').metrics.e_avg for t in (10, 5, 2)]
+    paper = ControllerConfig()
+    e = [simulate(prepare(f'arm7_line_{t}s'), paper).metrics.e_avg for t in (10, 5, 2)]
     assert e[1] / e[0] < 10 / 5 and e[2] / e[1] < 5 / 2
 
 
@@ -93,8 +94,8 @@ def test_feedforward_is_a_fifth_of_the_paper(name):
 
 def test_simulation_is_deterministic():
     """Two runs of the same scenario give the same commands bit for bit."""
-    a = simulate_named('arm7_curve')
-    b = simulate_named('arm7_curve')
+    a = simulate(prepare('arm7_curve'), ControllerConfig())
+    b = simulate(prepare('arm7_curve'), ControllerConfig())
     assert np.array_equal(a.command, b.command)
 
 
@@ -139,5 +140,5 @@ def test_solve_out_of_reach_raises():
 def test_every_scenario_runs():
     """Every bundled scenario simulates to finite metrics."""
     for name in scenario_names():
-        m = simulate_named(name).metrics
+        m = simulate(prepare(name), ControllerConfig()).metrics
         assert np.isfinite(m.e_max) and np.isfinite(m.e_avg)

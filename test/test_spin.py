@@ -42,16 +42,16 @@ def test_stop_signal_takes_no_lock_the_spin_loop_may_hold():
     done = threading.Event()
 
     def signal_inside_ok():
-        with context._lock:  # what Context.ok() holds while the handler may run
-            run._stop(signal.SIGINT, None)
+        with run.context_lock(context):  # what Context.ok() holds while the handler runs
+            run.stop_handler(signal.SIGINT, None)
         done.set()
 
     try:
         threading.Thread(target=signal_inside_ok, daemon=True).start()
         assert done.wait(2.0), 'the stop handler blocked on the context lock'
-        assert run._StopFlag.requested
+        assert run.StopFlag.requested
     finally:
-        run._StopFlag.requested = False
+        run.StopFlag.requested = False
         rclpy.try_shutdown()  # and let the next init start a new default context
 
 

@@ -11,15 +11,15 @@ from typing import Any
 import numpy as np
 
 from fikm_ros.controller import Controller, ControllerConfig, Target
-from fikm_ros.fuzzy.robot_rules import rulebases_for
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import task_rows
 from fikm_ros.kinematics.transforms import Array
-from fikm_ros.mapping import make_mapping
+from fikm_ros.mapping import REGISTRY, make_mapping, rulebases_for
 from fikm_ros.robots import load_robot
 
 ROBOTS = ('planar_2dof', 'planar_4dof', 'puma560', 'arm_7dof')
-METHODS = ('fikm', 'fikm-direct', 'dls', 'pinv', 'transpose')
+#: The methods timed: the registry's, but for the slow rule-evaluated indirect FIKM.
+METHODS = tuple(spec.name for spec in REGISTRY.values() if spec.benchmarked)
 
 
 #: fikm_node's loop for an arm that lags: from the last command, with acceleration limits.

@@ -25,7 +25,7 @@ def bench_live(rate_hz: float, seconds: float, domain_id: int) -> dict[str, Any]
     from geometry_msgs.msg import PoseStamped
 
     from fikm_ros.live.session import LiveRun
-    from fikm_ros.nodes.convert import pose_stamped
+    from fikm_ros.msgs.convert import pose_stamped
     from fikm_ros.sim.simulate import prepare
     prep = prepare('arm7_line_10s')
     start = prep.scenario.points[0]

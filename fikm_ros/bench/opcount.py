@@ -1,6 +1,7 @@
 """Operation counts: the paper's Table IV and the same counts for our code.
 
-Ours are counted from the code, per joint of :func:`fikm_ros.kinematics.fk.chain_pass` with a
+Ours are a hand count of the code's operations (a formula, below; the code is not
+instrumented), per joint of :func:`fikm_ros.kinematics.fk.chain_pass` with a
 z axis: p += R p_o 9 mul 9 add, R R_o 27 mul 18 add, R Rz(q) 12 mul 6 add and one sin/cos pair;
 the tip adds 36 mul and 27 add; each position row of J costs 2 mul and 3 add per joint; the
 mapping :func:`fikm_ros.mapping.fikm_indirect` costs m n + m + n mul/div and 3 m n add (the

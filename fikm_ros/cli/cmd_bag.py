@@ -112,8 +112,8 @@ def run_play(args: argparse.Namespace) -> int:
     """Republish inputs."""
     import rclpy
 
+    from fikm_ros.nodes.play import play
     from fikm_ros.record.bag import read_bag
-    from fikm_ros.record.play import play
     bag = read_bag(args.file)
     rclpy.init()
     try:

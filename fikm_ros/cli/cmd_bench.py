@@ -40,7 +40,7 @@ def render(out: dict[str, Any]) -> str:
                     for r in out['compute']] +
                    [[p['robot'], '', p['method'], f1(p['step_median_us']),
                      f1(p['step_p99_us']), '', ''] for p in out['pinocchio']]),
-             '\nOperations per cycle (Table IV; ours counted from the code):',
+             '\nOperations per cycle (Table IV; ours: a hand count of the code, opcount.py):',
              table(['robot', 'method', 'mul/div', 'add/sub', 'sin/cos', 'inverse', 'sqrt',
                     'UCP'],
                    [[r['robot'], r['method'], r['mul_div'], r['add_sub'], r['sin_cos'],

@@ -7,8 +7,8 @@ from fikm_ros.cli.cmd_sim import HEADERS, PAPER_METHODS, _config, _line, arm_mod
 from fikm_ros.cli.table import table
 from fikm_ros.errors import FikmError
 from fikm_ros.loop import LOOPS
-from fikm_ros.nodes.params import default_parameters, teleop_config
 from fikm_ros.sim.simulate import prepare
+from fikm_ros.teleop.params import default_parameters, teleop_config
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:

@@ -8,10 +8,9 @@ import numpy as np
 from fikm_ros.cli.table import dumps, table
 from fikm_ros.controller import ControllerConfig
 from fikm_ros.errors import ConfigError
-from fikm_ros.fuzzy.robot_rules import rulebases_for
 from fikm_ros.gain import GainConfig
 from fikm_ros.loop import LOOPS, MEASURED
-from fikm_ros.mapping import METHODS
+from fikm_ros.mapping import METHODS, rulebases_for
 from fikm_ros.sim.scenario import scenario_names
 from fikm_ros.sim.simulate import IDEAL, ArmModel, Prepared, prepare, simulate
 

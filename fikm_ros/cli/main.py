@@ -2,9 +2,9 @@
 import argparse
 import sys
 
-from fikm_ros import __version__
 from fikm_ros.cli import cmd_bag, cmd_bench, cmd_demo, cmd_lag, cmd_rules, cmd_sim, cmd_solve
 from fikm_ros.errors import FikmError
+from fikm_ros.version import __version__
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -31,16 +31,6 @@ def memberships(breakpoints: Array, x: Array) -> Memberships:
     return k, t
 
 
-def membership_matrix(breakpoints: Array, x: Array) -> Array:
-    """Return every function's truth value at x, shape (P, N); each row sums to 1."""
-    k, t = memberships(breakpoints, x)
-    out = np.zeros((len(x), len(breakpoints)))
-    rows = np.arange(len(x))
-    out[rows, k] = 1.0 - t
-    out[rows, k + 1] += t
-    return out
-
-
 def infer(w: Array, dr_m: Memberships, j_m: Memberships) -> Array:
     """Eq. 14-15: Σ_k μ_k w_k over the four rules around each input, from both memberships.
 

@@ -31,21 +31,16 @@ def robot_rulebases(chain: Chain, task: str, kind: str = 'direct',
     return tuple(_cached(kind, round(b, 9), config) for b in row_bounds(chain, task))
 
 
-#: Rule-base kind each method evaluates (the closed-form ``fikm`` and baselines need none).
-METHOD_KIND = {'fikm-direct': 'direct', 'fikm-rules': 'indirect'}
+def rulebases_of_kind(chain: Chain, task: str, kind: str,
+                      rules_path: str = '') -> tuple[RuleBase, ...]:
+    """Return the rule bases of kind for each task row: generated, or from a file.
 
-
-def rulebases_for(chain: Chain, task: str, method: str,
-                  rules_path: str = '') -> tuple[RuleBase, ...] | None:
-    """Return the rule bases method needs: generated, or read from a ``fikm rules -o`` file.
+    ``rules_path`` names a ``fikm rules -o`` file; empty: generate them.
 
     Raises:
-        ConfigError: the file cannot be read, or has no rule base for a row's bound.
+        ConfigError: the file cannot be read, or has no rule base of kind for a row's bound.
 
     """
-    kind = METHOD_KIND.get(method)
-    if kind is None:
-        return None
     if not rules_path:
         return robot_rulebases(chain, task, kind)
     named = load_rulebases(rules_path)
@@ -56,6 +51,6 @@ def rulebases_for(chain: Chain, task: str, method: str,
             raise ConfigError(f'{rules_path}: no rule base j_max_{bound:g} for this robot '
                               f'(has {sorted(named)}); write one with fikm rules -o')
         if rb.kind != kind:
-            raise ConfigError(f'{rules_path}: j_max_{bound:g} is {rb.kind}, {method} needs {kind}')
+            raise ConfigError(f'{rules_path}: j_max_{bound:g} is {rb.kind}; {kind} is needed')
         out.append(rb)
     return tuple(out)

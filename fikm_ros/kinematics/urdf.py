@@ -39,7 +39,7 @@ def load_urdf(source: str | Path, base_link: str, tip_link: str, task: str = 'po
     _check_limits(root, name)
     accelerations = _accelerations(root, name)
     try:
-        urdf = yourdfpy.URDF(robot=yourdfpy.URDF._parse_robot(root), build_scene_graph=False,
+        urdf = yourdfpy.URDF(robot=parse_robot(root), build_scene_graph=False,
                              load_meshes=False, build_collision_scene_graph=False,
                              load_collision_meshes=False)
     except Exception as exc:  # noqa: BLE001 - yourdfpy raises many kinds; report which
@@ -90,6 +90,20 @@ def load_urdf(source: str | Path, base_link: str, tip_link: str, task: str = 'po
     home = np.clip(np.zeros(len(joints)), [j.lower for j in joints], [j.upper for j in joints])
     return Chain(name=urdf.robot.name, base_frame=base_link, tip_frame=tip_link,
                  joints=tuple(joints), tip=pending, home=home, reach_bound=bound, task=task)
+
+
+def parse_robot(root: etree._Element) -> yourdfpy.Robot:
+    """Return yourdfpy's model of a parsed ``<robot>`` element.
+
+    The one use of yourdfpy's private ``URDF._parse_robot``: its public loaders read a file
+    and recover from malformed XML, where fikm_ros parses strictly first. A test
+    (test_private_apis.py) fails loudly if yourdfpy changes it.
+    """
+    parse = getattr(yourdfpy.URDF, '_parse_robot', None)
+    if parse is None:
+        raise RobotFileError(f'yourdfpy {getattr(yourdfpy, "__version__", "?")} has no '
+                             'URDF._parse_robot; install the pinned yourdfpy==0.0.60')
+    return parse(root)
 
 
 def _check_limits(root: etree._Element, name: str) -> None:

@@ -10,8 +10,8 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from fikm_ros.kinematics.transforms import Array
-from fikm_ros.live.tracking import Tracking, pair_cycles
-from fikm_ros.nodes.convert import stamp_ns, status_values
+from fikm_ros.msgs.convert import stamp_ns, status_values
+from fikm_ros.sim.tracking import Tracking, pair_cycles
 
 
 class Monitor(Node):

@@ -13,9 +13,9 @@ from fikm_ros.errors import FikmError
 from fikm_ros.kinematics.fk import task_rows
 from fikm_ros.live.monitor import Monitor
 from fikm_ros.live.processes import Processes, private_env
-from fikm_ros.live.tracking import moved_cycles, window_metrics
 from fikm_ros.sim.metrics import Metrics
 from fikm_ros.sim.simulate import IDEAL, ArmModel, Prepared
+from fikm_ros.sim.tracking import moved_cycles, window_metrics
 
 LEAD_IN_S = 1.0
 HOLD_S = 0.8

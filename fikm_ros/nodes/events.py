@@ -79,14 +79,24 @@ class PolledInputs(CallbackGroup):
             if sub.get_publisher_count() == 0:
                 continue
             while True:
-                with sub.handle:
-                    taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                taken = take_message(sub)
                 if taken is None:
                     break
                 msg, info = taken
                 out.append((int(info['received_timestamp']), sub, msg))
         out.sort(key=lambda item: item[0])
         return out
+
+
+def take_message(sub: Subscription) -> tuple[Any, dict[str, Any]] | None:
+    """Take one message waiting on sub without the executor: (message, info) or None.
+
+    The one use of rclpy's private ``Subscription.handle.take_message`` (what its executor
+    calls; ``info['received_timestamp']`` is the middleware's receive time [ns]). A test
+    (test_private_apis.py) fails loudly if rclpy changes it.
+    """
+    with sub.handle:
+        return sub.handle.take_message(sub.msg_type, sub.raw)
 
 
 class Matched:

@@ -10,37 +10,33 @@ import time
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticStatus
-from geometry_msgs.msg import PoseStamped, TwistStamped
+from geometry_msgs.msg import PoseStamped
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from rclpy.subscription import Subscription
-from sensor_msgs.msg import JointState, Joy
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Empty, Float64MultiArray
 from std_srvs.srv import SetBool, Trigger
 
 from fikm_ros.errors import FikmError
-from fikm_ros.fuzzy.robot_rules import rulebases_for
-from fikm_ros.nodes import convert
+from fikm_ros.mapping import rulebases_for
+from fikm_ros.msgs import convert, plain
+from fikm_ros.msgs.roles import ROLES, TOPIC_INPUTS, Direction, event
 from fikm_ros.nodes.events import PolledInputs, output_events
-from fikm_ros.nodes.params import coerce, default_parameters, load_chain, teleop_config
 from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
-from fikm_ros.record import plain
+from fikm_ros.record.bag import message_type
 from fikm_ros.record.context import run_metadata
 from fikm_ros.record.recorder import Recorder, resolve_path, schema_name
 from fikm_ros.teleop.inputs import Event, PauseIn, ResetIn
+from fikm_ros.teleop.params import coerce, default_parameters, load_chain, teleop_config
 from fikm_ros.teleop.session import CycleOutput, Teleop
 
 QOS_DEPTH = 10
 INPUT_DEPTH = 1000  #: inputs may come in bursts (1 kHz joint states): queue 1 s of them
-#: Topic (or service) name of each role, before remapping.
-ROLE_NAMES = {'target_pose': 'target_pose', 'target_twist': 'target_twist', 'joy': 'joy',
-              'joint_states': 'joint_states', 'pause': '~/pause', 'reset': '~/reset',
-              'joint_commands': 'joint_commands', 'ee_pose': '~/ee_pose', 'target': '~/target',
-              'status': '~/status'}
 
 
 def _taken_by_the_cycle(msg: Any) -> None:
@@ -94,14 +90,15 @@ class FikmNode(Node):
         self.inputs = PolledInputs()
         self._input_role: dict[Subscription, str] = {}
         self._input_schema: dict[Subscription, str] = {}
-        for kind, role in ((PoseStamped, 'target_pose'), (TwistStamped, 'target_twist'),
-                           (Joy, 'joy'), (JointState, 'joint_states')):
-            sub = self.create_subscription(kind, role, _taken_by_the_cycle, INPUT_DEPTH,
+        for role in TOPIC_INPUTS:  # the registry's (fikm_ros.msgs.roles)
+            spec = ROLES[role]
+            sub = self.create_subscription(message_type(spec.schema), spec.topic,
+                                           _taken_by_the_cycle, INPUT_DEPTH,
                                            callback_group=self.inputs,
                                            event_callbacks=self.inputs.events(), raw=True)
             self.inputs.subscriptions.append(sub)
             self._input_role[sub] = role
-            self._input_schema[sub] = schema_name(kind())
+            self._input_schema[sub] = spec.schema
         self.create_service(SetBool, '~/pause', self._on_pause)
         self.create_service(Trigger, '~/reset', self._on_reset)
         self._names = self._topics()
@@ -118,7 +115,8 @@ class FikmNode(Node):
         try:
             target = resolve_path(path)
             self.recorder = Recorder(target, run_metadata(
-                self.chain.name, self.params, self.get_fully_qualified_name(), self._names))
+                self.chain.name, self.params, self.get_fully_qualified_name(), self._names,
+                self.chain.task))
         except FikmError as exc:
             self._recording_failed(str(exc))
             return
@@ -127,15 +125,16 @@ class FikmNode(Node):
 
     def _topics(self) -> dict[str, str]:
         """Return the resolved name of each topic role of the run."""
-        names = {role: self._resolve(role) for role in ROLE_NAMES}
+        names = {role: self._resolve(role) for role, spec in ROLES.items() if spec.topic}
         if self.params['commands_topic']:
             names['commands_topic'] = self._resolve('commands_topic')
         return names
 
     def _resolve(self, role: str) -> str:
         """Return the resolved name of a role's topic (or service, for pause and reset)."""
-        name = self.params['commands_topic'] if role == 'commands_topic' else ROLE_NAMES[role]
-        if name in ('~/pause', '~/reset'):
+        spec = ROLES[role]
+        name = self.params['commands_topic'] if role == 'commands_topic' else spec.topic
+        if spec.direction == Direction.SERVICE:
             return self.resolve_service_name(name)
         return self.resolve_topic_name(name)
 
@@ -175,10 +174,12 @@ class FikmNode(Node):
             self._record_cdr(role, schema, data, ns)
             try:  # the CDR as it arrived, read into plain objects (rclpy's cost ~0.1 ms each)
                 msg = plain.read(schema, data)
+                if msg is None:  # a type plain does not know: rclpy's own
+                    msg = deserialize_message(data, message_type(schema))
             except ValueError as exc:  # not from a conforming middleware
                 self.get_logger().error(f'{role}: unreadable message dropped: {exc}')
                 continue
-            self._handle(convert.INPUT_EVENTS[role](msg, ns))
+            self._handle(event(role, msg, ns))
 
     def _on_pause(self, request: SetBool.Request, response: SetBool.Response) -> Any:
         ns = self._now_ns()

@@ -51,8 +51,8 @@ def make_executor() -> Executor:
 SPIN_SLICE_S = 0.1
 
 
-class _StopFlag:
-    """Set by SIGINT or SIGTERM (:func:`_stop`), read by the spin loop."""
+class StopFlag:
+    """Set by SIGINT or SIGTERM (:func:`stop_handler`), read by the spin loop."""
 
     requested = False
 
@@ -61,11 +61,11 @@ def _spin(node: Node, executor: Executor) -> None:
     """Spin one callback at a time until a stop signal or a shutdown."""
     executor.add_node(node)
     timeout = None if any(True for _ in node.timers) else SPIN_SLICE_S
-    while not _StopFlag.requested and rclpy.ok():
+    while not StopFlag.requested and rclpy.ok():
         executor.spin_once(timeout_sec=timeout)
 
 
-def _stop(signum: int, frame: object) -> None:
+def stop_handler(signum: int, frame: object) -> None:
     """SIGINT or SIGTERM: ask the spin loop to end; the node then closes in the main flow.
 
     Only a flag is set. The handler runs in the main thread between any two bytecodes, also
@@ -73,7 +73,16 @@ def _stop(signum: int, frame: object) -> None:
     ``threading.Lock``). ``rclpy.try_shutdown()`` takes that lock too: called from here, it
     could hang the node for good (a node did not stop in one run of the live tests in six).
     """
-    _StopFlag.requested = True
+    StopFlag.requested = True
+
+
+def context_lock(context: Any) -> Any:
+    """Return the lock an rclpy Context holds inside ``ok()`` (its private ``_lock``).
+
+    For the test that the stop handler takes no lock the spin loop may hold; it fails
+    loudly if rclpy renames it.
+    """
+    return context._lock
 
 
 def spin_node(name: str, factory: Callable[[], Node], argv: list[str] | None = None) -> int:
@@ -81,15 +90,15 @@ def spin_node(name: str, factory: Callable[[], Node], argv: list[str] | None = N
 
     The node's ``close()`` (if any) runs before it is destroyed, so recordings are finished
     and the arm is left holding. The signals only set a flag the spin loop reads
-    (:func:`_stop`). rclpy's own handlers chain to Python's KeyboardInterrupt: raised at any
+    (:func:`stop_handler`). rclpy's own handlers chain to Python's KeyboardInterrupt: raised at any
     point of a callback, that could stop the recorder half way through a write (a message
     counted in the file's statistics but not in its index, seen once in about twenty runs).
     """
     rclpy.init(args=argv if argv is not None else sys.argv,
                signal_handler_options=SignalHandlerOptions.NO)
-    _StopFlag.requested = False
+    StopFlag.requested = False
     for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, _stop)
+        signal.signal(sig, stop_handler)
     node = None
     code = 0
     try:

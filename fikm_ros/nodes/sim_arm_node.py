@@ -12,11 +12,11 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from fikm_ros.errors import FikmError
 from fikm_ros.kinematics.fk import Kinematics
-from fikm_ros.nodes import convert
+from fikm_ros.msgs import convert
 from fikm_ros.nodes.events import input_events, output_events
-from fikm_ros.nodes.params import coerce, default_parameters, load_chain
 from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
 from fikm_ros.sim.arm import SimArm
+from fikm_ros.teleop.params import coerce, default_parameters, load_chain
 
 
 class SimArmNode(Node):

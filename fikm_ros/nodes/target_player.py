@@ -17,7 +17,7 @@ from sensor_msgs.msg import Joy
 
 from fikm_ros.errors import FikmError
 from fikm_ros.kinematics.fk import Kinematics
-from fikm_ros.nodes import convert
+from fikm_ros.msgs import convert
 from fikm_ros.sim.scenario import scenario_names
 from fikm_ros.sim.simulate import prepare
 from fikm_ros.teleop.joy import JoyConfig, twist_to_joy

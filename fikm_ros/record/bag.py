@@ -1,5 +1,5 @@
 """Reading bags: every record in file order, strictly or (for recovery) as far as it goes."""
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 import importlib
 from pathlib import Path
@@ -8,10 +8,9 @@ from typing import Any, NamedTuple
 from mcap.exceptions import McapError
 from mcap.records import Channel, DataEnd, Footer, Header, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
-from rclpy.serialization import deserialize_message
 
 from fikm_ros.errors import FikmError
-from fikm_ros.record import plain
+from fikm_ros.msgs import plain
 from fikm_ros.record.recorder import METADATA_NAME
 
 MAGIC = b'\x89MCAP0\r\n'
@@ -123,12 +122,13 @@ def message_type(schema: str) -> Any:
 
 
 def decode(raw: Raw) -> Any:
-    """Return the ROS message of a stored one."""
+    """Return the ROS message of a stored one (imports rclpy)."""
+    from rclpy.serialization import deserialize_message
     return deserialize_message(raw.data, message_type(raw.schema))
 
 
 def decode_plain(raw: Raw) -> Any:
-    """Return a stored message as a :mod:`~fikm_ros.record.plain` object, else as ROS's.
+    """Return a stored message as a :mod:`~fikm_ros.msgs.plain` object, else as ROS's.
 
     Raises:
         BagError: the data is not a message of its type.
@@ -139,3 +139,55 @@ def decode_plain(raw: Raw) -> Any:
     except ValueError as exc:
         raise BagError(f'{raw.topic} at {raw.log_time} ns: {exc}') from None
     return decode(raw) if msg is None else msg
+
+
+class Decoded(NamedTuple):
+    """One message read by :func:`read_messages`."""
+
+    topic: str
+    schema: str  # pkg/msg/Type
+    log_time: int  # [ns]
+    message: Any  # a plain object (fikm_ros.msgs.plain) or, for other types, ROS's
+
+
+def read_messages(path: str | Path, topics: Iterable[str] | None = None,
+                  start_ns: int | None = None, end_ns: int | None = None) -> Iterator[Decoded]:
+    """Yield the messages of an MCAP file in the order written, decoded, one at a time.
+
+    Like ``mcap_ros2.reader.read_ros2_messages``: only those on ``topics`` (all when None)
+    with start_ns <= log time < end_ns [ns]; the file is streamed, never held in memory.
+    The types fikm_ros records decode to plain objects without rclpy; others through it.
+
+    Raises:
+        BagError: not an MCAP file, or truncated or corrupt where it stops.
+
+    """
+    wanted = None if topics is None else set(topics)
+    bag = Bag(Path(path))  # the schemas and channels seen so far
+    try:
+        stream = open(bag.path, 'rb')  # noqa: SIM115 - closed below
+    except OSError as exc:
+        raise BagError(f'{path}: cannot open ({exc.strerror})') from None
+    with stream:
+        if stream.read(len(MAGIC)) != MAGIC:
+            raise BagError(f'{path}: not an MCAP file (no MCAP magic at the start)')
+        stream.seek(0)
+        try:
+            for record in _records(stream):
+                if not isinstance(record, Message):
+                    _take(bag, record)
+                    continue
+                channel = bag.channels.get(record.channel_id)
+                if channel is None or (wanted is not None and channel.topic not in wanted):
+                    continue
+                if (start_ns is not None and record.log_time < start_ns) or \
+                        (end_ns is not None and record.log_time >= end_ns):
+                    continue
+                schema = bag.schemas[channel.schema_id].name \
+                    if channel.schema_id in bag.schemas else ''
+                raw = Raw(channel.topic, schema, record.log_time, record.sequence,
+                          bytes(record.data))
+                yield Decoded(raw.topic, schema, raw.log_time, decode_plain(raw))
+        except (McapError, ValueError, EOFError, OSError) as exc:
+            raise BagError(f'{path}: truncated or corrupt ({type(exc).__name__}: {exc}); '
+                           'fikm bag recover can save what was written') from None

@@ -5,7 +5,7 @@ from pathlib import Path
 import subprocess
 from typing import Any
 
-from fikm_ros import __version__
+from fikm_ros.version import __version__
 
 
 def git_revision() -> str:
@@ -18,20 +18,16 @@ def git_revision() -> str:
     return out.stdout.strip() if out.returncode == 0 else 'unknown'
 
 
-#: The roles of the topics of a run; the metadata maps each to its resolved name.
-INPUT_ROLES = ('target_pose', 'target_twist', 'joy', 'joint_states', 'pause', 'reset')
-OUTPUT_ROLES = ('joint_commands', 'commands_topic', 'ee_pose', 'target', 'status')
-
-
 def run_metadata(robot: str, params: dict[str, Any], source: str,
-                 topics: dict[str, str]) -> dict[str, str]:
+                 topics: dict[str, str], task: str) -> dict[str, str]:
     """Return the metadata record of a run (all values strings, as MCAP requires).
 
-    ``topics`` maps each role of :data:`INPUT_ROLES` and :data:`OUTPUT_ROLES` to the
-    resolved topic name it was recorded under.
+    ``topics`` maps each role of :data:`fikm_ros.msgs.roles.ROLES` to the resolved topic
+    name it was recorded under.
     """
     return {
         'robot': robot,
+        'task': task,  # the loop's task space (the parameter's, or the robot's default)
         'parameters': json.dumps(params, sort_keys=True),
         'topics': json.dumps(topics, sort_keys=True),
         'package_version': __version__,

@@ -10,11 +10,10 @@ from pathlib import Path
 from typing import Any
 
 from mcap.writer import CompressionType, Writer
-from rclpy.serialization import serialize_message
 
-from fikm_ros import __version__
 from fikm_ros.errors import ConfigError
 from fikm_ros.record.definitions import full_text
+from fikm_ros.version import __version__
 
 #: QoS the node offers (reliable, volatile, keep last 10), in rosbag2's YAML form.
 QOS_YAML = """- history: 1
@@ -94,6 +93,7 @@ class Recorder:
     def write(self, topic: str, msg: Any, log_time_ns: int) -> None:
         """Write the ROS message msg on topic; sequence numbers give the order of writing."""
         if not self.closed:
+            from rclpy.serialization import serialize_message  # ROS messages only
             self.write_cdr(topic, schema_name(msg), serialize_message(msg), log_time_ns)
 
     def write_cdr(self, topic: str, schema: str, data: bytes, log_time_ns: int) -> None:

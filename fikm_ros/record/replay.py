@@ -12,14 +12,13 @@ from pathlib import Path
 import time
 from typing import Any
 
-from fikm_ros.fuzzy.robot_rules import rulebases_for
-from fikm_ros.nodes import convert
-from fikm_ros.nodes.params import coerce, default_parameters, load_chain, teleop_config
+from fikm_ros.mapping import rulebases_for
+from fikm_ros.msgs import convert
+from fikm_ros.msgs.plain import PLAIN
+from fikm_ros.msgs.roles import INPUT_ROLES, event
 from fikm_ros.record.bag import Bag, BagError, Raw, decode, decode_plain
-from fikm_ros.record.context import INPUT_ROLES
-from fikm_ros.record.plain import PLAIN
 from fikm_ros.record.recorder import Recorder
-from fikm_ros.teleop.inputs import Event, PauseIn, ResetIn
+from fikm_ros.teleop.params import coerce, default_parameters, load_chain, teleop_config
 from fikm_ros.teleop.session import Teleop
 
 #: Parameters added after bags were first recorded, with the values that reproduce a bag
@@ -49,16 +48,6 @@ class ReplayResult:
     def cycles_per_s(self) -> float:
         """Replay speed."""
         return self.cycles / self.seconds if self.seconds > 0 else float('inf')
-
-
-def _event(role: str, msg: Any, ns: int) -> Event:
-    """Return the core event of an input message received at ns."""
-    t = ns * 1e-9
-    if role in convert.INPUT_EVENTS:
-        return convert.INPUT_EVENTS[role](msg, ns)
-    if role == 'pause':
-        return PauseIn(t, bool(msg.data))
-    return ResetIn(t)
 
 
 def build_teleop(bag: Bag) -> tuple[Teleop, dict[str, Any], dict[str, str]]:
@@ -102,7 +91,7 @@ def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
         role = role_of.get(raw.topic, '')
         if role in INPUT_ROLES:
             msg = read(raw)
-            teleop.handle(_event(role, msg, raw.log_time))
+            teleop.handle(event(role, msg, raw.log_time))
             if writer is not None:
                 writer.write(raw.topic, msg, raw.log_time)
         elif role and raw.log_time not in done:

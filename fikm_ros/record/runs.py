@@ -5,10 +5,12 @@ import json
 import numpy as np
 
 from fikm_ros.kinematics.transforms import Array
-from fikm_ros.live.tracking import Tracking, moved_cycles, pair_cycles
-from fikm_ros.nodes.convert import stamp_ns
+from fikm_ros.msgs.convert import stamp_ns
+from fikm_ros.msgs.roles import default_topics
 from fikm_ros.record.bag import Bag, BagError, decode
 from fikm_ros.sim.metrics import Metrics, compute_metrics
+from fikm_ros.sim.tracking import Tracking, moved_cycles, pair_cycles
+from fikm_ros.teleop.params import coerce, default_parameters, load_chain
 
 
 @dataclass
@@ -28,9 +30,17 @@ class RunSeries:
 def topic(bag: Bag, role: str) -> str:
     """Return the topic of a role in bag (its metadata, or the default name)."""
     topics = json.loads(bag.run.get('topics', '{}'))
-    defaults = {'joint_commands': '/joint_commands', 'ee_pose': '/fikm_node/ee_pose',
-                'target': '/fikm_node/target', 'status': '/fikm_node/status'}
-    return topics.get(role, defaults.get(role, role))
+    return topics.get(role, default_topics().get(role, role))
+
+
+def recorded_task(bag: Bag) -> str:
+    """Return the run's task space: recorded, or (older bags) its robot's from its parameters."""
+    task = bag.run.get('task', '')
+    if not task:
+        defaults = default_parameters('fikm_node')
+        params = coerce({**defaults, **json.loads(bag.run.get('parameters', '{}'))}, defaults)
+        task = load_chain(params).task
+    return task
 
 
 def _positions(bag: Bag, role: str) -> dict[int, Array]:
@@ -45,9 +55,8 @@ def _positions(bag: Bag, role: str) -> dict[int, Array]:
 
 def series(bag: Bag, rows: tuple[int, ...] | None = None) -> RunSeries:
     """Extract the run; raises BagError when the bag has no tracking in it."""
-    params = json.loads(bag.run.get('parameters', '{}'))
     if rows is None:
-        rows = (0, 1) if params.get('robot', '').startswith('planar') else (0, 1, 2)
+        rows = (0, 1) if recorded_task(bag) == 'xy' else (0, 1, 2)
     targets = _positions(bag, 'target')
     ee = sorted(_positions(bag, 'ee_pose').items())
     tr = pair_cycles(targets, ee, rows)

@@ -8,26 +8,23 @@ from dataclasses import replace
 from pathlib import Path
 
 from fikm_ros.controller import ControllerConfig
-from fikm_ros.fuzzy.robot_rules import rulebases_for
 from fikm_ros.kinematics.fk import Kinematics
-from fikm_ros.nodes import convert
-from fikm_ros.nodes.params import MODES, default_parameters
+from fikm_ros.mapping import method_spec, rulebases_for
+from fikm_ros.msgs import convert
+from fikm_ros.msgs.roles import default_topics, event
 from fikm_ros.record.context import run_metadata
 from fikm_ros.record.recorder import Recorder
 from fikm_ros.sim.simulate import IDEAL, ArmModel, Prepared
+from fikm_ros.teleop.params import default_parameters
 from fikm_ros.teleop.session import Teleop, TeleopConfig
 
 START_NS = 1_000_000_000  #: log time of the first cycle [ns]
-TOPICS = {'target_pose': '/target_pose', 'target_twist': '/target_twist', 'joy': '/joy',
-          'joint_states': '/joint_states', 'pause': '/fikm_node/pause',
-          'reset': '/fikm_node/reset', 'joint_commands': '/joint_commands',
-          'ee_pose': '/fikm_node/ee_pose', 'target': '/fikm_node/target',
-          'status': '/fikm_node/status'}
+TOPICS = default_topics()  #: each role's name, as fikm_node's under its default name
 
 
 def sim_parameters(prep: Prepared, config: ControllerConfig) -> dict[str, object]:
     """Return the fikm_node parameters equivalent to a simulation's options."""
-    mode = {method: mode for mode, method in MODES.items()}[config.method]
+    mode = method_spec(config.method).mode
     return {**default_parameters('fikm_node'), 'robot': prep.scenario.robot, 'mode': mode,
             'rate_hz': prep.scenario.rate_hz, 'feedforward': config.feedforward,
             'anticipate_s': config.anticipate_s, 'adaptive_gain': config.gain.adaptive_gain,
@@ -54,7 +51,7 @@ def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path,
     cycles = int(round((sc.duration + arm.settle_s(sc)) * sc.rate_hz)) + 1
     source = 'fikm sim' if arm.ideal else (f'fikm sim (arm: lag tau {arm.tau_s:g} s, '
                                            f'latency {arm.latency_s:g} s)')
-    meta = run_metadata(chain.name, sim_parameters(prep, config), source, TOPICS)
+    meta = run_metadata(chain.name, sim_parameters(prep, config), source, TOPICS, chain.task)
     model = arm.build(chain, prep.q0.astype(float))
     late_ns = int(round(arm.latency_s * 1e9))
     with Recorder(path, meta) as rec:
@@ -67,7 +64,7 @@ def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path,
                     ('target_pose', convert.pose_stamped(
                         (sc.desired(k * (1.0 / sc.rate_hz)), rotation), chain.base_frame, ns))):
                 rec.write(TOPICS[role], msg, ns)
-                teleop.handle(convert.INPUT_EVENTS[role](msg, ns))
+                teleop.handle(event(role, msg, ns))
             out = teleop.cycle(ns * 1e-9)
             msgs = convert.cycle_messages(out, chain.joint_names, chain.base_frame, False, ns)
             msgs['status'] = convert.status(out, '/fikm_node', chain.name, 0.0)

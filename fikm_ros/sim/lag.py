@@ -16,9 +16,9 @@ from typing import NamedTuple
 import numpy as np
 
 from fikm_ros.controller import ControllerConfig
-from fikm_ros.fuzzy.robot_rules import rulebases_for
-from fikm_ros.nodes.params import default_parameters, teleop_config
+from fikm_ros.mapping import rulebases_for
 from fikm_ros.sim.simulate import IDEAL, ArmModel, Prepared, Run, prepare, simulate
+from fikm_ros.teleop.params import default_parameters, teleop_config
 
 SCENARIOS = ('arm7_line_10s', 'arm7_line_2s', 'arm7_curve', 'planar4_curve', 'planar2_step')
 TAUS = (0.05, 0.15)  #: [s]

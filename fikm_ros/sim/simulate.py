@@ -111,7 +111,7 @@ def simulate(prepared: Prepared, config: ControllerConfig,
     motion the error of cycle k contains. The arm ticks at ``arm.rate_hz``, half a tick out
     of phase with the cycles; each cycle steps from the joint states the arm last published.
     The error of cycle k is between desired point k and the end-effector that cycle k+1
-    measures, as live (:mod:`fikm_ros.live.tracking`): on the ideal arm, where cycle k's
+    measures, as live (:mod:`fikm_ros.sim.tracking`): on the ideal arm, where cycle k's
     command puts it, the generated trajectory against the desired one (Sec. IV-B). On an
     arm that is not ideal, runs go on :data:`LAG_SETTLE_S` after the path.
     """
@@ -146,8 +146,3 @@ def simulate(prepared: Prepared, config: ControllerConfig,
     motion_end = sc.duration if sc.kind == 'track' else 0.0
     return Run(t, desired, actual, qs[:-1], commands, velocities, gains, states,
                compute_metrics(t, err, qs[:-1], motion_end))
-
-
-def simulate_named(name: str, config: ControllerConfig = ControllerConfig()) -> Run:
-    """Prepare and simulate a bundled scenario."""
-    return simulate(prepare(name), config)

@@ -6,9 +6,10 @@ the same messages from a bag. It owns all the state of the loop: the latest join
 the target and where it came from, the twist integration, pause, and the
 :class:`~fikm_ros.controller.Controller` with its filters and gain history.
 """
+from collections.abc import Callable
 from dataclasses import dataclass, field
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -19,6 +20,7 @@ from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Pose
 from fikm_ros.kinematics.transforms import Array, quat_to_matrix
 from fikm_ros.latency import LatencyEstimator
+from fikm_ros.states import Source, State
 from fikm_ros.teleop.inputs import (
     Event,
     JointStateIn,
@@ -36,16 +38,13 @@ from fikm_ros.teleop.inputs import (
 from fikm_ros.teleop.joy import JoyConfig, joy_to_twist
 from fikm_ros.teleop.motion import integrate_twist, pose_velocity
 
-NO_TARGET = 'NO_TARGET'
-STALE_TARGET = 'STALE_TARGET'
-NO_JOINT_STATES = 'NO_JOINT_STATES'
-STALE_JOINT_STATES = 'STALE_JOINT_STATES'
-INPUT_REJECTED = 'INPUT_REJECTED'
-PAUSED = 'PAUSED'
+NO_TARGET, STALE_TARGET = State.NO_TARGET, State.STALE_TARGET
+NO_JOINT_STATES, STALE_JOINT_STATES = State.NO_JOINT_STATES, State.STALE_JOINT_STATES
+INPUT_REJECTED, PAUSED = State.INPUT_REJECTED, State.PAUSED
 
 OK, WARN, ERROR = 0, 1, 2  #: diagnostic_msgs/DiagnosticStatus levels
 LEVELS = {NO_JOINT_STATES: ERROR, STALE_JOINT_STATES: ERROR, STALE_TARGET: WARN,
-          INPUT_REJECTED: WARN, 'UNREACHABLE': WARN, 'JOINT_LIMIT': WARN}
+          INPUT_REJECTED: WARN, State.UNREACHABLE: WARN, State.JOINT_LIMIT: WARN}
 
 
 @dataclass(frozen=True)
@@ -80,7 +79,7 @@ class CycleOutput(NamedTuple):
     """What one cycle produced; ``command`` None means publish no command."""
 
     t: float  # cycle time [s]
-    state: str
+    state: State
     level: int  # OK, WARN or ERROR
     detail: str  # why, in words
     command: Array | None  # (n,) joint positions
@@ -105,7 +104,7 @@ class Teleop:
         self.controller = Controller(chain, config.controller, rulebases)
         self.kinematics = self.controller.kinematics
         self._joints: dict[str, tuple[float, float]] = {}  # name -> (position, receive time)
-        self._source: str | None = None  # 'pose', 'twist', 'joy' or 'reset'
+        self._source: Source | None = None
         self._target: Target | None = None
         self._target_time = 0.0  # stamp of the newest input of the source [s]
         self._twist = (np.zeros(3), np.zeros(3))
@@ -130,47 +129,55 @@ class Teleop:
         return None
 
     def _handle(self, event: Event) -> None:
-        """Dispatch one event; raise InputError to reject it whole."""
-        base = self.config.base_frame
-        if isinstance(event, JointStateIn):
-            check_joint_state(event)
-            for name, p in zip(event.names, event.positions):
-                self._joints[name] = (float(p), event.t)
-        elif isinstance(event, PoseIn):
-            check_frame('target_pose', event.frame, base)
-            position = check_finite('target_pose position', event.position)
-            rotation = quat_to_matrix(unit_quaternion(event.orientation))
-            previous, since = self._target, self._target_time
-            stamp = stamp_or(event.t, event.stamp)
-            self._set_source('pose', stamp)
-            velocity = None
-            if self.config.controller.feedforward:
-                velocity = pose_velocity(previous if self._target else None, position,
-                                         rotation, stamp - since,
-                                         self.config.target_timeout_s,
-                                         self.config.controller.task)
-            self._target = Target(position, rotation, velocity)
-        elif isinstance(event, TwistIn):
-            check_frame('target_twist', event.frame, base)
-            linear = check_finite('target_twist linear', event.linear)
-            angular = check_finite('target_twist angular', event.angular)
-            self._set_source('twist', stamp_or(event.t, event.stamp))
-            self._twist = (linear, angular)
-        elif isinstance(event, JoyIn):
-            joy = joy_to_twist(self.config.joy, event)
-            if joy.enabled and not self._joy_enabled:
-                self._target = None  # start again from the end-effector
-            self._joy_enabled = joy.enabled
-            self._set_source('joy', stamp_or(event.t, event.stamp))
-            self._twist = (joy.linear, joy.angular)
-        elif isinstance(event, PauseIn):
-            if self._paused and not event.paused:
-                self._resume()
-            self._paused = event.paused
-        elif isinstance(event, ResetIn):
-            self._reset_pending = True
+        """Dispatch one event to its handler; a handler raises InputError to reject it whole."""
+        handler = HANDLERS.get(type(event))
+        if handler is None:
+            raise InputError(f'no handler for {type(event).__name__}')
+        handler(self, event)
 
-    def _set_source(self, source: str, stamp: float) -> None:
+    def _on_joint_state(self, event: JointStateIn) -> None:
+        check_joint_state(event)
+        for name, p in zip(event.names, event.positions):
+            self._joints[name] = (float(p), event.t)
+
+    def _on_pose(self, event: PoseIn) -> None:
+        check_frame('target_pose', event.frame, self.config.base_frame)
+        position = check_finite('target_pose position', event.position)
+        rotation = quat_to_matrix(unit_quaternion(event.orientation))
+        previous, since = self._target, self._target_time
+        stamp = stamp_or(event.t, event.stamp)
+        self._set_source(Source.POSE, stamp)
+        velocity = None
+        if self.config.controller.feedforward:
+            velocity = pose_velocity(previous if self._target else None, position, rotation,
+                                     stamp - since, self.config.target_timeout_s,
+                                     self.config.controller.task)
+        self._target = Target(position, rotation, velocity)
+
+    def _on_twist(self, event: TwistIn) -> None:
+        check_frame('target_twist', event.frame, self.config.base_frame)
+        linear = check_finite('target_twist linear', event.linear)
+        angular = check_finite('target_twist angular', event.angular)
+        self._set_source(Source.TWIST, stamp_or(event.t, event.stamp))
+        self._twist = (linear, angular)
+
+    def _on_joy(self, event: JoyIn) -> None:
+        joy = joy_to_twist(self.config.joy, event)
+        if joy.enabled and not self._joy_enabled:
+            self._target = None  # start again from the end-effector
+        self._joy_enabled = joy.enabled
+        self._set_source(Source.JOY, stamp_or(event.t, event.stamp))
+        self._twist = (joy.linear, joy.angular)
+
+    def _on_pause(self, event: PauseIn) -> None:
+        if self._paused and not event.paused:
+            self._resume()
+        self._paused = event.paused
+
+    def _on_reset(self, _event: ResetIn) -> None:
+        self._reset_pending = True
+
+    def _set_source(self, source: Source, stamp: float) -> None:
         """Switch the target's source; a new velocity source starts from the end-effector."""
         if source != self._source:
             self._target = None
@@ -180,7 +187,7 @@ class Teleop:
     def _resume(self) -> None:
         """Leave pause from the measured state: a velocity target restarts at the arm."""
         self.controller.reset()
-        if self._source in ('twist', 'joy'):
+        if self._source is not None and self._source.integrated:
             self._target = None
 
     # -- the cycle -------------------------------------------------------------------------
@@ -198,8 +205,7 @@ class Teleop:
             self.config.target_timeout_s
         if recent and self._rejected and out.state not in (
                 NO_JOINT_STATES, STALE_JOINT_STATES, PAUSED):
-            doing = 'tracking the previous target' if out.state in (
-                'TRACKING', 'CONVERGED', 'UNREACHABLE', 'JOINT_LIMIT') else 'holding'
+            doing = 'tracking the previous target' if out.state.stepped else 'holding'
             out = out._replace(state=INPUT_REJECTED, level=WARN,
                                detail=f'{self._rejected[1]}; {doing}')
         return out
@@ -215,14 +221,14 @@ class Teleop:
             self.controller.command.forget()
             state = NO_JOINT_STATES if why.startswith('no') else STALE_JOINT_STATES
             return self._output(t, state, why, None, None, None), None
-        pose_source = self._source == 'pose' and not (self._reset_pending or self._paused)
+        pose_source = self._source == Source.POSE and not (self._reset_pending or self._paused)
         # The loop's end-effector (where the last command goes, in the commanded loop); a
         # pose target needs none.
         ee = None if pose_source else self.kinematics.fk(self.controller.command.start(q))
         if ee is not None and self._reset_pending:
             self._reset_pending = False
             self.controller.reset()
-            self._source, self._target_time = 'reset', t
+            self._source, self._target_time = Source.RESET, t
             self._target = Target(ee.position.copy(), ee.rotation.copy())
         if ee is not None and self._paused:
             return self._hold(t, q, PAUSED, 'paused by ~/pause; call it with false to '
@@ -254,22 +260,27 @@ class Teleop:
         return np.array([self._joints[n][0] for n in self.chain.joint_names]), ''
 
     def _current_target(self, t: float, ee: Pose | None,
-                        dt: float) -> tuple[Target | None, str, str]:
-        """Return this cycle's target, or None with the holding state and why."""
+                        dt: float) -> tuple[Target | None, State, str]:
+        """Return this cycle's target, or None with the holding state and why.
+
+        With a target the state is TRACKING (the step decides the real one) and why is ''.
+        """
         if self._source is None:
             return None, NO_TARGET, 'no target received yet'
         age = t - self._target_time
-        if self._source != 'reset' and age > self.config.target_timeout_s:
-            if self._source in ('twist', 'joy'):
+        if self._source != Source.RESET and age > self.config.target_timeout_s:
+            if self._source.integrated:
                 self._target = None
             return None, STALE_TARGET, (f'{self._source} target is {age:.3f} s old '
                                         f'(target_timeout_s {self.config.target_timeout_s:g})')
-        if self._source == 'joy' and not self._joy_enabled:
+        if self._source == Source.JOY and not self._joy_enabled:
             self._target = None
             return None, NO_TARGET, f'joy: deadman button {self.config.joy.enable_button} released'
-        if self._source in ('twist', 'joy') and ee is not None:
-            return self._integrate(ee, dt), '', ''
-        return self._target, '', ''
+        if self._source.integrated and ee is not None:
+            return self._integrate(ee, dt), State.TRACKING, ''
+        if self._target is None:
+            return None, NO_TARGET, 'no target received yet'
+        return self._target, State.TRACKING, ''
 
     def _integrate(self, ee: Pose, dt: float) -> Target:
         """Move the twist target by v dt from where it was (or from the end-effector)."""
@@ -279,7 +290,7 @@ class Teleop:
                                        self.config.controller.task)
         return self._target
 
-    def _hold(self, t: float, q: Array, state: str, why: str) -> CycleOutput:
+    def _hold(self, t: float, q: Array, state: State, why: str) -> CycleOutput:
         """Brake within the acceleration limits, command where it stopped once, then nothing.
 
         Without acceleration limits the hold is at once: at the measured joints (the paper's
@@ -292,8 +303,16 @@ class Teleop:
         self._active = False
         return self._output(t, state, why, command, velocity, self.kinematics.fk(q))
 
-    def _output(self, t: float, state: str, why: str, command: Array | None,
+    def _output(self, t: float, state: State, why: str, command: Array | None,
                 velocity: Array | None, ee: Pose | None) -> CycleOutput:
         """Build an output of a cycle that did not step."""
         return CycleOutput(t, state, LEVELS.get(state, OK), why, command, velocity, ee,
                            self._target, float('nan'), float('nan'), False)
+
+
+#: The handler of each input event: a new input is its event, its handler and an entry here
+#: (and its role in fikm_ros.msgs.roles).
+HANDLERS: dict[type, Callable[[Teleop, Any], None]] = {
+    JointStateIn: Teleop._on_joint_state, PoseIn: Teleop._on_pose, TwistIn: Teleop._on_twist,
+    JoyIn: Teleop._on_joy, PauseIn: Teleop._on_pause, ResetIn: Teleop._on_reset,
+}

@@ -4,12 +4,12 @@ import time
 import rclpy
 from rclpy.node import Node
 
-from fikm_ros.nodes.convert import stamp_ns, to_stamp
+from fikm_ros.msgs.convert import stamp_ns, to_stamp
+from fikm_ros.msgs.roles import PLAYED
 from fikm_ros.nodes.events import Matched
 from fikm_ros.record.bag import Bag, BagError, decode
 from fikm_ros.record.runs import topic
 
-DEFAULT_ROLES = ('target_pose', 'target_twist', 'joy')
 #: Playing starts no earlier than this after the node is created [s]: Fast DDS announces a
 #: new participant a few times at once, then every 3 s, so a subscriber that missed the
 #: first announcements matches the player up to about 3 s late.
@@ -27,7 +27,7 @@ def play(bag: Bag, topics: list[str] | None = None, rate: float = 1.0,
     """
     if not rate > 0:
         raise BagError(f'--rate {rate} must be > 0')
-    names = topics or [topic(bag, r) for r in DEFAULT_ROLES]
+    names = topics or [topic(bag, r) for r in PLAYED]
     msgs = [m for m in sorted(bag.messages, key=lambda m: m.sequence) if m.topic in names]
     if not msgs:
         raise BagError(f'{bag.path}: none of {names} in the bag (has {sorted(bag.topics())})')

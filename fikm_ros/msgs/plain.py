@@ -3,7 +3,7 @@
 ``fikm replay`` decodes a bag's inputs and compares its outputs cycle by cycle. rclpy's
 message classes check every field in Python on construction (deserializing a JointState
 costs about 40 µs here), so replay works on these plain classes instead: the same field
-names and defaults, so :mod:`fikm_ros.nodes.convert` builds and reads either kind, and
+names and defaults, so :mod:`fikm_ros.msgs.convert` builds and reads either kind, and
 compared field by field (``==``) like the ROS messages. The reader handles the CDR
 (XCDR1, little- or big-endian) of the types fikm_ros records; :func:`read` returns None
 for any other type, for the caller to decode with rclpy.
@@ -247,7 +247,7 @@ def read(schema: str, data: bytes) -> Any:
 
 
 class Kinds(NamedTuple):
-    """The message classes :mod:`fikm_ros.nodes.convert` builds: ROS ones, or these."""
+    """The message classes :mod:`fikm_ros.msgs.convert` builds: ROS ones, or these."""
 
     Time: Any
     JointState: Any

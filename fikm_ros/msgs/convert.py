@@ -1,5 +1,4 @@
 """Messages <-> the core's plain values: the only place that knows both."""
-from collections.abc import Callable
 import math
 from typing import Any
 
@@ -12,8 +11,8 @@ from std_msgs.msg import Float64MultiArray
 
 from fikm_ros.kinematics.fk import Pose
 from fikm_ros.kinematics.transforms import Array, matrix_to_quat
-from fikm_ros.record.plain import Kinds
-from fikm_ros.teleop.inputs import Event, JointStateIn, JoyIn, PoseIn, TwistIn
+from fikm_ros.msgs.plain import Kinds
+from fikm_ros.teleop.inputs import JointStateIn, JoyIn, PoseIn, TwistIn
 from fikm_ros.teleop.session import CycleOutput
 
 #: The ROS message classes the builders below make by default (replay passes plain.PLAIN).
@@ -53,14 +52,6 @@ def joy_in(msg: Joy, ns: int) -> JoyIn:
     """Return a received Joy as an event."""
     return JoyIn(ns * 1e-9, stamp_ns(msg.header.stamp) * 1e-9,
                  tuple(float(a) for a in msg.axes), tuple(int(b) for b in msg.buttons))
-
-
-#: The event of each input role, from the message received at ns: the one conversion the
-#: node, ``fikm replay`` and ``fikm sim --record`` share.
-INPUT_EVENTS: dict[str, Callable[[Any, int], Event]] = {
-    'target_pose': pose_in, 'target_twist': twist_in, 'joy': joy_in,
-    'joint_states': joint_state_in,
-}
 
 
 def joint_state(names: list[str], positions: Array, velocities: Array | None,

@@ -13,14 +13,11 @@ from fikm_ros.errors import ConfigError
 from fikm_ros.gain import GainConfig
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.urdf import load_urdf
+from fikm_ros.mapping import MODES
 from fikm_ros.paths import config_dir
 from fikm_ros.robots import load_robot
 from fikm_ros.teleop.joy import ANGULAR, LINEAR, JoyConfig
 from fikm_ros.teleop.session import TeleopConfig
-
-#: The ``mode`` parameter -> a method of :data:`fikm_ros.mapping.METHODS`.
-MODES = {'indirect': 'fikm', 'direct': 'fikm-direct', 'indirect-rules': 'fikm-rules',
-         'dls': 'dls', 'pinv': 'pinv', 'transpose': 'transpose'}
 
 
 def flatten(tree: dict[str, Any], prefix: str = '') -> dict[str, Any]:

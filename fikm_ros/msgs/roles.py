@@ -1,0 +1,92 @@
+"""The topic roles of fikm_node: one table for the node, the recorder, replay, play and sim.
+
+Each role has its default name (relative, ``~/`` for the node's own), its message type as
+recorded, its direction, and for an input the conversion of its message into the core's
+event. A new input is one :class:`Role` here, plus its event and its handler in the core.
+"""
+from collections.abc import Callable
+from dataclasses import dataclass
+from enum import StrEnum
+from typing import Any
+
+from fikm_ros.msgs.convert import joint_state_in, joy_in, pose_in, twist_in
+from fikm_ros.teleop.inputs import Event, PauseIn, ResetIn
+
+NODE = '/fikm_node'  #: the node's default fully qualified name
+
+
+class Direction(StrEnum):
+    """Which way a role's messages go, seen from fikm_node."""
+
+    IN = 'in'  # a topic it subscribes to
+    SERVICE = 'service'  # a service; recorded as a message of the role's type
+    OUT = 'out'  # a topic it publishes
+
+
+@dataclass(frozen=True)
+class Role:
+    """One topic (or service) role.
+
+    Attributes:
+        name: The role's name (the key of a bag's ``topics`` metadata).
+        topic: Its default name before remapping; ``~/`` is the node's namespace, '' one
+            set by a parameter (``commands_topic``).
+        schema: The message type as recorded, ``pkg/msg/Type``.
+        direction: IN, SERVICE or OUT.
+        to_event: For inputs: the core's event of a message received at ns [ns].
+        played: Whether ``fikm play`` republishes it by default (the operator's inputs).
+
+    """
+
+    name: str
+    topic: str
+    schema: str
+    direction: Direction
+    to_event: Callable[[Any, int], Event] | None = None
+    played: bool = False
+
+    def resolved(self, node: str = NODE) -> str:
+        """Return the role's default fully qualified name for a node of that name."""
+        if self.topic.startswith('~/'):
+            return f'{node}/{self.topic[2:]}'
+        return f'/{self.topic}' if self.topic else ''
+
+
+ROLES: dict[str, Role] = {role.name: role for role in (
+    Role('target_pose', 'target_pose', 'geometry_msgs/msg/PoseStamped', Direction.IN, pose_in,
+         played=True),
+    Role('target_twist', 'target_twist', 'geometry_msgs/msg/TwistStamped', Direction.IN,
+         twist_in, played=True),
+    Role('joy', 'joy', 'sensor_msgs/msg/Joy', Direction.IN, joy_in, played=True),
+    Role('joint_states', 'joint_states', 'sensor_msgs/msg/JointState', Direction.IN,
+         joint_state_in),
+    Role('pause', '~/pause', 'std_msgs/msg/Bool', Direction.SERVICE,
+         lambda msg, ns: PauseIn(ns * 1e-9, bool(msg.data))),
+    Role('reset', '~/reset', 'std_msgs/msg/Empty', Direction.SERVICE,
+         lambda _msg, ns: ResetIn(ns * 1e-9)),
+    Role('joint_commands', 'joint_commands', 'sensor_msgs/msg/JointState', Direction.OUT),
+    Role('commands_topic', '', 'std_msgs/msg/Float64MultiArray', Direction.OUT),
+    Role('ee_pose', '~/ee_pose', 'geometry_msgs/msg/PoseStamped', Direction.OUT),
+    Role('target', '~/target', 'geometry_msgs/msg/PoseStamped', Direction.OUT),
+    Role('status', '~/status', 'diagnostic_msgs/msg/DiagnosticStatus', Direction.OUT),
+)}
+
+#: The roles whose messages become the core's events (topics and services), in table order.
+INPUT_ROLES = tuple(name for name, role in ROLES.items() if role.to_event is not None)
+#: The input roles that are topics: fikm_node subscribes to each.
+TOPIC_INPUTS = tuple(name for name in INPUT_ROLES if ROLES[name].direction == Direction.IN)
+#: What ``fikm play`` republishes when no topics are named.
+PLAYED = tuple(name for name, role in ROLES.items() if role.played)
+
+
+def event(role: str, msg: Any, ns: int) -> Event:
+    """Return the core's event of an input role's message received at ns [ns]."""
+    to_event = ROLES[role].to_event
+    if to_event is None:
+        raise KeyError(f'{role} is not an input role')
+    return to_event(msg, ns)
+
+
+def default_topics(node: str = NODE) -> dict[str, str]:
+    """Return every role's default resolved name, as a bag's ``topics`` metadata has them."""
+    return {name: role.resolved(node) for name, role in ROLES.items() if role.topic}

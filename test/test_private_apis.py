@@ -1,0 +1,52 @@
+"""The private APIs of libraries fikm_ros relies on, each behind one wrapper: still there.
+
+If one of these fails after a library upgrade, the wrapper named in it is the one place
+to change.
+"""
+import time
+
+import numpy as np
+import pytest
+import yourdfpy
+
+from fikm_ros.kinematics.urdf import parse_robot
+
+ROBOT = """<robot name="r"><link name="a"/><link name="b"/>
+<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+<limit lower="-1" upper="1" velocity="2" effort="1"/></joint></robot>"""
+
+
+def test_yourdfpy_parses_a_robot_element():
+    """kinematics.urdf.parse_robot: yourdfpy.URDF._parse_robot gives a Robot of the XML."""
+    from lxml import etree
+    robot = parse_robot(etree.fromstring(ROBOT.encode()))
+    assert isinstance(robot, yourdfpy.Robot)
+    assert [j.name for j in robot.joints] == ['j'] and robot.joints[0].limit.velocity == 2.0
+
+
+def test_rclpy_takes_a_raw_message_with_its_receive_time():
+    """nodes.events.take_message: Subscription.handle.take_message gives CDR and its info."""
+    rclpy = pytest.importorskip('rclpy')
+    from sensor_msgs.msg import JointState
+
+    from fikm_ros.nodes.events import take_message
+    rclpy.init()
+    try:
+        node = rclpy.create_node('fikm_private_api_test')
+        sub = node.create_subscription(JointState, 'private_api_test', lambda _m: None, 10,
+                                       raw=True)
+        pub = node.create_publisher(JointState, 'private_api_test', 10)
+        taken = None
+        for _ in range(200):
+            time.sleep(0.01)
+            pub.publish(JointState(name=['a'], position=[0.5]))
+            taken = take_message(sub)
+            if taken is not None:
+                break
+        assert taken is not None, 'no message taken in 200 tries'
+        data, info = taken
+        assert isinstance(data, bytes) and int(info['received_timestamp']) > 0
+        assert np.isfinite(float(info['received_timestamp']))
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
