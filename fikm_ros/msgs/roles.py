@@ -35,6 +35,8 @@ class Role:
         direction: IN, SERVICE or OUT.
         to_event: For inputs: the core's event of a message received at ns [ns].
         played: Whether ``fikm play`` republishes it by default (the operator's inputs).
+        recorded: Whether a recording keeps it (replay needs every input, and the outputs
+            it compares).
 
     """
 
@@ -44,6 +46,7 @@ class Role:
     direction: Direction
     to_event: Callable[[Any, int], Event] | None = None
     played: bool = False
+    recorded: bool = True
 
     def resolved(self, node: str = NODE) -> str:
         """Return the role's default fully qualified name for a node of that name."""

@@ -255,7 +255,7 @@ class FikmNode(Node):
 
     def _record_cdr(self, topic: str, schema: str, data: bytes, ns: int) -> None:
         """Write CDR data of type schema under topic's resolved name (see :meth:`_record`)."""
-        if self.recorder is None:
+        if self.recorder is None or not ROLES[topic].recorded:
             return
         try:
             self.recorder.write_cdr(self._names[topic], schema, data, ns)
