@@ -1,6 +1,6 @@
 """Messages <-> the core's plain values: the only place that knows both."""
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
@@ -111,27 +111,45 @@ def _finite(values: Array) -> bool:
     return all(map(math.isfinite, values.tolist()))
 
 
-def cycle_messages(out: CycleOutput, joint_names: list[str], base_frame: str,
-                   commands_topic: bool, ns: int, kinds: Kinds = ROS,
-                   views: bool = True) -> dict[str, Any]:
-    """Return one cycle's messages by role, as fikm_node publishes them and replay rebuilds them.
+class OutputContext(NamedTuple):
+    """What a cycle's output messages are built with, besides the cycle's outcome."""
 
-    Roles: joint_commands, commands_topic, and (with ``views``) ee_pose and target. No command
-    is built from a non-finite value (the core never gives one). kinds: ROS messages, or
-    replay's plain ones.
-    """
-    msgs: dict[str, Any] = {}
-    if out.command is not None and out.velocity is not None and _finite(out.command) \
-            and _finite(out.velocity):
-        msgs['joint_commands'] = joint_state(joint_names, out.command, out.velocity, ns, kinds)
-        if commands_topic:
-            msgs['commands_topic'] = kinds.Float64MultiArray(
-                data=[float(v) for v in out.command])
-    if not views:
-        return msgs
-    if out.ee_pose is not None:
-        msgs['ee_pose'] = pose_stamped(out.ee_pose, base_frame, ns, kinds)
-    if out.target is not None and math.isfinite(out.error_m):  # a cycle that stepped
-        rotation = out.target.rotation if out.target.rotation is not None else np.eye(3)
-        msgs['target'] = pose_stamped((out.target.position, rotation), base_frame, ns, kinds)
-    return msgs
+    joint_names: list[str]
+    base_frame: str
+    ns: int  # the cycle's time, the messages' stamp [ns]
+    kinds: Kinds  # ROS messages, or replay's plain ones
+
+
+def _commanding(out: CycleOutput) -> bool:
+    """Whether the cycle commands the arm (never from a non-finite value)."""
+    return out.command is not None and out.velocity is not None and _finite(out.command) \
+        and _finite(out.velocity)
+
+
+def commands_out(out: CycleOutput, ctx: OutputContext) -> Any:
+    """joint_commands: names, positions and velocities; None when the cycle commands none."""
+    if not _commanding(out) or out.command is None:
+        return None
+    return joint_state(ctx.joint_names, out.command, out.velocity, ctx.ns, ctx.kinds)
+
+
+def array_out(out: CycleOutput, ctx: OutputContext) -> Any:
+    """commands_topic: the positions, for a forward position controller."""
+    if not _commanding(out) or out.command is None:
+        return None
+    return ctx.kinds.Float64MultiArray(data=[float(v) for v in out.command])
+
+
+def ee_pose_out(out: CycleOutput, ctx: OutputContext) -> Any:
+    """~/ee_pose: the end-effector at the measured joints."""
+    if out.ee_pose is None:
+        return None
+    return pose_stamped(out.ee_pose, ctx.base_frame, ctx.ns, ctx.kinds)
+
+
+def target_out(out: CycleOutput, ctx: OutputContext) -> Any:
+    """~/target: the target of a cycle that stepped."""
+    if out.target is None or not math.isfinite(out.error_m):
+        return None
+    rotation = out.target.rotation if out.target.rotation is not None else np.eye(3)
+    return pose_stamped((out.target.position, rotation), ctx.base_frame, ctx.ns, ctx.kinds)

@@ -1,16 +1,30 @@
 """The topic roles of fikm_node: one table for the node, the recorder, replay, play and sim.
 
 Each role has its default name (relative, ``~/`` for the node's own), its message type as
-recorded, its direction, and for an input the conversion of its message into the core's
-event. A new input is one :class:`Role` here, plus its event and its handler in the core.
+recorded, its direction, and its conversion: for an input, of its message into the core's
+event; for an output, of a cycle's outcome into its message. A new input is one
+:class:`Role` here, plus its event and its handler in the core; a new output, one role and
+its builder.
 """
 from collections.abc import Callable
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
 
-from fikm_ros.msgs.convert import joint_state_in, joy_in, pose_in, twist_in
+from fikm_ros.msgs.convert import (
+    OutputContext,
+    array_out,
+    commands_out,
+    ee_pose_out,
+    joint_state_in,
+    joy_in,
+    pose_in,
+    target_out,
+    twist_in,
+)
+from fikm_ros.msgs.plain import Kinds
 from fikm_ros.teleop.inputs import Event, PauseIn, ResetIn
+from fikm_ros.teleop.session import CycleOutput
 
 NODE = '/fikm_node'  #: the node's default fully qualified name
 
@@ -34,6 +48,9 @@ class Role:
         schema: The message type as recorded, ``pkg/msg/Type``.
         direction: IN, SERVICE or OUT.
         to_event: For inputs: the core's event of a message received at ns [ns].
+        from_output: For outputs: the message of a cycle's outcome (None: none this cycle);
+            None for one the node builds itself (``status``).
+        view: An output built only while something listens or the run is recorded.
         played: Whether ``fikm play`` republishes it by default (the operator's inputs).
         recorded: Whether a recording keeps it (replay needs every input, and the outputs
             it compares).
@@ -45,6 +62,8 @@ class Role:
     schema: str
     direction: Direction
     to_event: Callable[[Any, int], Event] | None = None
+    from_output: Callable[[CycleOutput, OutputContext], Any] | None = None
+    view: bool = False
     played: bool = False
     recorded: bool = True
 
@@ -67,10 +86,14 @@ ROLES: dict[str, Role] = {role.name: role for role in (
          lambda msg, ns: PauseIn(ns * 1e-9, bool(msg.data))),
     Role('reset', '~/reset', 'std_msgs/msg/Empty', Direction.SERVICE,
          lambda _msg, ns: ResetIn(ns * 1e-9)),
-    Role('joint_commands', 'joint_commands', 'sensor_msgs/msg/JointState', Direction.OUT),
-    Role('commands_topic', '', 'std_msgs/msg/Float64MultiArray', Direction.OUT),
-    Role('ee_pose', '~/ee_pose', 'geometry_msgs/msg/PoseStamped', Direction.OUT),
-    Role('target', '~/target', 'geometry_msgs/msg/PoseStamped', Direction.OUT),
+    Role('joint_commands', 'joint_commands', 'sensor_msgs/msg/JointState', Direction.OUT,
+         from_output=commands_out),
+    Role('commands_topic', '', 'std_msgs/msg/Float64MultiArray', Direction.OUT,
+         from_output=array_out),
+    Role('ee_pose', '~/ee_pose', 'geometry_msgs/msg/PoseStamped', Direction.OUT,
+         from_output=ee_pose_out, view=True),
+    Role('target', '~/target', 'geometry_msgs/msg/PoseStamped', Direction.OUT,
+         from_output=target_out, view=True),
     Role('status', '~/status', 'diagnostic_msgs/msg/DiagnosticStatus', Direction.OUT),
 )}
 
@@ -80,6 +103,31 @@ INPUT_ROLES = tuple(name for name, role in ROLES.items() if role.to_event is not
 TOPIC_INPUTS = tuple(name for name in INPUT_ROLES if ROLES[name].direction == Direction.IN)
 #: What ``fikm play`` republishes when no topics are named.
 PLAYED = tuple(name for name, role in ROLES.items() if role.played)
+
+
+#: The outputs built from a cycle's outcome, in table order.
+CYCLE_OUTPUTS = tuple(name for name, role in ROLES.items() if role.from_output is not None)
+
+
+def cycle_messages(out: CycleOutput, joint_names: list[str], base_frame: str,
+                   commands_topic: bool, ns: int, kinds: Kinds,
+                   views: bool = True) -> dict[str, Any]:
+    """Return one cycle's messages by role, as fikm_node publishes them and replay rebuilds them.
+
+    Every role with a ``from_output``: ``commands_topic`` only when it is set, the views
+    only with ``views``; none built from a non-finite value (the core never gives one).
+    kinds: ROS messages, or replay's plain ones.
+    """
+    ctx = OutputContext(joint_names, base_frame, ns, kinds)
+    msgs: dict[str, Any] = {}
+    for name in CYCLE_OUTPUTS:
+        role = ROLES[name]
+        if (role.view and not views) or (name == 'commands_topic' and not commands_topic):
+            continue
+        msg = role.from_output(out, ctx)  # type: ignore[misc]
+        if msg is not None:
+            msgs[name] = msg
+    return msgs
 
 
 def event(role: str, msg: Any, ns: int) -> Event:

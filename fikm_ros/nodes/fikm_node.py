@@ -25,7 +25,7 @@ from std_srvs.srv import SetBool, Trigger
 from fikm_ros.errors import FikmError
 from fikm_ros.mapping import rulebases_for
 from fikm_ros.msgs import convert, plain
-from fikm_ros.msgs.roles import ROLES, TOPIC_INPUTS, Direction, event
+from fikm_ros.msgs.roles import ROLES, TOPIC_INPUTS, Direction, cycle_messages, event
 from fikm_ros.nodes.events import PolledInputs, output_events
 from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
 from fikm_ros.record.bag import message_type
@@ -226,8 +226,8 @@ class FikmNode(Node):
         recording = self.recorder is not None
         heard = {'ee_pose': self.pub_ee.get_subscription_count() > 0,
                  'target': self.pub_target.get_subscription_count() > 0}
-        msgs = convert.cycle_messages(out, self.chain.joint_names, self.chain.base_frame,
-                                      self.pub_array is not None, ns,
+        msgs = cycle_messages(out, self.chain.joint_names, self.chain.base_frame,
+                                      self.pub_array is not None, ns, convert.ROS,
                                       views=recording or any(heard.values()))
         if out.command is not None and 'joint_commands' not in msgs:
             self.get_logger().error('non-finite command withheld')  # the core never does this

@@ -15,7 +15,7 @@ from typing import Any
 from fikm_ros.mapping import rulebases_for
 from fikm_ros.msgs import convert
 from fikm_ros.msgs.plain import PLAIN
-from fikm_ros.msgs.roles import INPUT_ROLES, event
+from fikm_ros.msgs.roles import CYCLE_OUTPUTS, INPUT_ROLES, cycle_messages, event
 from fikm_ros.record.bag import Bag, BagError, Raw, decode, decode_plain
 from fikm_ros.record.recorder import Recorder
 from fikm_ros.teleop.params import coerce, default_parameters, load_chain, teleop_config
@@ -26,7 +26,7 @@ from fikm_ros.teleop.session import Teleop
 BEFORE = {'loop': 'measured', 'acceleration_limits': []}
 
 #: Roles whose messages a replay regenerates and compares exactly.
-EXACT = ('joint_commands', 'commands_topic', 'ee_pose', 'target')
+EXACT = CYCLE_OUTPUTS  # joint_commands, commands_topic, ee_pose, target
 
 
 @dataclass
@@ -98,7 +98,7 @@ def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
             done.add(raw.log_time)
             out = teleop.cycle(raw.log_time * 1e-9)
             cycles += 1
-            msgs = convert.cycle_messages(out, teleop.chain.joint_names,
+            msgs = cycle_messages(out, teleop.chain.joint_names,
                                           teleop.chain.base_frame,
                                           bool(params['commands_topic']), raw.log_time, kinds)
             if writer is not None:

@@ -11,7 +11,7 @@ from fikm_ros.controller import ControllerConfig
 from fikm_ros.kinematics.fk import Kinematics
 from fikm_ros.mapping import method_spec, rulebases_for
 from fikm_ros.msgs import convert
-from fikm_ros.msgs.roles import default_topics, event
+from fikm_ros.msgs.roles import cycle_messages, default_topics, event
 from fikm_ros.record.context import run_metadata
 from fikm_ros.record.recorder import Recorder
 from fikm_ros.sim.simulate import IDEAL, ArmModel, Prepared
@@ -66,7 +66,8 @@ def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path,
                 rec.write(TOPICS[role], msg, ns)
                 teleop.handle(event(role, msg, ns))
             out = teleop.cycle(ns * 1e-9)
-            msgs = convert.cycle_messages(out, chain.joint_names, chain.base_frame, False, ns)
+            msgs = cycle_messages(out, chain.joint_names, chain.base_frame, False, ns,
+                                  convert.ROS)
             msgs['status'] = convert.status(out, '/fikm_node', chain.name, 0.0)
             for role, msg in msgs.items():
                 rec.write(TOPICS[role], msg, ns)
