@@ -18,7 +18,7 @@ from fikm_ros.version import __version__
 _WHERE = {
     'Controller': 'fikm_ros.controller', 'ControllerConfig': 'fikm_ros.controller',
     'Target': 'fikm_ros.controller', 'StepResult': 'fikm_ros.controller',
-    'Teleop': 'fikm_ros.teleop.session', 'TeleopConfig': 'fikm_ros.teleop.session',
+    'Teleop': 'fikm_ros.teleop.session', 'TeleopConfig': 'fikm_ros.teleop.output',
     'load_robot': 'fikm_ros.robots', 'Chain': 'fikm_ros.kinematics.chain',
     'read_messages': 'fikm_ros.record.bag', 'BagError': 'fikm_ros.record.bag',
     'FikmError': 'fikm_ros.errors', 'ConfigError': 'fikm_ros.errors',

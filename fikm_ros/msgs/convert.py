@@ -13,7 +13,7 @@ from fikm_ros.kinematics.fk import Pose
 from fikm_ros.kinematics.transforms import Array, matrix_to_quat
 from fikm_ros.msgs.plain import Kinds
 from fikm_ros.teleop.inputs import JointStateIn, JoyIn, PoseIn, TwistIn
-from fikm_ros.teleop.session import CycleOutput
+from fikm_ros.teleop.output import CycleOutput
 
 #: The ROS message classes the builders below make by default (replay passes plain.PLAIN).
 ROS = Kinds(Time, JointState, PoseStamped, Float64MultiArray)

@@ -24,7 +24,7 @@ from fikm_ros.msgs.convert import (
 )
 from fikm_ros.msgs.plain import Kinds
 from fikm_ros.teleop.inputs import Event, PauseIn, ResetIn
-from fikm_ros.teleop.session import CycleOutput
+from fikm_ros.teleop.output import CycleOutput
 
 NODE = '/fikm_node'  #: the node's default fully qualified name
 

@@ -17,7 +17,7 @@ from fikm_ros.mapping import MODES
 from fikm_ros.paths import config_dir
 from fikm_ros.robots import load_robot
 from fikm_ros.teleop.joy import ANGULAR, LINEAR, JoyConfig
-from fikm_ros.teleop.session import TeleopConfig
+from fikm_ros.teleop.output import TeleopConfig
 
 
 def flatten(tree: dict[str, Any], prefix: str = '') -> dict[str, Any]:

@@ -7,14 +7,12 @@ the target and where it came from, the twist integration, pause, and the
 :class:`~fikm_ros.controller.Controller` with its filters and gain history.
 """
 from collections.abc import Callable
-from dataclasses import dataclass, field
-import math
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 
-from fikm_ros.controller import Controller, ControllerConfig, Target
-from fikm_ros.errors import InputError, require_positive
+from fikm_ros.controller import Controller, Target
+from fikm_ros.errors import InputError
 from fikm_ros.fuzzy.rulebase import RuleBase
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Pose
@@ -35,62 +33,13 @@ from fikm_ros.teleop.inputs import (
     stamp_or,
     unit_quaternion,
 )
-from fikm_ros.teleop.joy import JoyConfig, joy_to_twist
+from fikm_ros.teleop.joy import joy_to_twist
 from fikm_ros.teleop.motion import integrate_twist, pose_velocity
+from fikm_ros.teleop.output import LEVELS, OK, WARN, CycleOutput, TeleopConfig
 
 NO_TARGET, STALE_TARGET = State.NO_TARGET, State.STALE_TARGET
 NO_JOINT_STATES, STALE_JOINT_STATES = State.NO_JOINT_STATES, State.STALE_JOINT_STATES
 INPUT_REJECTED, PAUSED = State.INPUT_REJECTED, State.PAUSED
-
-OK, WARN, ERROR = 0, 1, 2  #: diagnostic_msgs/DiagnosticStatus levels
-LEVELS = {NO_JOINT_STATES: ERROR, STALE_JOINT_STATES: ERROR, STALE_TARGET: WARN,
-          INPUT_REJECTED: WARN, State.UNREACHABLE: WARN, State.JOINT_LIMIT: WARN}
-
-
-@dataclass(frozen=True)
-class TeleopConfig:
-    """Options of the teleoperation loop around the controller.
-
-    Attributes:
-        controller: The FIKM loop options (task, method, gain, limits, rate).
-        base_frame: The frame targets must be given in (an empty frame_id means this one).
-        target_timeout_s: A target (pose, twist or joystick) older than this holds [s].
-        joint_state_timeout_s: Joint states older than this stop the commands [s].
-        twist_max_lead_m: An integrated twist target stays within this of the end-effector [m].
-        joy: The joystick mapping.
-
-    """
-
-    controller: ControllerConfig = field(default_factory=ControllerConfig)
-    base_frame: str = 'base_link'
-    target_timeout_s: float = 0.5
-    joint_state_timeout_s: float = 0.5
-    twist_max_lead_m: float = 0.05
-    joy: JoyConfig = field(default_factory=JoyConfig)
-
-    def validate(self) -> None:
-        """Raise ConfigError naming the first bad value."""
-        self.controller.validate()
-        self.joy.validate()
-        require_positive(self, ('target_timeout_s', 'joint_state_timeout_s', 'twist_max_lead_m'))
-
-
-class CycleOutput(NamedTuple):
-    """What one cycle produced; ``command`` None means publish no command."""
-
-    t: float  # cycle time [s]
-    state: State
-    level: int  # OK, WARN or ERROR
-    detail: str  # why, in words
-    command: Array | None  # (n,) joint positions
-    velocity: Array | None  # (n,) [/s]
-    ee_pose: Pose | None  # end-effector at the measured joints
-    target: Target | None
-    error_m: float  # |task error| before the step, at the loop's joints (NaN without one)
-    gain: float  # K_applied (NaN when not tracking)
-    oscillating: bool
-    arm_latency_s: float = math.nan  # the arm's estimated latency (fikm_ros.latency) [s]
-
 
 class Teleop:
     """FIKM teleoperation: validated inputs, holding rules and the controller's step."""
