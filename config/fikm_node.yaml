@@ -34,7 +34,10 @@ fikm_node:
     joint_state_timeout_s: 0.5  # joint states older than this stop the commands [s]
     twist_max_lead_m: 0.05      # an integrated twist target stays this close to the arm [m]
     # Outputs
-    commands_topic: ''          # also publish positions as std_msgs/Float64MultiArray here
+    commands_topic: ''          # also publish positions as std_msgs/Float64MultiArray here (ros2_control forward_position_controller)
+    command_joint_names: []     # the controller's joint order for commands_topic and trajectory_topic; empty: the chain's
+    trajectory_topic: ''        # also publish trajectory_msgs/JointTrajectory here (joint_trajectory_controller): one point a cycle ahead
+    diagnostics_period_s: 1.0   # publish diagnostic_msgs/DiagnosticArray on /diagnostics this often [s] (0: off)
     record_path: ''             # MCAP file or directory to record the run to; empty: off
     # Joystick (sensor_msgs/Joy), like teleop_twist_joy; -1 = not used. Xbox-style layout.
     joy:

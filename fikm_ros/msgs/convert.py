@@ -2,12 +2,13 @@
 import math
 from typing import Any, NamedTuple
 
-from builtin_interfaces.msg import Time
+from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, TwistStamped
 import numpy as np
 from sensor_msgs.msg import JointState, Joy
 from std_msgs.msg import Float64MultiArray
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from fikm_ros.kinematics.fk import Pose
 from fikm_ros.kinematics.transforms import Array, matrix_to_quat
@@ -16,7 +17,8 @@ from fikm_ros.teleop.inputs import JointStateIn, JoyIn, PoseIn, TwistIn
 from fikm_ros.teleop.output import CycleOutput
 
 #: The ROS message classes the builders below make by default (replay passes plain.PLAIN).
-ROS = Kinds(Time, JointState, PoseStamped, Float64MultiArray)
+ROS = Kinds(Time, JointState, PoseStamped, Float64MultiArray, JointTrajectory,
+            JointTrajectoryPoint, Duration)
 
 
 def stamp_ns(stamp: Time) -> int:
@@ -118,6 +120,14 @@ class OutputContext(NamedTuple):
     base_frame: str
     ns: int  # the cycle's time, the messages' stamp [ns]
     kinds: Kinds  # ROS messages, or replay's plain ones
+    order: tuple[int, ...] = ()  # chain indices of command_joint_names (empty: chain order)
+    dt_ns: int = 20_000_000  # the cycle [ns]: a trajectory point's time_from_start
+
+
+def command_order(ctx: OutputContext) -> tuple[list[str], list[int]]:
+    """Return the joint names and chain indices of the ros2_control outputs, in order."""
+    order = list(ctx.order) if ctx.order else list(range(len(ctx.joint_names)))
+    return [ctx.joint_names[k] for k in order], order
 
 
 def _commanding(out: CycleOutput) -> bool:
@@ -137,7 +147,32 @@ def array_out(out: CycleOutput, ctx: OutputContext) -> Any:
     """commands_topic: the positions, for a forward position controller."""
     if not _commanding(out) or out.command is None:
         return None
-    return ctx.kinds.Float64MultiArray(data=[float(v) for v in out.command])
+    _, order = command_order(ctx)
+    return ctx.kinds.Float64MultiArray(data=[float(out.command[k]) for k in order])
+
+
+def trajectory_out(out: CycleOutput, ctx: OutputContext) -> Any:
+    """trajectory_topic: one point, the command, one cycle ahead (joint_trajectory_controller).
+
+    The controller re-plans from its own state on every message, interpolating to the point
+    over time_from_start; one point a cycle ahead reaches the command when the next one
+    comes. A lookahead of several extrapolated points would have it follow our
+    extrapolation whenever a message is late. The stamp is zero: start at once.
+    """
+    k = ctx.kinds
+    if not _commanding(out) or out.command is None or out.velocity is None or \
+            k.JointTrajectory is None:
+        return None
+    names, order = command_order(ctx)
+    point = k.JointTrajectoryPoint()
+    point.positions = [float(out.command[j]) for j in order]
+    point.velocities = [float(out.velocity[j]) for j in order]
+    point.time_from_start = k.Duration(sec=ctx.dt_ns // 1_000_000_000,
+                                       nanosec=ctx.dt_ns % 1_000_000_000)
+    msg = k.JointTrajectory()
+    msg.joint_names = names
+    msg.points = [point]
+    return msg
 
 
 def ee_pose_out(out: CycleOutput, ctx: OutputContext) -> Any:

@@ -253,6 +253,9 @@ class Kinds(NamedTuple):
     JointState: Any
     PoseStamped: Any
     Float64MultiArray: Any
+    JointTrajectory: Any = None  # (ROS only: replay does not rebuild trajectories)
+    JointTrajectoryPoint: Any = None
+    Duration: Any = None
 
 
 PLAIN = Kinds(Time, JointState, PoseStamped, Float64MultiArray)

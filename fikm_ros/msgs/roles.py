@@ -6,7 +6,7 @@ event; for an output, of a cycle's outcome into its message. A new input is one
 :class:`Role` here, plus its event and its handler in the core; a new output, one role and
 its builder.
 """
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
@@ -20,9 +20,9 @@ from fikm_ros.msgs.convert import (
     joy_in,
     pose_in,
     target_out,
+    trajectory_out,
     twist_in,
 )
-from fikm_ros.msgs.plain import Kinds
 from fikm_ros.teleop.inputs import Event, PauseIn, ResetIn
 from fikm_ros.teleop.output import CycleOutput
 
@@ -71,6 +71,8 @@ class Role:
         """Return the role's default fully qualified name for a node of that name."""
         if self.topic.startswith('~/'):
             return f'{node}/{self.topic[2:]}'
+        if self.topic.startswith('/'):
+            return self.topic
         return f'/{self.topic}' if self.topic else ''
 
 
@@ -94,8 +96,15 @@ ROLES: dict[str, Role] = {role.name: role for role in (
          from_output=ee_pose_out, view=True),
     Role('target', '~/target', 'geometry_msgs/msg/PoseStamped', Direction.OUT,
          from_output=target_out, view=True),
+    Role('trajectory', '', 'trajectory_msgs/msg/JointTrajectory', Direction.OUT,
+         from_output=trajectory_out, recorded=False),
     Role('status', '~/status', 'diagnostic_msgs/msg/DiagnosticStatus', Direction.OUT),
+    Role('diagnostics', '/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', Direction.OUT,
+         recorded=False),
 )}
+
+#: The roles whose topic a parameter names (off while it is empty).
+BY_PARAMETER = {'commands_topic': 'commands_topic', 'trajectory': 'trajectory_topic'}
 
 #: The roles whose messages become the core's events (topics and services), in table order.
 INPUT_ROLES = tuple(name for name, role in ROLES.items() if role.to_event is not None)
@@ -109,20 +118,19 @@ PLAYED = tuple(name for name, role in ROLES.items() if role.played)
 CYCLE_OUTPUTS = tuple(name for name, role in ROLES.items() if role.from_output is not None)
 
 
-def cycle_messages(out: CycleOutput, joint_names: list[str], base_frame: str,
-                   commands_topic: bool, ns: int, kinds: Kinds,
+def cycle_messages(out: CycleOutput, ctx: OutputContext, enabled: Iterable[str] = (),
                    views: bool = True) -> dict[str, Any]:
     """Return one cycle's messages by role, as fikm_node publishes them and replay rebuilds them.
 
-    Every role with a ``from_output``: ``commands_topic`` only when it is set, the views
-    only with ``views``; none built from a non-finite value (the core never gives one).
-    kinds: ROS messages, or replay's plain ones.
+    Every role with a ``from_output``: those of :data:`BY_PARAMETER` only when ``enabled``,
+    the views only with ``views``; none built from a non-finite value (the core never gives
+    one).
     """
-    ctx = OutputContext(joint_names, base_frame, ns, kinds)
+    on = set(enabled)
     msgs: dict[str, Any] = {}
     for name in CYCLE_OUTPUTS:
         role = ROLES[name]
-        if (role.view and not views) or (name == 'commands_topic' and not commands_topic):
+        if (role.view and not views) or (name in BY_PARAMETER and name not in on):
             continue
         msg = role.from_output(out, ctx)  # type: ignore[misc]
         if msg is not None:

@@ -5,34 +5,51 @@ joint_commands every cycle, and ~/ee_pose, ~/target and ~/status to their listen
 ~/pause and ~/reset. All decisions are the core's (:class:`fikm_ros.teleop.session.Teleop`);
 this file only translates messages.
 """
+import math
 import sys
 import time
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
-from rclpy.serialization import deserialize_message, serialize_message
+from rclpy.serialization import deserialize_message
 from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Empty, Float64MultiArray
 from std_srvs.srv import SetBool, Trigger
+from trajectory_msgs.msg import JointTrajectory
 
 from fikm_ros.errors import FikmError
 from fikm_ros.mapping import rulebases_for
 from fikm_ros.msgs import convert, plain
-from fikm_ros.msgs.roles import ROLES, TOPIC_INPUTS, Direction, cycle_messages, event
+from fikm_ros.msgs.convert import OutputContext
+from fikm_ros.msgs.roles import (
+    BY_PARAMETER,
+    ROLES,
+    TOPIC_INPUTS,
+    Direction,
+    cycle_messages,
+    event,
+)
+from fikm_ros.nodes.diagnostics import Diagnostics
 from fikm_ros.nodes.events import PolledInputs, output_events
+from fikm_ros.nodes.recording import RunRecording
 from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
 from fikm_ros.record.bag import message_type
 from fikm_ros.record.context import run_metadata
-from fikm_ros.record.recorder import Recorder, resolve_path, schema_name
 from fikm_ros.teleop.inputs import Event, PauseIn, ResetIn
-from fikm_ros.teleop.params import coerce, default_parameters, load_chain, teleop_config
+from fikm_ros.teleop.params import (
+    coerce,
+    command_order,
+    default_parameters,
+    load_chain,
+    teleop_config,
+)
 from fikm_ros.teleop.session import CycleOutput, Teleop
 
 QOS_DEPTH = 10
@@ -65,8 +82,7 @@ class FikmNode(Node):
         self.teleop.controller.warm_up()
         self._sim_time = bool(self.get_parameter('use_sim_time').value)
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.recorder: Recorder | None = None
-        self.recording = 'off'
+        self.rec = RunRecording(self.get_logger())
         self._last_state = ''
         self._last_rejection = 0.0
 
@@ -84,8 +100,26 @@ class FikmNode(Node):
                                                 event_callbacks=quiet)
         self.pub_target = self.create_publisher(PoseStamped, '~/target', QOS_DEPTH,
                                                 event_callbacks=quiet)
+        self.pub_trajectory: Publisher | None = None
+        if self.params['trajectory_topic']:
+            self.pub_trajectory = self.create_publisher(
+                JointTrajectory, self.params['trajectory_topic'], QOS_DEPTH,
+                event_callbacks=quiet)
         self.publishers_by_role = {'joint_commands': self.pub_commands, 'ee_pose': self.pub_ee,
-                                   'target': self.pub_target, 'commands_topic': self.pub_array}
+                                   'target': self.pub_target, 'commands_topic': self.pub_array,
+                                   'trajectory': self.pub_trajectory}
+        self._enabled = [r for r, p in self.publishers_by_role.items() if p is not None]
+        self._order = command_order(self.params['command_joint_names'], self.chain)
+        self._dt_ns = int(round(1e9 / self.config.controller.rate_hz))
+        self._input_ns: dict[str, int] = {}  # the receive time of each input role's last
+        self.diagnostics = Diagnostics(self.chain.name)
+        period = float(self.params['diagnostics_period_s'])
+        if not 0 <= period < math.inf:
+            raise FikmError(f'parameter diagnostics_period_s = {period} must be >= 0')
+        if period > 0:
+            self.pub_diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics',
+                                                         QOS_DEPTH, event_callbacks=quiet)
+            self.create_timer(period, self._on_diagnostics)
         # The inputs are taken at the start of each cycle, not by the executor (PolledInputs).
         self.inputs = PolledInputs()
         self._input_role: dict[Subscription, str] = {}
@@ -101,53 +135,31 @@ class FikmNode(Node):
             self._input_schema[sub] = spec.schema
         self.create_service(SetBool, '~/pause', self._on_pause)
         self.create_service(Trigger, '~/reset', self._on_reset)
-        self._names = self._topics()
         if self.params['record_path']:
-            self._start_recording(self.params['record_path'])
+            self.rec.start(self.params['record_path'], run_metadata(
+                self.chain.name, self.params, self.get_fully_qualified_name(), self._topics(),
+                self.chain.task), self._topics())
         self.timer = self.create_timer(1.0 / self.config.controller.rate_hz, self._on_timer)
         self.get_logger().info(
             f'{self.chain.name}: {self.chain.n} joints {self.chain.joint_names}, task '
             f'{self.chain.task}, mode {self.params["mode"]}, {self.config.controller.rate_hz:g} '
             f'Hz, base frame {self.chain.base_frame!r}')
 
-    def _start_recording(self, path: str) -> None:
-        """Open the recording; a failure is logged and shown in ~/status, never fatal."""
-        try:
-            target = resolve_path(path)
-            self.recorder = Recorder(target, run_metadata(
-                self.chain.name, self.params, self.get_fully_qualified_name(), self._names,
-                self.chain.task))
-        except FikmError as exc:
-            self._recording_failed(str(exc))
-            return
-        self.recording = f'recording to {target}'
-        self.get_logger().info(self.recording)
-
     def _topics(self) -> dict[str, str]:
         """Return the resolved name of each topic role of the run."""
         names = {role: self._resolve(role) for role, spec in ROLES.items() if spec.topic}
-        if self.params['commands_topic']:
-            names['commands_topic'] = self._resolve('commands_topic')
+        for role, parameter in BY_PARAMETER.items():
+            if self.params[parameter]:
+                names[role] = self._resolve(role)
         return names
 
     def _resolve(self, role: str) -> str:
         """Return the resolved name of a role's topic (or service, for pause and reset)."""
         spec = ROLES[role]
-        name = self.params['commands_topic'] if role == 'commands_topic' else spec.topic
+        name = self.params[BY_PARAMETER[role]] if role in BY_PARAMETER else spec.topic
         if spec.direction == Direction.SERVICE:
             return self.resolve_service_name(name)
         return self.resolve_topic_name(name)
-
-    def _recording_failed(self, why: str) -> None:
-        """Stop recording, keep controlling, and say why."""
-        self.recording = f'failed: {why}'
-        self.get_logger().error(f'recording {self.recording}; the arm is still controlled')
-        if self.recorder is not None:
-            try:
-                self.recorder.close()
-            except OSError:
-                pass
-        self.recorder = None
 
     # -- inputs ----------------------------------------------------------------------------
 
@@ -171,7 +183,8 @@ class FikmNode(Node):
         for received, sub, data in self.inputs.take():
             ns = self._now_ns() if self._sim_time or received <= 0 else received
             role, schema = self._input_role[sub], self._input_schema[sub]
-            self._record_cdr(role, schema, data, ns)
+            self._input_ns[role] = ns
+            self.rec.record_cdr(role, schema, data, ns)
             try:  # the CDR as it arrived, read into plain objects (rclpy's cost ~0.1 ms each)
                 msg = plain.read(schema, data)
                 if msg is None:  # a type plain does not know: rclpy's own
@@ -183,7 +196,7 @@ class FikmNode(Node):
 
     def _on_pause(self, request: SetBool.Request, response: SetBool.Response) -> Any:
         ns = self._now_ns()
-        self._record('pause', Bool(data=bool(request.data)), ns)
+        self.rec.record('pause', Bool(data=bool(request.data)), ns)
         self.teleop.handle(PauseIn(ns * 1e-9, bool(request.data)))
         response.success = True
         response.message = 'paused: holding' if request.data else 'resumed'
@@ -192,7 +205,7 @@ class FikmNode(Node):
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Any:
         ns = self._now_ns()
-        self._record('reset', Empty(), ns)
+        self.rec.record('reset', Empty(), ns)
         self.teleop.handle(ResetIn(ns * 1e-9))
         response.success = True
         response.message = 'target set to the current pose; filters and gain history cleared'
@@ -215,6 +228,10 @@ class FikmNode(Node):
         out = self.teleop.cycle(ns * 1e-9)
         cycle_us = (time.perf_counter() - started) * 1e6
         self._publish(out, ns, cycle_us)
+        self.diagnostics.cycle(out, ns, cycle_us)
+
+    def _on_diagnostics(self) -> None:
+        self.pub_diagnostics.publish(self.diagnostics.array(self._now_ns(), self._input_ns))
 
     def _publish(self, out: CycleOutput, ns: int, cycle_us: float) -> None:
         """Publish one cycle's command (if any), end-effector pose, target and status.
@@ -223,24 +240,24 @@ class FikmNode(Node):
         only while something subscribes to them or the run is recorded: a publication costs
         about 0.1 ms here, as much as the control step.
         """
-        recording = self.recorder is not None
+        recording = self.rec.active
         heard = {'ee_pose': self.pub_ee.get_subscription_count() > 0,
                  'target': self.pub_target.get_subscription_count() > 0}
-        msgs = cycle_messages(out, self.chain.joint_names, self.chain.base_frame,
-                                      self.pub_array is not None, ns, convert.ROS,
-                                      views=recording or any(heard.values()))
+        ctx = OutputContext(self.chain.joint_names, self.chain.base_frame, ns, convert.ROS,
+                            self._order, self._dt_ns)
+        msgs = cycle_messages(out, ctx, self._enabled, views=recording or any(heard.values()))
         if out.command is not None and 'joint_commands' not in msgs:
             self.get_logger().error('non-finite command withheld')  # the core never does this
         for role, msg in msgs.items():
             publisher = self.publishers_by_role[role]
             if publisher is not None and heard.get(role, True):  # commands always go out
                 publisher.publish(msg)
-            self._record(role, msg, ns)
+            self.rec.record(role, msg, ns)
         if recording or self.pub_status.get_subscription_count() > 0:
             status = convert.status(out, self.get_fully_qualified_name(), self.chain.name,
-                                    cycle_us, {'recording': self.recording})
+                                    cycle_us, {'recording': self.rec.recording})
             self.pub_status.publish(status)
-            self._record('status', status, ns)
+            self.rec.record('status', status, ns)
         if out.state != self._last_state:
             if out.level == 0:
                 self.get_logger().info(f'{out.state}: {out.detail}')
@@ -248,30 +265,9 @@ class FikmNode(Node):
                 self.get_logger().warning(f'{out.state}: {out.detail}')
             self._last_state = out.state
 
-    def _record(self, topic: str, msg: Any, ns: int) -> None:
-        """Write msg under topic's resolved name; a write error stops only the recording."""
-        if self.recorder is not None:
-            self._record_cdr(topic, schema_name(msg), serialize_message(msg), ns)
-
-    def _record_cdr(self, topic: str, schema: str, data: bytes, ns: int) -> None:
-        """Write CDR data of type schema under topic's resolved name (see :meth:`_record`)."""
-        if self.recorder is None or not ROLES[topic].recorded:
-            return
-        try:
-            self.recorder.write_cdr(self._names[topic], schema, data, ns)
-        except OSError as exc:
-            self._recording_failed(f'writing {self.recorder.path}: {exc.strerror or exc}')
-
     def close(self) -> None:
         """Finish the recording (safe to call twice)."""
-        if self.recorder is not None:
-            log = get_logger(self.get_name())  # rosout is gone after a shutdown signal
-            try:
-                self.recorder.close()
-                log.info(f'recorded {self.recorder.count} messages to '
-                                       f'{self.recorder.path}')
-            except OSError as exc:
-                log.error(f'finishing {self.recorder.path}: {exc}')
+        self.rec.close(get_logger(self.get_name()))  # rosout is gone after a shutdown signal
 
 
 def main(argv: list[str] | None = None) -> int:

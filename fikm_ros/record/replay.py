@@ -14,11 +14,18 @@ from typing import Any
 
 from fikm_ros.mapping import rulebases_for
 from fikm_ros.msgs import convert
+from fikm_ros.msgs.convert import OutputContext
 from fikm_ros.msgs.plain import PLAIN
-from fikm_ros.msgs.roles import CYCLE_OUTPUTS, INPUT_ROLES, cycle_messages, event
+from fikm_ros.msgs.roles import CYCLE_OUTPUTS, INPUT_ROLES, ROLES, cycle_messages, event
 from fikm_ros.record.bag import Bag, BagError, Raw, decode, decode_plain
 from fikm_ros.record.recorder import Recorder
-from fikm_ros.teleop.params import coerce, default_parameters, load_chain, teleop_config
+from fikm_ros.teleop.params import (
+    coerce,
+    command_order,
+    default_parameters,
+    load_chain,
+    teleop_config,
+)
 from fikm_ros.teleop.session import Teleop
 
 #: Parameters added after bags were first recorded, with the values that reproduce a bag
@@ -26,7 +33,7 @@ from fikm_ros.teleop.session import Teleop
 BEFORE = {'loop': 'measured', 'acceleration_limits': []}
 
 #: Roles whose messages a replay regenerates and compares exactly.
-EXACT = CYCLE_OUTPUTS  # joint_commands, commands_topic, ee_pose, target
+EXACT = tuple(r for r in CYCLE_OUTPUTS if ROLES[r].recorded)  # commands, views
 
 
 @dataclass
@@ -68,6 +75,8 @@ def build_teleop(bag: Bag) -> tuple[Teleop, dict[str, Any], dict[str, str]]:
 def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
     """Replay bag through the core as fast as it goes; optionally write the result as a bag."""
     teleop, params, topics = build_teleop(bag)
+    order = command_order(params['command_joint_names'], teleop.chain)
+    enabled = ['commands_topic'] if params['commands_topic'] else []
     role_of = {name: role for role, name in topics.items()}
     recorded: dict[tuple[int, str], Raw] = {}
     for raw in bag.messages:
@@ -98,9 +107,9 @@ def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
             done.add(raw.log_time)
             out = teleop.cycle(raw.log_time * 1e-9)
             cycles += 1
-            msgs = cycle_messages(out, teleop.chain.joint_names,
-                                          teleop.chain.base_frame,
-                                          bool(params['commands_topic']), raw.log_time, kinds)
+            ctx = OutputContext(teleop.chain.joint_names, teleop.chain.base_frame,
+                                raw.log_time, kinds, order)
+            msgs = cycle_messages(out, ctx, enabled)
             if writer is not None:
                 msgs['status'] = convert.status(out, 'fikm replay', teleop.chain.name, 0.0)
             for out_role, msg in msgs.items():

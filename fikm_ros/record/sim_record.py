@@ -11,6 +11,7 @@ from fikm_ros.controller import ControllerConfig
 from fikm_ros.kinematics.fk import Kinematics
 from fikm_ros.mapping import method_spec, rulebases_for
 from fikm_ros.msgs import convert
+from fikm_ros.msgs.convert import OutputContext
 from fikm_ros.msgs.roles import cycle_messages, default_topics, event
 from fikm_ros.record.context import run_metadata
 from fikm_ros.record.recorder import Recorder
@@ -66,8 +67,8 @@ def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path,
                 rec.write(TOPICS[role], msg, ns)
                 teleop.handle(event(role, msg, ns))
             out = teleop.cycle(ns * 1e-9)
-            msgs = cycle_messages(out, chain.joint_names, chain.base_frame, False, ns,
-                                  convert.ROS)
+            msgs = cycle_messages(out, OutputContext(chain.joint_names, chain.base_frame, ns,
+                                                     convert.ROS))
             msgs['status'] = convert.status(out, '/fikm_node', chain.name, 0.0)
             for role, msg in msgs.items():
                 rec.write(TOPICS[role], msg, ns)

@@ -92,6 +92,25 @@ def acceleration_limits(values: list[float], n: int) -> tuple[float, ...] | None
     return tuple(float(v) for v in values)
 
 
+def command_order(names: list[str], chain: Chain) -> tuple[int, ...]:
+    """Return the chain indices of ``command_joint_names`` (empty: chain order).
+
+    Raises ConfigError naming a joint that is not in the chain, or one given twice.
+    """
+    index = {name: k for k, name in enumerate(chain.joint_names)}
+    for name in names:
+        if name not in index:
+            raise ConfigError(f'parameter command_joint_names: {name!r} is not a joint of '
+                              f'{chain.name} (joints: {chain.joint_names})')
+    if len(set(names)) != len(names):
+        raise ConfigError(f'parameter command_joint_names = {names}: a joint is given twice')
+    return tuple(index[name] for name in names)
+
+
+#: List parameters whose items are strings (an empty list default says no type).
+STRING_LISTS = {'command_joint_names'}
+
+
 def coerce(values: dict[str, Any], defaults: dict[str, Any]) -> dict[str, Any]:
     """Return values with each converted to its default's type; ConfigError names a bad one.
 
@@ -104,7 +123,9 @@ def coerce(values: dict[str, Any], defaults: dict[str, Any]) -> dict[str, Any]:
         ok = isinstance(value, kind) and not (kind is int and isinstance(value, bool))
         if kind is float and isinstance(value, int) and not isinstance(value, bool):
             value, ok = float(value), True
-        if kind is list and isinstance(value, (list, tuple)):
+        if kind is list and name in STRING_LISTS and isinstance(value, (list, tuple)):
+            value, ok = [str(v) for v in value], all(isinstance(v, str) for v in value)
+        elif kind is list and isinstance(value, (list, tuple)):
             try:
                 value, ok = [float(v) for v in value], True
             except (TypeError, ValueError):

@@ -1,0 +1,75 @@
+"""fikm_node's recording of a run: every input as it arrived and every output it made.
+
+A failure to open or write the file stops the recording only: the node keeps the arm
+controlled and says why in the log and in ``~/status``.
+"""
+from typing import Any
+
+from rclpy.serialization import serialize_message
+
+from fikm_ros.errors import FikmError
+from fikm_ros.msgs.roles import ROLES
+from fikm_ros.record.recorder import Recorder, resolve_path, schema_name
+
+
+class RunRecording:
+    """The node's recorder, by role; ``recording`` says what it is doing, for ~/status."""
+
+    def __init__(self, logger: Any) -> None:
+        """Start off; logger is the node's."""
+        self.logger = logger
+        self.recorder: Recorder | None = None
+        self.recording = 'off'
+        self.names: dict[str, str] = {}
+
+    @property
+    def active(self) -> bool:
+        """Whether a file is being written."""
+        return self.recorder is not None
+
+    def start(self, path: str, metadata: dict[str, str], names: dict[str, str]) -> None:
+        """Open the recording at path (a file, or a folder for a dated one)."""
+        self.names = names
+        try:
+            target = resolve_path(path)
+            self.recorder = Recorder(target, metadata)
+        except FikmError as exc:
+            self.failed(str(exc))
+            return
+        self.recording = f'recording to {target}'
+        self.logger.info(self.recording)
+
+    def failed(self, why: str) -> None:
+        """Stop recording, keep controlling, and say why."""
+        self.recording = f'failed: {why}'
+        self.logger.error(f'recording {self.recording}; the arm is still controlled')
+        if self.recorder is not None:
+            try:
+                self.recorder.close()
+            except OSError:
+                pass
+        self.recorder = None
+
+    def record(self, role: str, msg: Any, ns: int) -> None:
+        """Write a ROS message of role at ns [ns] (nothing while off)."""
+        if self.recorder is not None:
+            self.record_cdr(role, schema_name(msg), serialize_message(msg), ns)
+
+    def record_cdr(self, role: str, schema: str, data: bytes, ns: int) -> None:
+        """Write CDR data of type schema of role at ns [ns], under the role's resolved name."""
+        if self.recorder is None or not ROLES[role].recorded:
+            return
+        try:
+            self.recorder.write_cdr(self.names[role], schema, data, ns)
+        except OSError as exc:
+            self.failed(f'writing {self.recorder.path}: {exc.strerror or exc}')
+
+    def close(self, log: Any) -> None:
+        """Finish the file (safe to call twice); log is a logger that outlives rosout."""
+        if self.recorder is None:
+            return
+        try:
+            self.recorder.close()
+            log.info(f'recorded {self.recorder.count} messages to {self.recorder.path}')
+        except OSError as exc:
+            log.error(f'finishing {self.recorder.path}: {exc}')
