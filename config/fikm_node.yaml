@@ -49,3 +49,4 @@ fikm_node:
       scale_angular_turbo: 1.5
       enable_button: 4          # deadman (LB): released means hold
       enable_turbo_button: 5    # RB
+      frame: base               # base: the stick moves along the base axes | tip: along the tool's own

@@ -200,6 +200,16 @@ class Controller:
         lam2 = self.config.damping ** 2
         return jw.T @ np.linalg.solve(jw @ jac.T + lam2 * np.eye(len(dr_ff)), dr_ff)
 
+    def _where(self, target: Target) -> Array:
+        """Return what tells whether the target moved: its position (3,).
+
+        For the ``pose`` task also its rotation's entries (12,): a turn of about 1 mrad
+        moves them by about 1e-3, so a rotation jog is no stall.
+        """
+        if self.config.task != 'pose' or target.rotation is None:
+            return target.position
+        return np.concatenate([target.position, np.asarray(target.rotation).ravel()])
+
     def reset(self) -> None:
         """Clear the filters, the gain history and a stall (a new target, a resume).
 
@@ -249,7 +259,7 @@ class Controller:
                                         *self.kinematics.arrays, *self._work)
             pose = Pose(position.copy(), rotation.copy())
             error = error.copy()
-        if self.stall is not None and self.stall.update(target.position, error_norm):
+        if self.stall is not None and self.stall.update(self._where(target), error_norm):
             command, velocity = self.brake(q_measured)
             return StepResult(command, velocity, command - q, error, error_norm, 0.0, False,
                               UNREACHABLE, pose, q)

@@ -33,7 +33,11 @@ class StallDetector:
         self.stalled = False
 
     def update(self, target: Array, error_norm: float) -> bool:
-        """Record a cycle's target (3,) and |error| [m]; return whether to hold."""
+        """Record a cycle's target (its position (3,), or more) and |error|; return if held.
+
+        A target that moves by more than :data:`TARGET_MOVED` (Euclidean, over all its
+        entries) starts again: a stall is about a target that stands still.
+        """
         goal = [float(v) for v in target]
         if self._target is None or math.dist(goal, self._target) > TARGET_MOVED:
             self._target = goal

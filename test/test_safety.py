@@ -42,7 +42,7 @@ def run(chain, teleop, target, cycles, q=None):
 @pytest.mark.parametrize('event, words', [
     (TwistIn(1.0, 1.0, '', (NAN, 0.0, 0.0), (0.0, 0.0, 0.0)), 'target_twist linear'),
     (TwistIn(1.0, 1.0, '', (0.0, 0.0, 0.0), (0.0, INF, 0.0)), 'target_twist angular'),
-    (TwistIn(1.0, 1.0, 'tool0', (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)), "'tool0'"),
+    (TwistIn(1.0, 1.0, 'camera', (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)), "'camera'"),
     (JoyIn(1.0, 1.0, (0.0, NAN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), (0, 0, 0, 0, 1, 0)), 'joy axes'),
     (JointStateIn(1.0, ('joint1', 'joint2'), (0.0, NAN)), "'joint2' is nan"),
     (JointStateIn(1.0, ('joint1', 'joint2'), (0.0,)), '2 names but 1 positions'),

@@ -69,7 +69,8 @@ def test_pose_target_converges_and_goes_stale():
 
 @pytest.mark.parametrize('position, frame, quat, words', [
     ((np.nan, 0.0, 0.5), '', IDENTITY, 'non-finite'),
-    ((0.3, 0.0, 0.5), 'world', IDENTITY, "'world', not the base frame 'base_link'"),
+    ((0.3, 0.0, 0.5), 'world', IDENTITY, "'world', which the robot model does not have "
+     '(frames: base_link, link1'),
     ((0.3, 0.0, 0.5), '', (0.0, 0.0, 0.0, 0.0), 'zero quaternion'),
     ((0.3, 0.0, 0.5), '', (0.0, np.inf, 0.0, 1.0), 'non-finite'),
 ])

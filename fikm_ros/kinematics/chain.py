@@ -1,5 +1,5 @@
 """The kinematic chain every robot file is turned into: joints with fixed origins and axes."""
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import math
 
 import numpy as np
@@ -50,6 +50,9 @@ class Chain:
         home: Home joint positions (n,).
         reach_bound: Eq. 8's sum of |l_p| + max |d_q| over the chain [m].
         task: The robot's default task space (``xy``, ``xyz`` or ``pose``).
+        frames: Named frames besides the base and the tip: name -> (k, T), fixed to the
+            frame after the k-th joint's motion (0: the base) at the offset T (4, 4)
+            (:mod:`fikm_ros.kinematics.frames`).
 
     """
 
@@ -61,6 +64,7 @@ class Chain:
     home: Array  # (n,)
     reach_bound: float
     task: str = 'xyz'
+    frames: dict[str, tuple[int, Array]] = field(default_factory=dict)
 
     @property
     def n(self) -> int:

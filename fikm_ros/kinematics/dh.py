@@ -51,6 +51,7 @@ def chain_from_dh(data: dict[str, Any], source: str) -> Chain:
     tool = _origin(data.get('tool'), source, 'tool')
     joints: list[Joint] = []
     origin = base
+    frames: dict[str, tuple[int, Array]] = {}
     bound = 0.0  # the base offset moves with no joint: it is not in Eq. 8
     for i, row in enumerate(data['joints']):
         where = f'{source}: joint {i + 1}'
@@ -82,6 +83,7 @@ def chain_from_dh(data: dict[str, Any], source: str) -> Chain:
         joints.append(Joint(name, kind, origin, np.array([0.0, 0.0, 1.0]), lower, upper,
                             velocity, acceleration))
         origin = rot_z(theta) @ translation(0.0, 0.0, d) @ translation(a, 0.0, 0.0) @ rot_x(alpha)
+        frames[f'link{i + 1}'] = (i + 1, origin)  # standard DH frame {i}, at the link's end
         # Eq. 8: |l_p| for the link length and |d_q|_max for the offset (plus stroke if prismatic).
         stroke = max(abs(lower), abs(upper)) if kind == PRISMATIC else 0.0
         bound += abs(a) + abs(d) + stroke
@@ -101,6 +103,7 @@ def chain_from_dh(data: dict[str, Any], source: str) -> Chain:
         home=home,
         reach_bound=float(bound),
         task=str(data.get('task', 'xyz')),
+        frames=frames,
     )
 
 

@@ -8,6 +8,7 @@ import yourdfpy
 
 from fikm_ros.errors import RobotFileError
 from fikm_ros.kinematics.chain import PRISMATIC, REVOLUTE, Chain, Joint
+from fikm_ros.kinematics.transforms import Array
 
 
 def load_urdf(source: str | Path, base_link: str, tip_link: str, task: str = 'pose',
@@ -62,13 +63,16 @@ def load_urdf(source: str | Path, base_link: str, tip_link: str, task: str = 'po
     joints: list[Joint] = []
     pending = np.eye(4)
     bound = 0.0
+    frames: dict[str, tuple[int, Array]] = {base_link: (0, np.eye(4))}
     for j in path:
         origin = np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)
         pending = pending @ origin
         if j.type == 'fixed':
+            frames[j.child] = (len(joints), pending.copy())
             if joints:
                 bound += float(np.abs(origin[:3, 3]).sum())
             continue
+        frames[j.child] = (len(joints) + 1, np.eye(4))
         if joints:
             bound += float(np.abs(origin[:3, 3]).sum())
         axis = np.asarray(j.axis if j.axis is not None else (1.0, 0.0, 0.0), dtype=float)
@@ -89,7 +93,27 @@ def load_urdf(source: str | Path, base_link: str, tip_link: str, task: str = 'po
         raise RobotFileError(f'{name}: no movable joint between {base_link!r} and {tip_link!r}')
     home = np.clip(np.zeros(len(joints)), [j.lower for j in joints], [j.upper for j in joints])
     return Chain(name=urdf.robot.name, base_frame=base_link, tip_frame=tip_link,
-                 joints=tuple(joints), tip=pending, home=home, reach_bound=bound, task=task)
+                 joints=tuple(joints), tip=pending, home=home, reach_bound=bound, task=task,
+                 frames=_fixed_to(frames, urdf.robot.joints))
+
+
+def _fixed_to(frames: dict[str, tuple[int, Array]],
+              joints: list[yourdfpy.Joint]) -> dict[str, tuple[int, Array]]:
+    """Return frames (the chain's links) and every link joined to one by fixed joints only."""
+    out = dict(frames)
+    fixed = [(j.parent, j.child, np.eye(4) if j.origin is None else np.asarray(j.origin, float))
+             for j in joints if j.type == 'fixed']
+    grown = True
+    while grown:
+        grown = False
+        for parent, child, origin in fixed:
+            if parent in out and child not in out:
+                k, t = out[parent]
+                out[child], grown = (k, t @ origin), True
+            elif child in out and parent not in out:
+                k, t = out[child]
+                out[parent], grown = (k, t @ np.linalg.inv(origin)), True
+    return out
 
 
 def parse_robot(root: etree._Element) -> yourdfpy.Robot:

@@ -75,12 +75,6 @@ def check_finite(what: str, values: tuple[float, ...] | Array) -> Array:
     return a
 
 
-def check_frame(what: str, frame: str, base_frame: str) -> None:
-    """Accept an empty frame or the base frame; raise InputError naming both otherwise."""
-    if frame not in ('', base_frame):
-        raise InputError(f'{what} is in frame {frame!r}, not the base frame {base_frame!r}')
-
-
 def unit_quaternion(q: tuple[float, float, float, float]) -> Array:
     """Return q (x, y, z, w) normalised; raise InputError for a (near) zero quaternion."""
     a = check_finite('target_pose orientation', q)

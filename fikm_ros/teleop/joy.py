@@ -34,6 +34,7 @@ class JoyConfig:
         scale_angular_turbo: Rate with the turbo button held [rad/s].
         enable_button: The deadman: released means hold (-1: always enabled).
         enable_turbo_button: Held with the deadman: the turbo scales (-1: none).
+        frame: The axes the stick moves along: ``base`` or ``tip`` (the tool's own).
 
     """
 
@@ -45,6 +46,7 @@ class JoyConfig:
     scale_angular_turbo: float = 1.5
     enable_button: int = 4
     enable_turbo_button: int = 5
+    frame: str = 'base'
 
     def validate(self) -> None:
         """Raise ConfigError naming the first bad value."""
@@ -54,6 +56,8 @@ class JoyConfig:
             for label, index in zip(names, getattr(self, group)):
                 if index < -1:
                     raise ConfigError(f'joy.{group}.{label} = {index} must be >= -1')
+        if self.frame not in ('base', 'tip'):
+            raise ConfigError(f'joy.frame = {self.frame!r}: use base or tip')
 
 
 class JoyTwist(NamedTuple):

@@ -16,6 +16,7 @@ from fikm_ros.errors import InputError
 from fikm_ros.fuzzy.rulebase import RuleBase
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Pose
+from fikm_ros.kinematics.frames import Frames
 from fikm_ros.kinematics.transforms import Array, quat_to_matrix
 from fikm_ros.latency import LatencyEstimator
 from fikm_ros.states import Source, State
@@ -28,7 +29,6 @@ from fikm_ros.teleop.inputs import (
     ResetIn,
     TwistIn,
     check_finite,
-    check_frame,
     check_joint_state,
     stamp_or,
     unit_quaternion,
@@ -52,6 +52,7 @@ class Teleop:
         self.config = config
         self.controller = Controller(chain, config.controller, rulebases)
         self.kinematics = self.controller.kinematics
+        self.frames = Frames(chain)
         self._joints: dict[str, tuple[float, float]] = {}  # name -> (position, receive time)
         self._source: Source | None = None
         self._target: Target | None = None
@@ -89,10 +90,32 @@ class Teleop:
         for name, p in zip(event.names, event.positions):
             self._joints[name] = (float(p), event.t)
 
+    def _in_base(self, what: str, frame: str) -> Pose | None:
+        """Return the pose of a command's frame in the base frame (None: it is the base).
+
+        A frame that moves with the joints is taken at the joints measured now; an unknown
+        one, or a moving one before any joint states, is an InputError that says so.
+        """
+        if frame in ('', self.config.base_frame):
+            return None
+        if frame not in self.frames:
+            raise InputError(f'{what} is in frame {frame!r}, which the robot model does not '
+                             f'have (frames: {", ".join(self.frames.names)})')
+        if not self.frames.moving(frame):
+            return self.frames.pose(frame)
+        if any(n not in self._joints for n in self.chain.joint_names):
+            raise InputError(f'{what} is in frame {frame!r}, which moves with the joints: '
+                             'no joint states yet')
+        q = np.array([self._joints[n][0] for n in self.chain.joint_names])
+        return self.frames.pose(frame, q)
+
     def _on_pose(self, event: PoseIn) -> None:
-        check_frame('target_pose', event.frame, self.config.base_frame)
         position = check_finite('target_pose position', event.position)
         rotation = quat_to_matrix(unit_quaternion(event.orientation))
+        frame = self._in_base('target_pose', event.frame)
+        if frame is not None:  # held fixed in the base frame from now on
+            position = frame.rotation @ position + frame.position
+            rotation = frame.rotation @ rotation
         previous, since = self._target, self._target_time
         stamp = stamp_or(event.t, event.stamp)
         self._set_source(Source.POSE, stamp)
@@ -104,14 +127,21 @@ class Teleop:
         self._target = Target(position, rotation, velocity)
 
     def _on_twist(self, event: TwistIn) -> None:
-        check_frame('target_twist', event.frame, self.config.base_frame)
         linear = check_finite('target_twist linear', event.linear)
         angular = check_finite('target_twist angular', event.angular)
+        frame = self._in_base('target_twist', event.frame)
+        if frame is not None:  # the frame's axes; the tip still turns about its own origin
+            linear, angular = frame.rotation @ linear, frame.rotation @ angular
         self._set_source(Source.TWIST, stamp_or(event.t, event.stamp))
         self._twist = (linear, angular)
 
     def _on_joy(self, event: JoyIn) -> None:
         joy = joy_to_twist(self.config.joy, event)
+        if self.config.joy.frame == 'tip' and joy.enabled:
+            tip = self._in_base('joy', self.chain.tip_frame)
+            if tip is not None:
+                joy = joy._replace(linear=tip.rotation @ joy.linear,
+                                   angular=tip.rotation @ joy.angular)
         if joy.enabled and not self._joy_enabled:
             self._target = None  # start again from the end-effector
         self._joy_enabled = joy.enabled

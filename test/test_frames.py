@@ -1,0 +1,150 @@
+"""Commands in the robot model's frames: the tool, a link, a world above the base (frames.py)."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yourdfpy
+
+from fikm_ros.kinematics.frames import Frames
+from fikm_ros.kinematics.transforms import matrix_to_quat, rotation_vector
+from fikm_ros.kinematics.urdf import load_urdf
+from fikm_ros.robots import load_robot
+from fikm_ros.teleop.inputs import JointStateIn, JoyIn, PoseIn, TwistIn
+from fikm_ros.teleop.params import default_parameters, teleop_config
+from fikm_ros.teleop.session import Teleop
+
+URDF = Path(__file__).parent / 'data' / 'ur_style_arm.urdf'
+DT = 0.02
+
+
+def _truth(q):
+    """Return the tool0 pose (4, 4) in base_link by yourdfpy's own FK of the same file."""
+    robot = yourdfpy.URDF.load(str(URDF), build_scene_graph=True, load_meshes=False)
+    chain = load_urdf(URDF, 'base_link', 'tool0')
+    robot.update_cfg(dict(zip(chain.joint_names, q)))
+    return robot.get_transform('tool0', 'base_link')
+
+
+def _teleop(**params):
+    params = {'feedforward': True, **params}
+    """fikm_node's loop on the UR-style URDF (task pose) at its defaults."""
+    chain = load_urdf(URDF, 'base_link', 'tool0')
+    p = {**default_parameters('fikm_node'), 'robot': str(URDF), **params}
+    return chain, Teleop(chain, teleop_config(p, chain))
+
+
+def _run(teleop, chain, q, events, seconds):
+    """Cycle the loop on the ideal arm, sending events(t) each cycle; return the joints."""
+    names = tuple(chain.joint_names)
+    for k in range(int(seconds / DT)):
+        t = 1.0 + k * DT
+        teleop.handle(JointStateIn(t, names, tuple(q)))
+        for event in events(t):
+            assert teleop.handle(event) is None
+        out = teleop.cycle(t)
+        if out.command is not None:
+            q = out.command
+    return q
+
+
+Q0 = np.array([0.2, -1.2, 1.4, -1.6, -1.5, 0.3])
+
+
+def test_frames_of_the_model_match_an_independent_fk():
+    """Every link and the world have a frame; tool0's pose equals yourdfpy's FK of the file."""
+    chain = load_urdf(URDF, 'base_link', 'tool0')
+    frames = Frames(chain)
+    assert {'world', 'base_link', 'shoulder_link', 'wrist_3_link', 'flange', 'tool0'} <= \
+        set(frames.names)
+    assert not frames.moving('world') and frames.moving('wrist_3_link')
+    tool = frames.pose('tool0', Q0)
+    truth = _truth(Q0)
+    np.testing.assert_allclose(tool.position, truth[:3, 3], atol=1e-9)
+    np.testing.assert_allclose(tool.rotation, truth[:3, :3], atol=1e-9)
+
+
+def test_dh_robots_name_their_link_frames():
+    """A DH robot has base_link, link1..linkN and tool0; linkN is the tip without the tool."""
+    chain = load_robot('arm_7dof')
+    frames = Frames(chain)
+    assert frames.names == ['base_link'] + [f'link{i}' for i in range(1, 8)] + ['tool0']
+    np.testing.assert_allclose(frames.pose('link7', chain.home).position,
+                               frames.pose('tool0', chain.home).position)  # no tool offset
+
+
+def test_tool_frame_linear_jog_keeps_direction_and_orientation():
+    """A twist along the tool's x moves the tip along it within 2°, orientation within 0.05."""
+    chain, teleop = _teleop()
+    start = _truth(Q0)
+    twist = lambda t: [TwistIn(t, t, 'tool0', (0.05, 0.0, 0.0), (0.0, 0.0, 0.0))]  # noqa: E731
+    q = _run(teleop, chain, Q0, twist, 1.5)
+    end = _truth(q)
+    moved = end[:3, 3] - start[:3, 3]
+    along = start[:3, 0]  # the tool's x axis at the start, in the base frame
+    angle = np.degrees(np.arccos(moved @ along / np.linalg.norm(moved)))
+    assert np.linalg.norm(moved) > 0.05 and angle <= 2.0, (np.linalg.norm(moved), angle)
+    assert np.linalg.norm(rotation_vector(end[:3, :3] @ start[:3, :3].T)) <= 0.05
+
+
+def test_tool_frame_rotation_turns_about_the_tip():
+    """A twist about the tool's z turns the tip about its own origin: it moves <= 5 mm."""
+    chain, teleop = _teleop()
+    start = _truth(Q0)
+    twist = lambda t: [TwistIn(t, t, 'tool0', (0.0, 0.0, 0.0), (0.0, 0.0, 0.3))]  # noqa: E731
+    q = _run(teleop, chain, Q0, twist, 1.5)
+    end = _truth(q)
+    turned = rotation_vector(end[:3, :3] @ start[:3, :3].T)
+    assert np.linalg.norm(turned) > 0.2 and abs(turned @ start[:3, 2]) > 0.9 * \
+        np.linalg.norm(turned)  # about the tool's z
+    assert np.linalg.norm(end[:3, 3] - start[:3, 3]) <= 0.005
+
+
+def test_pose_in_the_tool_frame_is_held_in_the_base():
+    """A pose 3 cm along the tool's x, given once in the tool frame, is reached, held fixed."""
+    chain, teleop = _teleop()
+    start = _truth(Q0)
+    goal = start[:3, 3] + 0.03 * start[:3, 0]  # by the independent FK
+    names, q = tuple(chain.joint_names), Q0.copy()
+    teleop.handle(JointStateIn(1.0, names, tuple(q)))
+    assert teleop.handle(PoseIn(1.0, 1.0, 'tool0', (0.03, 0.0, 0.0), (0, 0, 0, 1.0))) is None
+    for k in range(150):  # then the same target kept fresh, in the base frame, for 3 s
+        t = 1.0 + k * DT
+        teleop.handle(JointStateIn(t, names, tuple(q)))
+        out = teleop.cycle(t)
+        np.testing.assert_allclose(out.target.position, goal, atol=1e-9)  # fixed in the base
+        np.testing.assert_allclose(out.target.rotation, start[:3, :3], atol=1e-9)
+        q = out.command
+        teleop.handle(PoseIn(t, t, '', tuple(goal), tuple(matrix_to_quat(start[:3, :3]))))
+    assert np.linalg.norm(_truth(q)[:3, 3] - goal) < 1e-3
+
+
+def test_joystick_in_the_tool_frame():
+    """joy.frame tip: pushing the stick's x moves the tip along the tool's x."""
+    chain, teleop = _teleop(**{'joy.frame': 'tip'})
+    start = _truth(Q0)
+    axes = [0.0] * 8
+    axes[1] = 0.5  # joy.axis_linear.x
+    buttons = [0, 0, 0, 0, 1, 0]
+    q = _run(teleop, chain, Q0, lambda t: [JoyIn(t, t, tuple(axes), tuple(buttons))], 1.0)
+    moved = _truth(q)[:3, 3] - start[:3, 3]
+    angle = np.degrees(np.arccos(moved @ start[:3, 0] / np.linalg.norm(moved)))
+    assert np.linalg.norm(moved) > 0.03 and angle <= 2.0
+
+
+@pytest.mark.parametrize('frame, words', [
+    ('camera', "'camera', which the robot model does not have (frames: base_link"),
+])
+def test_unknown_frame_names_the_known_ones(frame, words):
+    """A frame the model does not have is rejected, naming the frames it has."""
+    chain, teleop = _teleop()
+    teleop.handle(JointStateIn(1.0, tuple(chain.joint_names), tuple(Q0)))
+    why = teleop.handle(TwistIn(1.0, 1.0, frame, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)))
+    assert why is not None and words in why and 'tool0' in why
+
+
+def test_moving_frame_needs_joint_states():
+    """A command in a frame that moves with the joints, before any joint states, is refused."""
+    _chain, teleop = _teleop()
+    why = teleop.handle(PoseIn(1.0, 1.0, 'tool0', (0.03, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)))
+    assert why is not None and 'no joint states yet' in why
+    assert teleop.handle(PoseIn(1.0, 1.0, 'world', (0.3, 0.2, 0.4), (0, 0, 0, 1.0))) is None
