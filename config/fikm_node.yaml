@@ -3,11 +3,13 @@
 fikm_node:
   ros__parameters:
     # Robot: a bundled name (arm_7dof, planar_2dof, planar_4dof, puma560) or a DH .yaml path,
-    # or leave it empty and set robot_description (URDF XML) with base_link and tip_link.
-    robot: arm_7dof
-    robot_description: ''
-    base_link: base_link
-    tip_link: tool0
+    # or leave it empty and set robot_description (URDF XML) with base_link and tip_link,
+    # or leave both empty to take the URDF from robot_description_topic.
+    robot: arm_7dof             # a bundled name or a DH .yaml / .urdf path
+    robot_description: ''       # URDF XML, as robot_state_publisher takes it
+    robot_description_topic: robot_description  # with robot and robot_description empty: the URDF from this topic (std_msgs/String, transient local)
+    base_link: base_link        # the chain's base link (targets are in its frame by default)
+    tip_link: tool0             # the chain's tip link (the end-effector)
     task: ''                    # xy | xyz | pose; empty: the robot's default
     rules_path: ''              # a `fikm rules -o` file; empty: generate at start-up
     # Loop
@@ -41,12 +43,12 @@ fikm_node:
     record_path: ''             # MCAP file or directory to record the run to; empty: off
     # Joystick (sensor_msgs/Joy), like teleop_twist_joy; -1 = not used. Xbox-style layout.
     joy:
-      axis_linear: {x: 1, y: 0, z: 4}
-      axis_angular: {roll: 6, pitch: 7, yaw: 3}
+      axis_linear: {x: 1, y: 0, z: 4}          # the axis index moving along x, y, z (-1: none)
+      axis_angular: {roll: 6, pitch: 7, yaw: 3}  # the axis index turning about x, y, z (-1: none)
       scale_linear: 0.2         # [m/s] at full deflection
-      scale_angular: 0.5        # [rad/s]
-      scale_linear_turbo: 0.6
-      scale_angular_turbo: 1.5
+      scale_angular: 0.5        # [rad/s] at full deflection
+      scale_linear_turbo: 0.6   # [m/s] at full deflection with the turbo button
+      scale_angular_turbo: 1.5  # [rad/s] at full deflection with the turbo button
       enable_button: 4          # deadman (LB): released means hold
       enable_turbo_button: 5    # RB
       frame: base               # base: the stick moves along the base axes | tip: along the tool's own

@@ -1,10 +1,11 @@
 # sim_arm_node parameters: the defaults the node declares, and their documentation.
 sim_arm_node:
   ros__parameters:
-    robot: arm_7dof             # bundled name or DH .yaml path; or robot_description below
+    robot: arm_7dof             # bundled name or DH .yaml path; or robot_description below; both empty: from the topic
     robot_description: ''       # URDF XML
-    base_link: base_link
-    tip_link: tool0
+    robot_description_topic: robot_description  # with robot and robot_description empty: the URDF from this topic (std_msgs/String, transient local)
+    base_link: base_link        # the chain's base link
+    tip_link: tool0             # the chain's tip link
     rate_hz: 100.0              # joint_states rate [Hz]
     initial_positions: []       # [rad | m] per joint; empty: the robot's home
     dynamics: ideal             # ideal (follows the command) | lag (first order)

@@ -39,7 +39,8 @@ class StallDetector:
         entries) starts again: a stall is about a target that stands still.
         """
         goal = [float(v) for v in target]
-        if self._target is None or math.dist(goal, self._target) > TARGET_MOVED:
+        if self._target is None or len(goal) != len(self._target) or \
+                math.dist(goal, self._target) > TARGET_MOVED:
             self._target = goal
             self.reset()
         if self.stalled:

@@ -21,6 +21,7 @@ class State(StrEnum):
     STALE_JOINT_STATES = 'STALE_JOINT_STATES'
     INPUT_REJECTED = 'INPUT_REJECTED'
     PAUSED = 'PAUSED'
+    NO_ROBOT_DESCRIPTION = 'NO_ROBOT_DESCRIPTION'  # waiting for the URDF on its topic
 
     @property
     def stepped(self) -> bool:

@@ -32,3 +32,25 @@ def test_a_moved_target_or_reset_releases():
         d.update(GOAL, 0.3)
     d.reset()
     assert not d.stalled and not d.update(GOAL, 0.3)
+
+
+def test_a_target_that_gains_a_rotation_is_a_new_target():
+    """A position-only target, then one with a rotation (more entries): no error, a new one."""
+    d = StallDetector(cycles=3, progress=1e-4, floor=1e-3)
+    for _ in range(5):
+        d.update(GOAL, 0.3)
+    assert d.stalled
+    assert not d.update(np.concatenate([GOAL, np.eye(3).ravel()]), 0.3)
+
+
+def test_pose_controller_after_warm_up_takes_a_rotation_target():
+    """fikm_node's start: warm_up (a position target), then a pose target with a rotation."""
+    from fikm_ros.controller import Controller, ControllerConfig, Target
+    from fikm_ros.kinematics.fk import Kinematics
+    from fikm_ros.robots import load_robot
+    chain = load_robot('puma560')
+    c = Controller(chain, ControllerConfig(task='pose', stall_cycles=25, max_error=0.1))
+    c.warm_up()
+    pose = Kinematics(chain).fk(chain.home + 0.1)
+    result = c.step(chain.home, Target(pose.position, pose.rotation))
+    assert result.state == 'TRACKING'

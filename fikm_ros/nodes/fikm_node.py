@@ -12,7 +12,7 @@ from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -25,6 +25,7 @@ from std_srvs.srv import SetBool, Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from fikm_ros.errors import FikmError
+from fikm_ros.kinematics.chain import Chain
 from fikm_ros.mapping import rulebases_for
 from fikm_ros.msgs import convert, plain
 from fikm_ros.msgs.convert import OutputContext
@@ -36,8 +37,10 @@ from fikm_ros.msgs.roles import (
     cycle_messages,
     event,
 )
+from fikm_ros.nodes.description import RobotDescription
 from fikm_ros.nodes.diagnostics import Diagnostics
 from fikm_ros.nodes.events import PolledInputs, output_events
+from fikm_ros.nodes.parameters import declare_parameters
 from fikm_ros.nodes.recording import RunRecording
 from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
 from fikm_ros.record.bag import message_type
@@ -64,29 +67,45 @@ class FikmNode(Node):
     """The teleoperation IK node."""
 
     def __init__(self) -> None:
-        """Declare and validate the parameters, build the loop, connect the topics."""
+        """Declare and validate the parameters, then start: now, or when the robot arrives.
+
+        With ``robot`` and ``robot_description`` both empty, the URDF is taken from the
+        ``robot_description_topic`` (as robot_state_publisher publishes it); until then the
+        state is NO_ROBOT_DESCRIPTION and nothing is commanded.
+        """
         super().__init__('fikm_node')
         defaults = default_parameters('fikm_node')
-        dynamic = ParameterDescriptor(dynamic_typing=True)
-        for name, value in defaults.items():
-            self.declare_parameter(name, value, dynamic)
-        self.params = coerce({n: self.get_parameter(n).value for n in defaults}, defaults)
-        self.chain = load_chain(self.params)
-        self.config = teleop_config(self.params, self.chain)
-        method = self.config.controller.method
-        started = time.perf_counter()
-        rulebases = rulebases_for(self.chain, self.chain.task, method, self.params['rules_path'])
-        if rulebases is not None:
-            self.get_logger().info(f'rule bases ready in {time.perf_counter() - started:.2f} s')
-        self.teleop = Teleop(self.chain, self.config, rulebases)
-        self.teleop.controller.warm_up()
+        self.params = coerce(declare_parameters(self, 'fikm_node', defaults), defaults)
+        if not self.params['rate_hz'] > 0:
+            raise FikmError(f'parameter rate_hz = {self.params["rate_hz"]} must be > 0')
         self._sim_time = bool(self.get_parameter('use_sim_time').value)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.rec = RunRecording(self.get_logger())
         self._last_state = ''
         self._last_rejection = 0.0
+        self._quiet = output_events()
+        self.pub_status = self.create_publisher(DiagnosticStatus, '~/status', QOS_DEPTH,
+                                                event_callbacks=self._quiet)
+        self.teleop: Teleop | None = None
+        self.description = RobotDescription(self, self.params, self._start)
+        if self.description.topic is None:
+            self._start(load_chain(self.params))
+        self.timer = self.create_timer(1.0 / self.params['rate_hz'], self._on_timer)
 
-        quiet = output_events()
+    def _start(self, chain: Chain) -> None:
+        """Build the loop for chain and connect everything that depends on it."""
+        self.chain = chain
+        self.config = teleop_config(self.params, self.chain)
+        self._order = command_order(self.params['command_joint_names'], self.chain)
+        method = self.config.controller.method
+        started = time.perf_counter()
+        rulebases = rulebases_for(self.chain, self.chain.task, method, self.params['rules_path'])
+        if rulebases is not None:
+            self.get_logger().info(f'rule bases ready in {time.perf_counter() - started:.2f} s')
+        teleop = Teleop(self.chain, self.config, rulebases)
+        teleop.controller.warm_up()
+        self.teleop = teleop  # the cycle runs from the next timer on
+        quiet = self._quiet
         self.pub_commands = self.create_publisher(JointState, 'joint_commands', QOS_DEPTH,
                                                   event_callbacks=quiet)
         self.pub_array: Publisher | None = None
@@ -96,8 +115,6 @@ class FikmNode(Node):
                 event_callbacks=quiet)
         self.pub_ee = self.create_publisher(PoseStamped, '~/ee_pose', QOS_DEPTH,
                                             event_callbacks=quiet)
-        self.pub_status = self.create_publisher(DiagnosticStatus, '~/status', QOS_DEPTH,
-                                                event_callbacks=quiet)
         self.pub_target = self.create_publisher(PoseStamped, '~/target', QOS_DEPTH,
                                                 event_callbacks=quiet)
         self.pub_trajectory: Publisher | None = None
@@ -109,7 +126,6 @@ class FikmNode(Node):
                                    'target': self.pub_target, 'commands_topic': self.pub_array,
                                    'trajectory': self.pub_trajectory}
         self._enabled = [r for r, p in self.publishers_by_role.items() if p is not None]
-        self._order = command_order(self.params['command_joint_names'], self.chain)
         self._dt_ns = int(round(1e9 / self.config.controller.rate_hz))
         self._input_ns: dict[str, int] = {}  # the receive time of each input role's last
         self.diagnostics = Diagnostics(self.chain.name)
@@ -139,11 +155,17 @@ class FikmNode(Node):
             self.rec.start(self.params['record_path'], run_metadata(
                 self.chain.name, self.params, self.get_fully_qualified_name(), self._topics(),
                 self.chain.task), self._topics())
-        self.timer = self.create_timer(1.0 / self.config.controller.rate_hz, self._on_timer)
         self.get_logger().info(
             f'{self.chain.name}: {self.chain.n} joints {self.chain.joint_names}, task '
             f'{self.chain.task}, mode {self.params["mode"]}, {self.config.controller.rate_hz:g} '
             f'Hz, base frame {self.chain.base_frame!r}')
+
+    @property
+    def loop(self) -> Teleop:
+        """The teleoperation loop (there is one once the robot is known)."""
+        if self.teleop is None:
+            raise FikmError('fikm_node has no robot yet')
+        return self.teleop
 
     def _topics(self) -> dict[str, str]:
         """Return the resolved name of each topic role of the run."""
@@ -169,7 +191,7 @@ class FikmNode(Node):
 
     def _handle(self, event: Event) -> None:
         """Hand an event to the loop; log a rejection (at most once a second)."""
-        why = self.teleop.handle(event)
+        why = self.loop.handle(event)
         if why is not None and time.monotonic() - self._last_rejection > 1.0:
             self._last_rejection = time.monotonic()
             self.get_logger().warning(f'rejected: {why}')
@@ -197,7 +219,7 @@ class FikmNode(Node):
     def _on_pause(self, request: SetBool.Request, response: SetBool.Response) -> Any:
         ns = self._now_ns()
         self.rec.record('pause', Bool(data=bool(request.data)), ns)
-        self.teleop.handle(PauseIn(ns * 1e-9, bool(request.data)))
+        self.loop.handle(PauseIn(ns * 1e-9, bool(request.data)))
         response.success = True
         response.message = 'paused: holding' if request.data else 'resumed'
         self.get_logger().info(response.message)
@@ -206,7 +228,7 @@ class FikmNode(Node):
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Any:
         ns = self._now_ns()
         self.rec.record('reset', Empty(), ns)
-        self.teleop.handle(ResetIn(ns * 1e-9))
+        self.loop.handle(ResetIn(ns * 1e-9))
         response.success = True
         response.message = 'target set to the current pose; filters and gain history cleared'
         self.get_logger().info(response.message)
@@ -222,10 +244,17 @@ class FikmNode(Node):
     # -- the cycle -------------------------------------------------------------------------
 
     def _on_timer(self) -> None:
+        if self.teleop is None:  # waiting for the robot
+            ns = self._now_ns()
+            out = self.description.waiting(ns)
+            self.pub_status.publish(convert.status(out, self.get_fully_qualified_name(), '',
+                                                   0.0, {'recording': self.rec.recording}))
+            self._log_state(out)
+            return
         self._take_inputs()
         ns = self._now_ns()
         started = time.perf_counter()
-        out = self.teleop.cycle(ns * 1e-9)
+        out = self.loop.cycle(ns * 1e-9)
         cycle_us = (time.perf_counter() - started) * 1e6
         self._publish(out, ns, cycle_us)
         self.diagnostics.cycle(out, ns, cycle_us)
@@ -258,6 +287,10 @@ class FikmNode(Node):
                                     cycle_us, {'recording': self.rec.recording})
             self.pub_status.publish(status)
             self.rec.record('status', status, ns)
+        self._log_state(out)
+
+    def _log_state(self, out: CycleOutput) -> None:
+        """Log a change of state, with why."""
         if out.state != self._last_state:
             if out.level == 0:
                 self.get_logger().info(f'{out.state}: {out.detail}')

@@ -5,15 +5,17 @@ from typing import Any
 
 from geometry_msgs.msg import Point, PoseStamped
 import numpy as np
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
 from fikm_ros.errors import FikmError
+from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Kinematics
 from fikm_ros.msgs import convert
+from fikm_ros.nodes.description import RobotDescription
 from fikm_ros.nodes.events import input_events, output_events
+from fikm_ros.nodes.parameters import declare_parameters
 from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
 from fikm_ros.sim.arm import SimArm
 from fikm_ros.teleop.params import coerce, default_parameters, load_chain
@@ -23,23 +25,30 @@ class SimArmNode(Node):
     """Joint states at rate_hz from a :class:`SimArm`; markers of the arm and the target."""
 
     def __init__(self) -> None:
-        """Declare the parameters, build the arm, connect the topics."""
+        """Declare the parameters, then build the arm: now, or when the robot arrives."""
         super().__init__('sim_arm_node')
         defaults = default_parameters('sim_arm_node')
-        for name, value in defaults.items():
-            self.declare_parameter(name, value, ParameterDescriptor(dynamic_typing=True))
-        p = coerce({n: self.get_parameter(n).value for n in defaults}, defaults)
+        p = coerce(declare_parameters(self, 'sim_arm_node', defaults), defaults)
         p['task'] = ''
-        self.chain = load_chain(p)
-        q0 = np.array(p['initial_positions']) if p['initial_positions'] else self.chain.home
         if not p['rate_hz'] > 0:
             raise FikmError(f'rate_hz = {p["rate_hz"]} must be > 0')
-        self.arm = SimArm(self.chain, q0, p['dynamics'], p['tau_s'], p['latency_s'])
-        self.kinematics = Kinematics(self.chain)
-        self.kinematics.frames(q0)  # load the compiled chain pass now, not in the first tick
+        self.p = p
         self.dt = 1.0 / p['rate_hz']
         self.target: PoseStamped | None = None
         self._last_tick: float | None = None
+        self.arm: SimArm | None = None
+        self.description = RobotDescription(self, {**p, 'task': ''}, self._start)
+        if self.description.topic is None:
+            self._start(load_chain(p))
+
+    def _start(self, chain: Chain) -> None:
+        """Build the arm of chain and connect the topics."""
+        p = self.p
+        self.chain = chain
+        q0 = np.array(p['initial_positions']) if p['initial_positions'] else self.chain.home
+        arm = SimArm(self.chain, q0, p['dynamics'], p['tau_s'], p['latency_s'])
+        self.kinematics = Kinematics(self.chain)
+        self.kinematics.frames(q0)  # load the compiled chain pass now, not in the first tick
         quiet = output_events()  # see fikm_ros.nodes.events
         self.pub_states = self.create_publisher(JointState, 'joint_states', 10,
                                                 event_callbacks=quiet)
@@ -50,9 +59,10 @@ class SimArmNode(Node):
                                  event_callbacks=input_events(self, 'joint_commands'))
         self.create_subscription(PoseStamped, 'target_pose', self._on_target, 10,
                                  event_callbacks=input_events(self, 'target_pose'))
+        self.arm = arm
         self.create_timer(self.dt, self._on_timer)
         lag = f' tau {p["tau_s"]:g} s' if p['dynamics'] == 'lag' else ''
-        self.get_logger().info(f'{self.chain.name} at {[round(float(v), 4) for v in self.arm.q]}, '
+        self.get_logger().info(f'{self.chain.name} at {[round(float(v), 4) for v in arm.q]}, '
                                f'{p["dynamics"]}{lag}, latency {p["latency_s"]:g} s, '
                                f'{p["rate_hz"]:g} Hz')
 
@@ -61,6 +71,8 @@ class SimArmNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _on_command(self, msg: JointState) -> None:
+        if self.arm is None:
+            return
         try:
             self.arm.command(self._now(), list(msg.name), list(msg.position))
         except FikmError as exc:
@@ -70,6 +82,8 @@ class SimArmNode(Node):
         self.target = msg
 
     def _on_timer(self) -> None:
+        if self.arm is None:
+            return
         now = time.monotonic()
         if self._last_tick is not None and now - self._last_tick > 10 * self.dt:
             self.get_logger().warning(f'timer late: {(now - self._last_tick) * 1e3:.0f} ms '
