@@ -123,6 +123,7 @@ def test_robot_from_robot_description_topic():
     finally:
         monitor.destroy_node()
         rclpy.try_shutdown()
+    print(f'start-up from /robot_description: {startup:.3f} s')
     assert startup <= 2.0 + 0.5, startup  # 0.5 s: the monitor's own discovery and spin
     assert rate.type == ParameterType.PARAMETER_DOUBLE and rate.read_only
     assert 'control rate' in rate.description and rate.floating_point_range[0].from_value > 0

@@ -1,5 +1,6 @@
 """Commands in the robot model's frames: the tool, a link, a world above the base (frames.py)."""
 from pathlib import Path
+import sysconfig
 
 import numpy as np
 import pytest
@@ -14,22 +15,36 @@ from fikm_ros.teleop.params import default_parameters, teleop_config
 from fikm_ros.teleop.session import Teleop
 
 URDF = Path(__file__).parent / 'data' / 'ur_style_arm.urdf'
+#: Manufacturer URDFs of example-robot-data (a test dependency; package:// meshes).
+ROBOTS = Path(sysconfig.get_paths()['purelib']) / 'cmeel.prefix' / 'share' / \
+    'example-robot-data' / 'robots'
+ARMS = {  # file, base, tip, a start away from singularities
+    'ur_style': (URDF, 'base_link', 'tool0', [0.2, -1.2, 1.4, -1.6, -1.5, 0.3]),
+    'ur5': (ROBOTS / 'ur_description/urdf/ur5_robot.urdf', 'base_link', 'tool0',
+            [0.2, -1.2, 1.4, -1.6, -1.5, 0.3]),
+    'panda': (ROBOTS / 'panda_description/urdf/panda.urdf', 'panda_link0', 'panda_hand',
+              [0.0, -0.6, 0.0, -2.2, 0.0, 1.6, 0.8]),
+}
 DT = 0.02
+TOOL = {'ur_style': 'tool0', 'ur5': 'tool0', 'panda': 'panda_hand'}
 
 
-def _truth(q):
-    """Return the tool0 pose (4, 4) in base_link by yourdfpy's own FK of the same file."""
-    robot = yourdfpy.URDF.load(str(URDF), build_scene_graph=True, load_meshes=False)
-    chain = load_urdf(URDF, 'base_link', 'tool0')
+def _truth(q, arm='ur_style'):
+    """Return the tip's pose (4, 4) in the base by yourdfpy's own FK of the same file."""
+    path, base, tip, _ = ARMS[arm]
+    robot = yourdfpy.URDF.load(str(path), build_scene_graph=True, load_meshes=False)
+    chain = load_urdf(path, base, tip)
     robot.update_cfg(dict(zip(chain.joint_names, q)))
-    return robot.get_transform('tool0', 'base_link')
+    return robot.get_transform(tip, base)
 
 
-def _teleop(**params):
+def _teleop(arm='ur_style', **params):
+    """fikm_node's loop on an arm's URDF (task pose) at its defaults, with feed-forward."""
+    path, base, tip, _ = ARMS[arm]
     params = {'feedforward': True, **params}
-    """fikm_node's loop on the UR-style URDF (task pose) at its defaults."""
-    chain = load_urdf(URDF, 'base_link', 'tool0')
-    p = {**default_parameters('fikm_node'), 'robot': str(URDF), **params}
+    chain = load_urdf(path, base, tip)
+    p = {**default_parameters('fikm_node'), 'robot': str(path), 'base_link': base,
+         'tip_link': tip, **params}
     return chain, Teleop(chain, teleop_config(p, chain))
 
 
@@ -48,6 +63,22 @@ def _run(teleop, chain, q, events, seconds):
 
 
 Q0 = np.array([0.2, -1.2, 1.4, -1.6, -1.5, 0.3])
+
+
+@pytest.mark.parametrize('arm', sorted(ARMS))
+def test_every_frame_matches_an_independent_fk(arm):
+    """Every frame of a manufacturer URDF is where yourdfpy's own FK of the file puts it."""
+    path, base, tip, q0 = ARMS[arm]
+    chain = load_urdf(path, base, tip)
+    robot = yourdfpy.URDF.load(str(path), build_scene_graph=True, load_meshes=False)
+    robot.update_cfg(dict(zip(chain.joint_names, q0)))
+    frames = Frames(chain)
+    assert len(frames.names) > chain.n
+    for name in frames.names:
+        pose = frames.pose(name, np.array(q0))
+        truth = robot.get_transform(name, base)
+        np.testing.assert_allclose(pose.position, truth[:3, 3], atol=1e-9, err_msg=name)
+        np.testing.assert_allclose(pose.rotation, truth[:3, :3], atol=1e-9, err_msg=name)
 
 
 def test_frames_of_the_model_match_an_independent_fk():
@@ -72,13 +103,15 @@ def test_dh_robots_name_their_link_frames():
                                frames.pose('tool0', chain.home).position)  # no tool offset
 
 
-def test_tool_frame_linear_jog_keeps_direction_and_orientation():
+@pytest.mark.parametrize('arm', sorted(ARMS))
+def test_tool_frame_linear_jog_keeps_direction_and_orientation(arm):
     """A twist along the tool's x moves the tip along it within 2°, orientation within 0.05."""
-    chain, teleop = _teleop()
-    start = _truth(Q0)
-    twist = lambda t: [TwistIn(t, t, 'tool0', (0.05, 0.0, 0.0), (0.0, 0.0, 0.0))]  # noqa: E731
-    q = _run(teleop, chain, Q0, twist, 1.5)
-    end = _truth(q)
+    chain, teleop = _teleop(arm)
+    q0 = np.array(ARMS[arm][3])
+    start = _truth(q0, arm)
+    twist = lambda t: [TwistIn(t, t, TOOL[arm], (0.05, 0.0, 0.0), (0.0, 0.0, 0.0))]  # noqa: E731
+    q = _run(teleop, chain, q0, twist, 1.5)
+    end = _truth(q, arm)
     moved = end[:3, 3] - start[:3, 3]
     along = start[:3, 0]  # the tool's x axis at the start, in the base frame
     angle = np.degrees(np.arccos(moved @ along / np.linalg.norm(moved)))
@@ -86,27 +119,31 @@ def test_tool_frame_linear_jog_keeps_direction_and_orientation():
     assert np.linalg.norm(rotation_vector(end[:3, :3] @ start[:3, :3].T)) <= 0.05
 
 
-def test_tool_frame_rotation_turns_about_the_tip():
+@pytest.mark.parametrize('arm', sorted(ARMS))
+def test_tool_frame_rotation_turns_about_the_tip(arm):
     """A twist about the tool's z turns the tip about its own origin: it moves <= 5 mm."""
-    chain, teleop = _teleop()
-    start = _truth(Q0)
-    twist = lambda t: [TwistIn(t, t, 'tool0', (0.0, 0.0, 0.0), (0.0, 0.0, 0.3))]  # noqa: E731
-    q = _run(teleop, chain, Q0, twist, 1.5)
-    end = _truth(q)
+    chain, teleop = _teleop(arm)
+    q0 = np.array(ARMS[arm][3])
+    start = _truth(q0, arm)
+    twist = lambda t: [TwistIn(t, t, TOOL[arm], (0.0, 0.0, 0.0), (0.0, 0.0, 0.3))]  # noqa: E731
+    q = _run(teleop, chain, q0, twist, 1.5)
+    end = _truth(q, arm)
     turned = rotation_vector(end[:3, :3] @ start[:3, :3].T)
     assert np.linalg.norm(turned) > 0.2 and abs(turned @ start[:3, 2]) > 0.9 * \
         np.linalg.norm(turned)  # about the tool's z
     assert np.linalg.norm(end[:3, 3] - start[:3, 3]) <= 0.005
 
 
-def test_pose_in_the_tool_frame_is_held_in_the_base():
+@pytest.mark.parametrize('arm', sorted(ARMS))
+def test_pose_in_the_tool_frame_is_held_in_the_base(arm):
     """A pose 3 cm along the tool's x, given once in the tool frame, is reached, held fixed."""
-    chain, teleop = _teleop()
-    start = _truth(Q0)
+    chain, teleop = _teleop(arm)
+    q = np.array(ARMS[arm][3])
+    start = _truth(q, arm)
     goal = start[:3, 3] + 0.03 * start[:3, 0]  # by the independent FK
-    names, q = tuple(chain.joint_names), Q0.copy()
+    names = tuple(chain.joint_names)
     teleop.handle(JointStateIn(1.0, names, tuple(q)))
-    assert teleop.handle(PoseIn(1.0, 1.0, 'tool0', (0.03, 0.0, 0.0), (0, 0, 0, 1.0))) is None
+    assert teleop.handle(PoseIn(1.0, 1.0, TOOL[arm], (0.03, 0.0, 0.0), (0, 0, 0, 1.0))) is None
     for k in range(150):  # then the same target kept fresh, in the base frame, for 3 s
         t = 1.0 + k * DT
         teleop.handle(JointStateIn(t, names, tuple(q)))
@@ -115,7 +152,7 @@ def test_pose_in_the_tool_frame_is_held_in_the_base():
         np.testing.assert_allclose(out.target.rotation, start[:3, :3], atol=1e-9)
         q = out.command
         teleop.handle(PoseIn(t, t, '', tuple(goal), tuple(matrix_to_quat(start[:3, :3]))))
-    assert np.linalg.norm(_truth(q)[:3, 3] - goal) < 1e-3
+    assert np.linalg.norm(_truth(q, arm)[:3, 3] - goal) < 1e-3
 
 
 def test_joystick_in_the_tool_frame():
