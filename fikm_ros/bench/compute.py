@@ -134,3 +134,27 @@ def bench_pinocchio(robot: str, n: int) -> dict[str, Any] | None:
     median, p99 = time_calls(step, n)
     return {'robot': robot, 'method': 'pinocchio+dls', 'step_median_us': median,
             'step_p99_us': p99}
+
+
+def bench_frames(n: int) -> dict[str, Any]:
+    """Time taking a pose target given in the base frame and in a moving frame (arm_7dof).
+
+    What a command frame adds: the frame's pose at the measured joints, per message.
+    """
+    from fikm_ros.teleop.inputs import JointStateIn, PoseIn
+    from fikm_ros.teleop.params import default_parameters, teleop_config
+    from fikm_ros.teleop.session import Teleop
+    chain = load_robot('arm_7dof')
+    teleop = Teleop(chain, teleop_config({**default_parameters('fikm_node')}, chain))
+    teleop.handle(JointStateIn(1.0, tuple(chain.joint_names), tuple(chain.home + 0.1)))
+    quat = (0.0, 0.0, 0.0, 1.0)
+    calls: dict[str, Callable[[int], Any]] = {frame or 'base': partial(_take, teleop, PoseIn(1.0, 1.0, frame, (0.3, -0.4, 0.5),
+                                                             quat))
+             for frame in ('', 'link7')}
+    times = time_interleaved(calls, n)
+    return {'base_median_us': times['base'][0], 'moving_median_us': times['link7'][0]}
+
+
+def _take(teleop: Any, event: Any, _k: int) -> Any:
+    """Hand the loop one event."""
+    return teleop.handle(event)

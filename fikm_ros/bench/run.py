@@ -5,7 +5,7 @@ import sys
 import time
 from typing import Any
 
-from fikm_ros.bench.compute import LAG_METHOD, ROBOTS, bench_pinocchio, bench_robot
+from fikm_ros.bench.compute import LAG_METHOD, ROBOTS, bench_frames, bench_pinocchio, bench_robot
 from fikm_ros.bench.opcount import table_rows
 from fikm_ros.paths import share_dir
 
@@ -67,6 +67,7 @@ def run_bench(quick: bool, live: bool = True) -> dict[str, Any]:
         ref = bench_pinocchio(robot, n)
         if ref is not None:
             out['pinocchio'].append(ref)
+    out['frames'] = bench_frames(n)
     out['operations'] = table_rows()
     say('rule generation ...')
     out['rules'] = bench_rules()
@@ -99,6 +100,8 @@ def targets(out: dict[str, Any]) -> list[dict[str, Any]]:
         ('arm_7dof step: lag loop - paper loop [µs]',
          _row(out, 'arm_7dof', LAG_METHOD)['step_median_us'] - fikm['step_median_us'], '<=',
          3.0),
+        ('a pose in a moving frame - in the base [µs]',
+         out['frames']['moving_median_us'] - out['frames']['base_median_us'], '<=', 2.0),
         ('replay [cycles/s]', out['replay']['cycles_per_s'], '>=', 20000.0),
         ('slowest rule generation [s]', max(r['seconds'] for r in out['rules']), '<=', 1.0),
     ]

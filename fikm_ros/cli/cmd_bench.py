@@ -40,6 +40,9 @@ def render(out: dict[str, Any]) -> str:
                     for r in out['compute']] +
                    [[p['robot'], '', p['method'], f1(p['step_median_us']),
                      f1(p['step_p99_us']), '', ''] for p in out['pinocchio']]),
+             f'\nA pose target taken [µs, median]: in the base frame '
+             f'{out["frames"]["base_median_us"]:.1f}, in a moving frame (link7) '
+             f'{out["frames"]["moving_median_us"]:.1f}',
              '\nOperations per cycle (Table IV; ours: a hand count of the code, opcount.py):',
              table(['robot', 'method', 'mul/div', 'add/sub', 'sin/cos', 'inverse', 'sqrt',
                     'UCP'],

@@ -103,10 +103,11 @@ class Teleop:
                              f'have (frames: {", ".join(self.frames.names)})')
         if not self.frames.moving(frame):
             return self.frames.pose(frame)
-        if any(n not in self._joints for n in self.chain.joint_names):
+        try:
+            q = np.array([self._joints[n][0] for n in self.chain.joint_names])
+        except KeyError:
             raise InputError(f'{what} is in frame {frame!r}, which moves with the joints: '
-                             'no joint states yet')
-        q = np.array([self._joints[n][0] for n in self.chain.joint_names])
+                             'no joint states yet') from None
         return self.frames.pose(frame, q)
 
     def _on_pose(self, event: PoseIn) -> None:
