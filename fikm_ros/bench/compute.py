@@ -148,9 +148,10 @@ def bench_frames(n: int) -> dict[str, Any]:
     teleop = Teleop(chain, teleop_config({**default_parameters('fikm_node')}, chain))
     teleop.handle(JointStateIn(1.0, tuple(chain.joint_names), tuple(chain.home + 0.1)))
     quat = (0.0, 0.0, 0.0, 1.0)
-    calls: dict[str, Callable[[int], Any]] = {frame or 'base': partial(_take, teleop, PoseIn(1.0, 1.0, frame, (0.3, -0.4, 0.5),
-                                                             quat))
-             for frame in ('', 'link7')}
+    target = (0.3, -0.4, 0.5)
+    calls: dict[str, Callable[[int], Any]] = {
+        frame or 'base': partial(_take, teleop, PoseIn(1.0, 1.0, frame, target, quat))
+        for frame in ('', 'link7')}
     times = time_interleaved(calls, n)
     return {'base_median_us': times['base'][0], 'moving_median_us': times['link7'][0]}
 
