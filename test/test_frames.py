@@ -24,7 +24,10 @@ ARMS = {  # file, base, tip, a start away from singularities
             [0.2, -1.2, 1.4, -1.6, -1.5, 0.3]),
     'panda': (ROBOTS / 'panda_description/urdf/panda.urdf', 'panda_link0', 'panda_hand',
               [0.0, -0.6, 0.0, -2.2, 0.0, 1.6, 0.8]),
+    'pendulum': (ROBOTS / 'double_pendulum_description/urdf/double_pendulum_continuous.urdf',
+                 'base_link', 'link2', [0.3, 0.5]),  # continuous joints
 }
+JOGGED = ('panda', 'ur5', 'ur_style')  # the arms with six or more joints
 DT = 0.02
 TOOL = {'ur_style': 'tool0', 'ur5': 'tool0', 'panda': 'panda_hand'}
 
@@ -74,6 +77,8 @@ def test_every_frame_matches_an_independent_fk(arm):
     robot.update_cfg(dict(zip(chain.joint_names, q0)))
     frames = Frames(chain)
     assert len(frames.names) > chain.n
+    if arm == 'pendulum':
+        assert np.all(np.isinf(chain.lower)) and np.all(np.isinf(chain.upper))
     for name in frames.names:
         pose = frames.pose(name, np.array(q0))
         truth = robot.get_transform(name, base)
@@ -103,7 +108,7 @@ def test_dh_robots_name_their_link_frames():
                                frames.pose('tool0', chain.home).position)  # no tool offset
 
 
-@pytest.mark.parametrize('arm', sorted(ARMS))
+@pytest.mark.parametrize('arm', JOGGED)
 def test_tool_frame_linear_jog_keeps_direction_and_orientation(arm):
     """A twist along the tool's x moves the tip along it within 2°, orientation within 0.05."""
     chain, teleop = _teleop(arm)
@@ -119,7 +124,7 @@ def test_tool_frame_linear_jog_keeps_direction_and_orientation(arm):
     assert np.linalg.norm(rotation_vector(end[:3, :3] @ start[:3, :3].T)) <= 0.05
 
 
-@pytest.mark.parametrize('arm', sorted(ARMS))
+@pytest.mark.parametrize('arm', JOGGED)
 def test_tool_frame_rotation_turns_about_the_tip(arm):
     """A twist about the tool's z turns the tip about its own origin: it moves <= 5 mm."""
     chain, teleop = _teleop(arm)
@@ -134,7 +139,7 @@ def test_tool_frame_rotation_turns_about_the_tip(arm):
     assert np.linalg.norm(end[:3, 3] - start[:3, 3]) <= 0.005
 
 
-@pytest.mark.parametrize('arm', sorted(ARMS))
+@pytest.mark.parametrize('arm', JOGGED)
 def test_pose_in_the_tool_frame_is_held_in_the_base(arm):
     """A pose 3 cm along the tool's x, given once in the tool frame, is reached, held fixed."""
     chain, teleop = _teleop(arm)
