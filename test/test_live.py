@@ -59,14 +59,14 @@ def test_pose_target_reached_within_2_s(live):
 
 
 def test_target_in_another_frame_is_rejected(live):
-    """A target in a frame other than the base frame is rejected, naming both frames."""
+    """A target in a frame the model does not have is rejected, naming the ones it has."""
     m = live.monitor
     pub = m.publisher(PoseStamped, 'target_pose')
     m.clear()
     stream(m, pub, lambda: pose_msg(m, REACHABLE + 0.1, frame='world'), 0.5)
     rejected = [s for s in m.status if s[1] == 'INPUT_REJECTED']
     assert rejected and "'world'" in rejected[-1][2]['detail']
-    assert "'base_link'" in rejected[-1][2]['detail']
+    assert 'frames: base_link, link1' in rejected[-1][2]['detail']
     assert np.linalg.norm(ee_now(m) - REACHABLE) < 2e-3  # the arm did not go there
 
 
