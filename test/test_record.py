@@ -104,13 +104,15 @@ def test_report_writes_a_plot(sim_bag, tmp_path):
 
 
 def test_truncated_and_foreign_files(sim_bag, tmp_path, capsys):
-    """A truncated or foreign file is a clear error; recover saves what was written."""
+    """A truncated file is read by info (saying so), refused by replay; a foreign one refused."""
     data = sim_bag.read_bytes()
     cut = tmp_path / 'cut.mcap'
     cut.write_bytes(data[:len(data) * 2 // 3])
     foreign = tmp_path / 'notes.mcap'
     foreign.write_text('not a bag')
-    for args in (['bag', 'info', str(cut)], ['replay', str(cut)],
+    assert main(['bag', 'info', str(cut)]) == 0
+    assert 'incomplete: the file is cut after' in capsys.readouterr().out
+    for args in (['replay', str(cut)],
                  ['compare', str(cut), str(sim_bag)], ['bag', 'info', str(foreign)],
                  ['replay', str(foreign)], ['bag', 'recover', str(foreign), 'x.mcap'],
                  ['bag', 'info', str(tmp_path / 'missing.mcap')]):
@@ -172,3 +174,27 @@ def test_read_messages_filters_by_topic_and_time():
     window = list(read_messages(bag, ['/joint_states'], start, end))
     assert [m.log_time for m in window] == [m.log_time for m in states[5:10]]
     assert list(window[0].message.position) == list(states[5].message.position)
+
+
+def test_a_bag_cut_anywhere_is_read_and_recovered(tmp_path, capsys):
+    """Any prefix of a bag: info and recover never raise, and recover keeps a growing prefix."""
+    data = (BAGS / 'planar2_step.mcap').read_bytes()
+    full = read_bag(BAGS / 'planar2_step.mcap').messages
+    cut, out = tmp_path / 'cut.mcap', tmp_path / 'out.mcap'
+    kept_before = 0
+    for n in [*range(0, len(data), 31), len(data) - 1, len(data)]:
+        cut.write_bytes(data[:n])
+        code = main(['bag', 'info', str(cut)])
+        assert code in (0, 2), n  # 2: not an MCAP file yet (a cut inside the magic)
+        if code == 2:
+            assert 'not an MCAP file' in capsys.readouterr().err
+            continue
+        printed = capsys.readouterr().out
+        assert ('incomplete' in printed) == (n < len(data)), n
+        assert main(['bag', 'recover', str(cut), str(out)]) == 0
+        capsys.readouterr()
+        kept = read_bag(out).messages
+        assert [m.data for m in kept] == [m.data for m in full[:len(kept)]], n  # a prefix
+        assert len(kept) >= kept_before, n
+        kept_before = len(kept)
+    assert kept_before == len(full)

@@ -64,7 +64,8 @@ def run_info(args: argparse.Namespace) -> int:
     """Print what a bag holds."""
     from fikm_ros.record.bag import read_bag
     from fikm_ros.record.info import bag_info
-    info = bag_info(read_bag(args.file))
+    bag = read_bag(args.file, strict=False)  # a cut file: what is there, and that it is cut
+    info = bag_info(bag)
     if args.json:
         print(dumps(info))
         return 0
@@ -76,6 +77,9 @@ def run_info(args: argparse.Namespace) -> int:
         print(f'\nmetadata {name}:')
         for key, value in data.items():
             print(f'  {key}: {value if len(value) < 200 else value[:200] + " ..."}')
+    if not bag.complete:
+        print(f'\nincomplete: the file is cut after {info["messages"]} messages '
+              f'({bag.problem or "no footer"}); fikm bag recover writes a finished copy')
     return 0
 
 

@@ -2,6 +2,7 @@
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 import importlib
+import struct
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -14,6 +15,9 @@ from fikm_ros.msgs import plain
 from fikm_ros.record.recorder import METADATA_NAME
 
 MAGIC = b'\x89MCAP0\r\n'
+#: What reading a file cut anywhere (a kill, a full disk, a power cut) can raise: mcap's
+#: stream reader unpacks a record's fields without checking that they are all there.
+CUT = (McapError, ValueError, EOFError, OSError, struct.error, KeyError, IndexError)
 
 
 class BagError(FikmError):
@@ -77,8 +81,12 @@ def read_bag(path: str | Path, strict: bool = True) -> Bag:
         try:
             for record in _records(stream):
                 _take(bag, record)
-        except (McapError, ValueError, EOFError, OSError) as exc:
+        except CUT as exc:
             bag.problem = f'{type(exc).__name__}: {exc}' if str(exc) else type(exc).__name__
+        if bag.complete:  # the footer was read: the closing magic must follow it
+            stream.seek(-len(MAGIC), 2)
+            if stream.read(len(MAGIC)) != MAGIC:
+                bag.complete, bag.problem = False, 'no MCAP magic at the end'
     if strict and not bag.complete:
         why = bag.problem or 'no footer'
         raise BagError(f'{path}: truncated or corrupt after {len(bag.messages)} messages '
@@ -188,6 +196,6 @@ def read_messages(path: str | Path, topics: Iterable[str] | None = None,
                 raw = Raw(channel.topic, schema, record.log_time, record.sequence,
                           bytes(record.data))
                 yield Decoded(raw.topic, schema, raw.log_time, decode_plain(raw))
-        except (McapError, ValueError, EOFError, OSError) as exc:
+        except CUT as exc:
             raise BagError(f'{path}: truncated or corrupt ({type(exc).__name__}: {exc}); '
                            'fikm bag recover can save what was written') from None
