@@ -2,8 +2,8 @@
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 import importlib
-import struct
 from pathlib import Path
+import struct
 from typing import Any, NamedTuple
 
 from mcap.exceptions import McapError
