@@ -78,3 +78,16 @@ def test_node_broken_robot_description():
     """A robot_description without joint limits is named."""
     code, out = node_fails(f'robot_description:={NO_LIMITS}')
     assert code == 1 and 'robot_description' in out and 'no <limit' in out
+
+
+@pytest.mark.parametrize('exe', ['fikm_node', 'sim_arm_node', 'target_player'])
+@pytest.mark.parametrize('bad, words', [(['-p', 'robot:='], "'-p robot:='"),
+                                        (['-p'], 'trailing -p flag')])
+def test_unparsable_ros_arguments_are_one_line(exe, bad, words):
+    """ROS arguments rcl cannot parse: one line naming them, exit 1, no traceback."""
+    proc = subprocess.run([executable(exe), '--ros-args', *bad], env=private_env(DOMAIN_ID),
+                          capture_output=True, text=True, timeout=60)
+    out = proc.stderr + proc.stdout
+    assert proc.returncode == 1 and 'Traceback' not in out, out
+    lines = [line for line in out.splitlines() if line.strip()]
+    assert len(lines) == 1 and 'bad ROS arguments' in lines[0] and words in lines[0], out

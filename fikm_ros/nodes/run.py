@@ -1,8 +1,10 @@
 """``main()`` the Jazzy way, shared by the executables: --help, spin, clean shutdown."""
 from collections.abc import Callable
 import os
+import re
 import signal
 import sys
+import tempfile
 from typing import Any
 
 import rclpy
@@ -16,7 +18,11 @@ from fikm_ros.errors import FikmError
 
 def wants_help(argv: list[str]) -> bool:
     """Return whether the non-ROS arguments ask for --help."""
-    return any(a in ('-h', '--help') for a in remove_ros_args(argv)[1:])
+    try:
+        args = remove_ros_args(argv)[1:]
+    except RuntimeError:  # rcl cannot parse them: rclpy.init will say why (init_ros)
+        args = argv[1:argv.index('--ros-args')] if '--ros-args' in argv else argv[1:]
+    return any(a in ('-h', '--help') for a in args)
 
 
 def parameter_help(name: str, summary: str, defaults: dict[str, Any]) -> str:
@@ -76,6 +82,38 @@ def stop_handler(signum: int, frame: object) -> None:
     StopFlag.requested = True
 
 
+def init_ros(argv: list[str], **options: Any) -> None:
+    """rclpy.init(argv); a ROS argument rcl cannot parse is one FikmError naming it.
+
+    rcl also logs such an error on stderr itself, before rclpy raises: that output is held
+    back while rcl starts, and passed on only when it started.
+    """
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as held:
+        sys.stderr.flush()
+        os.dup2(held.fileno(), 2)
+        try:
+            rclpy.init(args=argv, **options)
+            failed = None
+        except RuntimeError as exc:  # rclpy's RCLError
+            failed = exc
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+        if failed is not None:
+            raise FikmError(f'bad ROS arguments: {rcl_reason(failed)}') from None
+        held.seek(0)
+        sys.stderr.buffer.write(held.read())
+        sys.stderr.flush()
+
+
+def rcl_reason(exc: BaseException) -> str:
+    """Return what rcl said was wrong, without its source location."""
+    text = str(exc).replace('failed to initialize rcl: ', '')
+    text = text.replace('Failed to parse ROS arguments: ', '')
+    return re.split(r'\. Error: |, at /', text)[0].strip()
+
+
 def context_lock(context: Any) -> Any:
     """Return the lock an rclpy Context holds inside ``ok()`` (its private ``_lock``).
 
@@ -94,8 +132,12 @@ def spin_node(name: str, factory: Callable[[], Node], argv: list[str] | None = N
     point of a callback, that could stop the recorder half way through a write (a message
     counted in the file's statistics but not in its index, seen once in about twenty runs).
     """
-    rclpy.init(args=argv if argv is not None else sys.argv,
-               signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        init_ros(argv if argv is not None else sys.argv,
+                 signal_handler_options=SignalHandlerOptions.NO)
+    except FikmError as exc:
+        print(f'{name}: error: {exc}', file=sys.stderr)
+        return 1
     StopFlag.requested = False
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, stop_handler)

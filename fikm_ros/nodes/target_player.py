@@ -18,6 +18,7 @@ from sensor_msgs.msg import Joy
 from fikm_ros.errors import FikmError
 from fikm_ros.kinematics.fk import Kinematics
 from fikm_ros.msgs import convert
+from fikm_ros.nodes.run import init_ros, rcl_reason
 from fikm_ros.sim.scenario import scenario_names
 from fikm_ros.sim.simulate import prepare
 from fikm_ros.teleop.joy import JoyConfig, twist_to_joy
@@ -117,8 +118,15 @@ class TargetPlayer(Node):
 def main(argv: list[str] | None = None) -> int:
     """Run target_player until the scenario has played."""
     argv = sys.argv if argv is None else argv
-    args = build_parser().parse_args(remove_ros_args(argv)[1:])
-    rclpy.init(args=argv)
+    try:
+        args = build_parser().parse_args(remove_ros_args(argv)[1:])
+        init_ros(argv)
+    except RuntimeError as exc:  # rcl could not parse the ROS arguments
+        print(f'target_player: error: bad ROS arguments: {rcl_reason(exc)}', file=sys.stderr)
+        return 1
+    except FikmError as exc:
+        print(f'target_player: error: {exc}', file=sys.stderr)
+        return 1
     node = None
     code = 0
     try:
