@@ -17,7 +17,7 @@ from fikm_ros.kinematics.fk import Kinematics, Pose, task_error, task_rows
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.limits import limit_step
 from fikm_ros.loop import LOOPS, MEASURED, CommandState, max_lead
-from fikm_ros.mapping import METHODS, ZERO, make_mapping, method_spec
+from fikm_ros.mapping import REGISTRY, ZERO, make_mapping, method_spec
 from fikm_ros.stages import (
     cap_error,
     fikm_cycle,
@@ -96,8 +96,8 @@ class ControllerConfig:
     def validate(self) -> None:
         """Raise ConfigError naming the first bad value."""
         task_rows(self.task)
-        if self.method not in METHODS:
-            raise ConfigError(f'method {self.method!r}: use one of {list(METHODS)}')
+        if self.method not in REGISTRY:
+            raise ConfigError(f'method {self.method!r}: use one of {list(REGISTRY)}')
         require_positive(self, ('rate_hz', 'converged_tolerance', 'damping'))
         if self.max_error is not None:
             require_positive(self, ('max_error',))

@@ -22,6 +22,7 @@ class State(StrEnum):
     INPUT_REJECTED = 'INPUT_REJECTED'
     PAUSED = 'PAUSED'
     NO_ROBOT_DESCRIPTION = 'NO_ROBOT_DESCRIPTION'  # waiting for the URDF on its topic
+    ERROR = 'ERROR'  # the cycle failed: nothing commanded, the next cycle tries again
 
     @property
     def stepped(self) -> bool:

@@ -130,3 +130,58 @@ def test_robot_from_robot_description_topic():
     assert names.type == ParameterType.PARAMETER_STRING_ARRAY and 'joint order' in \
         names.description
     assert axis.type == ParameterType.PARAMETER_INTEGER and axis.description
+
+
+def test_a_fault_in_the_cycle_holds_and_the_node_runs_on():
+    """An exception in the cycle: ERROR in that cycle, no command while it lasts, logged once,
+    and when it clears the node resumes from the measured joints without a jump."""
+    import os
+    import signal
+
+    import rclpy
+
+    from fikm_ros.live.monitor import Monitor
+
+    env = private_env(DOMAIN_ID)
+    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+    log = Path(os.environ.get('TMPDIR', '/tmp')) / f'faulty_node_{os.getpid()}.log'
+    rclpy.init()
+    monitor = Monitor()
+    try:
+        arm = subprocess.Popen([sys.executable, '-m', 'fikm_ros.nodes.sim_arm_node',
+                                *ros_args({'robot': 'arm_7dof'})], env=env)
+        with open(log, 'w') as out:
+            node = subprocess.Popen([sys.executable, str(Path(__file__).parent /
+                                                         'faulty_node.py'), '100', '50',
+                                     *ros_args({'mode': 'faulty'})], env=env, stdout=out,
+                                    stderr=subprocess.STDOUT)
+        assert monitor.spin_until(lambda: monitor.last_state() == 'NO_TARGET', 30.0)
+        pub = monitor.publisher(PoseStamped, 'target_pose')
+        far = np.array([0.45, -0.45, 0.35])
+        stream(monitor, pub, lambda: pose_msg(monitor, far), 6.0)
+        statuses = list(monitor.status)
+        commands = list(monitor.commands)
+        states = [s[1] for s in statuses]
+        assert node.poll() is None  # still running
+        node.send_signal(signal.SIGINT)
+        assert node.wait(10) == 0
+        arm.send_signal(signal.SIGINT)
+        arm.wait(10)
+    finally:
+        monitor.destroy_node()
+        rclpy.try_shutdown()
+    assert 'ERROR' in states
+    errors = [s for s in statuses if s[1] == 'ERROR']
+    assert len(errors) == 50 and 'injected fault' in errors[0][2]['detail']
+    assert all(s[2]['commanding'] == 'false' for s in errors)
+    first, last = errors[0][0], errors[-1][0]
+    during = [c for c in commands if first < c[0] < last]
+    assert during == [], 'commands while the fault lasted'
+    assert states[-1] in ('TRACKING', 'CONVERGED')  # resumed
+    after = [c for c in commands if c[0] > last]
+    arm_states = [q for t, names, q in monitor.states if t < after[0][0]] if after else []
+    assert after and arm_states
+    step = np.abs(np.array(after[0][3]) - arm_states[-1])
+    assert np.all(step <= 2.5 * 0.02 + 1e-6), step  # from the measured joints: no jump
+    text = log.read_text()
+    assert text.count('the cycle failed') == 1 and 'FloatingPointError' in text  # logged once

@@ -40,6 +40,7 @@ from fikm_ros.msgs.roles import (
 from fikm_ros.nodes.description import RobotDescription
 from fikm_ros.nodes.diagnostics import Diagnostics
 from fikm_ros.nodes.events import PolledInputs, output_events
+from fikm_ros.nodes.faults import FaultLog
 from fikm_ros.nodes.parameters import declare_parameters
 from fikm_ros.nodes.recording import RunRecording
 from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
@@ -81,6 +82,7 @@ class FikmNode(Node):
         self._sim_time = bool(self.get_parameter('use_sim_time').value)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.rec = RunRecording(self.get_logger())
+        self.faults = FaultLog(self.get_logger())
         self._last_state = ''
         self._last_rejection = 0.0
         self._quiet = output_events()
@@ -251,12 +253,22 @@ class FikmNode(Node):
                                                    0.0, {'recording': self.rec.recording}))
             self._log_state(out)
             return
-        self._take_inputs()
         ns = self._now_ns()
         started = time.perf_counter()
-        out = self.loop.cycle(ns * 1e-9)
-        cycle_us = (time.perf_counter() - started) * 1e6
-        self._publish(out, ns, cycle_us)
+        try:
+            self._take_inputs()
+            out = self.loop.cycle(ns * 1e-9)
+            cycle_us = (time.perf_counter() - started) * 1e6
+            self._publish(out, ns, cycle_us)
+        except Exception as exc:  # noqa: BLE001 - the node must outlive any fault in a cycle
+            out = self.loop.fault(ns * 1e-9, f'{type(exc).__name__}: {exc}; holding: nothing '
+                                  'commanded until a cycle works again')
+            cycle_us = (time.perf_counter() - started) * 1e6
+            self.faults.report(exc)
+            try:  # say so; if saying so fails too, the log above has it
+                self._publish(out, ns, cycle_us)
+            except Exception as again:  # noqa: BLE001
+                self.faults.report(again)
         self.diagnostics.cycle(out, ns, cycle_us)
 
     def _on_diagnostics(self) -> None:

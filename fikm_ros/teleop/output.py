@@ -12,7 +12,7 @@ from fikm_ros.teleop.joy import JoyConfig
 
 OK, WARN, ERROR = 0, 1, 2  #: diagnostic_msgs/DiagnosticStatus levels
 #: The level of each state that is not OK.
-LEVELS = {State.NO_JOINT_STATES: ERROR, State.STALE_JOINT_STATES: ERROR,
+LEVELS = {State.NO_JOINT_STATES: ERROR, State.STALE_JOINT_STATES: ERROR, State.ERROR: ERROR,
           State.STALE_TARGET: WARN, State.INPUT_REJECTED: WARN, State.UNREACHABLE: WARN,
           State.JOINT_LIMIT: WARN}
 

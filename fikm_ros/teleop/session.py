@@ -7,6 +7,7 @@ the target and where it came from, the twist integration, pause, and the
 :class:`~fikm_ros.controller.Controller` with its filters and gain history.
 """
 from collections.abc import Callable
+import math
 from typing import Any
 
 import numpy as np
@@ -84,6 +85,18 @@ class Teleop:
         if handler is None:
             raise InputError(f'no handler for {type(event).__name__}')
         handler(self, event)
+
+    def fault(self, t: float, why: str) -> CycleOutput:
+        """Return the output of a cycle that failed at t [s]: ERROR, nothing commanded.
+
+        The command and the filters are forgotten: the next cycle that works starts from the
+        measured joints, without a jump.
+        """
+        self.controller.command.forget()
+        self.controller.reset()
+        self._held, self._active = False, False
+        return CycleOutput(t, State.ERROR, LEVELS[State.ERROR], why, None, None, None,
+                           self._target, math.nan, math.nan, False)
 
     def _on_joint_state(self, event: JointStateIn) -> None:
         check_joint_state(event)
