@@ -35,6 +35,7 @@ fikm_node:
     target_timeout_s: 0.5       # a pose, twist or joystick target older than this holds [s]
     joint_state_timeout_s: 0.5  # joint states older than this stop the commands [s]
     twist_max_lead_m: 0.05      # an integrated twist target stays this close to the arm [m]
+    stamp_check: stamp          # stamp: a target's age counts from its header stamp | receive: from when it arrived (unsynchronised hosts)
     # Outputs
     commands_topic: ''          # also publish positions as std_msgs/Float64MultiArray here (ros2_control forward_position_controller)
     command_joint_names: []     # the controller's joint order for commands_topic and trajectory_topic; empty: the chain's

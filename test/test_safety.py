@@ -118,3 +118,25 @@ def test_random_inputs_give_finite_limited_steps(robot, method, u, target, scale
     assert np.all(np.abs(result.d_theta) <= chain.velocity * DT * (1 + 1e-9))
     inside = (result.command >= chain.lower - 1e-12) & (result.command <= chain.upper + 1e-12)
     assert np.all(inside)
+
+
+@pytest.mark.parametrize('offset', [2.0, -2.0])
+def test_clock_offset_is_named_and_receive_check_ignores_it(offset):
+    """A stamp 2 s off its receive time holds, naming the clock offset; stamp_check receive
+    judges by arrival instead and tracks."""
+    from fikm_ros.teleop.params import default_parameters, teleop_config
+    from fikm_ros.teleop.session import Teleop
+    for check in ('stamp', 'receive'):
+        chain = load_robot('arm_7dof')
+        params = {**default_parameters('fikm_node'), 'stamp_check': check}
+        teleop = Teleop(chain, teleop_config(params, chain))
+        for k in range(5):
+            t = 10.0 + 0.02 * k
+            teleop.handle(JointStateIn(t, tuple(chain.joint_names), tuple(chain.home)))
+            teleop.handle(PoseIn(t, t + offset, '', (0.25, -0.55, 0.55), (0.0, 0.0, 0.0, 1.0)))
+            out = teleop.cycle(t)
+        if check == 'stamp':
+            assert out.state == 'STALE_TARGET' and f'stamped {offset:+.3f} s' in out.detail
+            assert 'clock offset' in out.detail and out.command is None
+        else:
+            assert out.state == 'TRACKING', out.detail

@@ -4,7 +4,7 @@ import math
 from typing import NamedTuple
 
 from fikm_ros.controller import ControllerConfig, Target
-from fikm_ros.errors import require_positive
+from fikm_ros.errors import ConfigError, require_positive
 from fikm_ros.kinematics.fk import Pose
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.states import State
@@ -27,6 +27,9 @@ class TeleopConfig:
         target_timeout_s: A target (pose, twist or joystick) older than this holds [s].
         joint_state_timeout_s: Joint states older than this stop the commands [s].
         twist_max_lead_m: An integrated twist target stays within this of the end-effector [m].
+        stamp_check: ``stamp``: a target's age counts from its header stamp (a stamp further
+            than target_timeout_s from the receive time is held, naming the clock offset);
+            ``receive``: from when it arrived (for hosts whose clocks are not synchronised).
         joy: The joystick mapping.
 
     """
@@ -37,12 +40,15 @@ class TeleopConfig:
     joint_state_timeout_s: float = 0.5
     twist_max_lead_m: float = 0.05
     joy: JoyConfig = field(default_factory=JoyConfig)
+    stamp_check: str = 'stamp'
 
     def validate(self) -> None:
         """Raise ConfigError naming the first bad value."""
         self.controller.validate()
         self.joy.validate()
         require_positive(self, ('target_timeout_s', 'joint_state_timeout_s', 'twist_max_lead_m'))
+        if self.stamp_check not in ('stamp', 'receive'):
+            raise ConfigError(f'stamp_check {self.stamp_check!r}: use stamp or receive')
 
 
 class CycleOutput(NamedTuple):

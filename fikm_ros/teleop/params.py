@@ -74,7 +74,8 @@ def teleop_config(p: dict[str, Any], chain: Chain) -> TeleopConfig:
         enable_button=int(p['joy.enable_button']),
         enable_turbo_button=int(p['joy.enable_turbo_button']), frame=str(p['joy.frame']))
     config = TeleopConfig(controller, chain.base_frame, float(p['target_timeout_s']),
-                          float(p['joint_state_timeout_s']), float(p['twist_max_lead_m']), joy)
+                          float(p['joint_state_timeout_s']), float(p['twist_max_lead_m']), joy,
+                          str(p['stamp_check']))
     config.validate()
     return config
 

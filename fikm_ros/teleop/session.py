@@ -66,6 +66,7 @@ class Teleop:
         self._active = False  # the last cycle stepped the controller
         self._rejected: tuple[float, str] | None = None
         self._last_t: float | None = None
+        self._offset = 0.0  # the newest target's stamp less its receive time [s]
         self.latency = LatencyEstimator(chain.n, self.controller.dt)
 
     # -- inputs ----------------------------------------------------------------------------
@@ -131,7 +132,7 @@ class Teleop:
             position = frame.rotation @ position + frame.position
             rotation = frame.rotation @ rotation
         previous, since = self._target, self._target_time
-        stamp = stamp_or(event.t, event.stamp)
+        stamp = self._stamp(event.t, event.stamp)
         self._set_source(Source.POSE, stamp)
         velocity = None
         if self.config.controller.feedforward:
@@ -146,7 +147,7 @@ class Teleop:
         frame = self._in_base('target_twist', event.frame)
         if frame is not None:  # the frame's axes; the tip still turns about its own origin
             linear, angular = frame.rotation @ linear, frame.rotation @ angular
-        self._set_source(Source.TWIST, stamp_or(event.t, event.stamp))
+        self._set_source(Source.TWIST, self._stamp(event.t, event.stamp))
         self._twist = (linear, angular)
 
     def _on_joy(self, event: JoyIn) -> None:
@@ -159,7 +160,7 @@ class Teleop:
         if joy.enabled and not self._joy_enabled:
             self._target = None  # start again from the end-effector
         self._joy_enabled = joy.enabled
-        self._set_source(Source.JOY, stamp_or(event.t, event.stamp))
+        self._set_source(Source.JOY, self._stamp(event.t, event.stamp))
         self._twist = (joy.linear, joy.angular)
 
     def _on_pause(self, event: PauseIn) -> None:
@@ -169,6 +170,14 @@ class Teleop:
 
     def _on_reset(self, _event: ResetIn) -> None:
         self._reset_pending = True
+
+    def _stamp(self, t: float, stamp: float) -> float:
+        """Return the time a target's age counts from, and remember its clock offset.
+
+        Its stamp, or (``stamp_check: receive``, or no stamp) its receive time t [s].
+        """
+        self._offset = stamp - t if stamp > 0.0 else 0.0
+        return t if self.config.stamp_check == 'receive' else stamp_or(t, stamp)
 
     def _set_source(self, source: Source, stamp: float) -> None:
         """Switch the target's source; a new velocity source starts from the end-effector."""
@@ -260,12 +269,16 @@ class Teleop:
         """
         if self._source is None:
             return None, NO_TARGET, 'no target received yet'
-        age = t - self._target_time
-        if self._source != Source.RESET and age > self.config.target_timeout_s:
+        age, timeout = t - self._target_time, self.config.target_timeout_s
+        offset = self._offset if self.config.stamp_check == 'stamp' else 0.0
+        if self._source != Source.RESET and (age > timeout or abs(offset) > timeout):
             if self._source.integrated:
                 self._target = None
-            return None, STALE_TARGET, (f'{self._source} target is {age:.3f} s old '
-                                        f'(target_timeout_s {self.config.target_timeout_s:g})')
+            why = f'{self._source} target is {age:.3f} s old (target_timeout_s {timeout:g})'
+            if abs(offset) > timeout:
+                why += (f'; it was stamped {offset:+.3f} s from when it arrived: a clock offset '
+                        'between the hosts? Synchronise them, or set stamp_check: receive')
+            return None, STALE_TARGET, why
         if self._source == Source.JOY and not self._joy_enabled:
             self._target = None
             return None, NO_TARGET, f'joy: deadman button {self.config.joy.enable_button} released'
