@@ -7,7 +7,7 @@ SCENARIO ?= arm7_line_10s
 
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
-.PHONY: setup demo test test-unit lint typecheck pytest clean bags bench
+.PHONY: setup demo test test-unit lint typecheck pytest clean bags bench soak
 
 setup: $(STAMP)
 
@@ -31,6 +31,10 @@ test: setup lint typecheck pytest
 bench: setup
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements-bench.txt -c constraints.txt
 	$(BIN)/fikm bench
+
+# A 20-minute live run at 50 Hz, recorded and split every minute (not part of make test).
+soak: setup
+	$(BIN)/fikm soak --minutes 20
 
 lint: setup
 	$(BIN)/ruff check fikm_ros test setup.py

@@ -42,6 +42,8 @@ fikm_node:
     trajectory_topic: ''        # also publish trajectory_msgs/JointTrajectory here (joint_trajectory_controller): one point a cycle ahead
     diagnostics_period_s: 1.0   # publish diagnostic_msgs/DiagnosticArray on /diagnostics this often [s] (0: off)
     record_path: ''             # MCAP file or directory to record the run to; empty: off
+    record_split_mb: 0.0        # start a new file <name>_NNNN.mcap when this one passes this size [MB] (0: never)
+    record_split_s: 0.0         # ... or this duration [s] (0: never); fikm bag info / replay / compare read the folder as one run
     # Joystick (sensor_msgs/Joy), like teleop_twist_joy; -1 = not used. Xbox-style layout.
     joy:
       axis_linear: {x: 1, y: 0, z: 4}          # the axis index moving along x, y, z (-1: none)

@@ -98,3 +98,23 @@ def test_unwritable_recording_keeps_control(tmp_path):
         assert m.status[-1][2]['recording'].startswith('failed: cannot record to')
         assert m.commands and m.last_state() in ('TRACKING', 'CONVERGED')
     assert 'recording failed' in run.procs.log('fikm_node')
+
+
+def test_split_recording_is_one_run(tmp_path, capsys):
+    """record_split_s: splits that sort in order, each readable, the folder replayed exactly."""
+    folder = tmp_path / 'splits'
+    folder.mkdir()
+    params = {'record_path': str(folder) + '/', 'record_split_s': 1.0}
+    with LiveRun(prepare('arm7_line_5s'), DOMAIN_ID, params) as run:
+        run.wait_ready()
+        assert run.play() == 0
+    assert all(code in (0, -2) for code in run.codes.values()), run.codes
+    files = sorted(folder.glob('*.mcap'))
+    assert len(files) >= 4, files
+    assert [f.name[-10:] for f in files] == [f'_{k:04d}.mcap' for k in range(len(files))]
+    for f in files:
+        assert read_bag(f).complete  # each split finished on its own
+    assert main(['bag', 'info', str(folder)]) == 0
+    assert 'incomplete' not in capsys.readouterr().out
+    assert main(['replay', str(folder)]) == 0
+    assert 'identical' in capsys.readouterr().out

@@ -2,7 +2,16 @@
 import argparse
 import sys
 
-from fikm_ros.cli import cmd_bag, cmd_bench, cmd_demo, cmd_lag, cmd_rules, cmd_sim, cmd_solve
+from fikm_ros.cli import (
+    cmd_bag,
+    cmd_bench,
+    cmd_demo,
+    cmd_lag,
+    cmd_rules,
+    cmd_sim,
+    cmd_soak,
+    cmd_solve,
+)
 from fikm_ros.errors import FikmError
 from fikm_ros.version import __version__
 
@@ -19,6 +28,7 @@ def build_parser() -> argparse.ArgumentParser:
     cmd_lag.add_parser(sub)
     cmd_bag.add_parsers(sub)
     cmd_bench.add_parser(sub)
+    cmd_soak.add_parser(sub)
     cmd_solve.add_parser(sub)
     return parser
 

@@ -81,7 +81,8 @@ class FikmNode(Node):
             raise FikmError(f'parameter rate_hz = {self.params["rate_hz"]} must be > 0')
         self._sim_time = bool(self.get_parameter('use_sim_time').value)
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.rec = RunRecording(self.get_logger())
+        self.rec = RunRecording(self.get_logger(), float(self.params['record_split_mb']),
+                                float(self.params['record_split_s']))
         self.faults = FaultLog(self.get_logger())
         self._last_state = ''
         self._last_rejection = 0.0

@@ -43,6 +43,8 @@ RANGES: dict[str, tuple[float, float, str]] = {
     'diagnostics_period_s': (0.0, 3600.0, 'must be >= 0 (0: off)'),
     'tau_s': (1e-6, 60.0, 'must be > 0'),
     'latency_s': (0.0, 60.0, 'must be >= 0'),
+    'record_split_mb': (0.0, 1e6, 'must be >= 0 (0: never)'),
+    'record_split_s': (0.0, 1e7, 'must be >= 0 (0: never)'),
 }
 TYPES = {bool: ParameterType.PARAMETER_BOOL, int: ParameterType.PARAMETER_INTEGER,
          float: ParameterType.PARAMETER_DOUBLE, str: ParameterType.PARAMETER_STRING}

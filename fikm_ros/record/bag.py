@@ -1,5 +1,6 @@
 """Reading bags: every record in file order, strictly or (for recovery) as far as it goes."""
 from collections.abc import Iterable, Iterator
+import dataclasses
 from dataclasses import dataclass, field
 import importlib
 from pathlib import Path
@@ -63,12 +64,17 @@ class Bag:
 
 
 def read_bag(path: str | Path, strict: bool = True) -> Bag:
-    """Read every record of an MCAP file.
+    """Read every record of an MCAP file, or of a folder of a run's splits as one run.
+
+    The splits (``*.mcap``, in name order) are joined: their messages in order, renumbered
+    in sequence; the metadata and the channels are the first split's and theirs.
 
     Raises:
         BagError: not an MCAP file; or (strict) truncated or corrupt, naming where it stops.
 
     """
+    if Path(path).is_dir():
+        return _read_splits(Path(path), strict)
     bag = Bag(Path(path))
     try:
         stream = open(bag.path, 'rb')  # noqa: SIM115 - closed below
@@ -92,6 +98,27 @@ def read_bag(path: str | Path, strict: bool = True) -> Bag:
         raise BagError(f'{path}: truncated or corrupt after {len(bag.messages)} messages '
                        f'({why}); fikm bag recover can save what was written')
     return bag
+
+
+def _read_splits(folder: Path, strict: bool) -> Bag:
+    """Read a folder of splits as one bag."""
+    files = sorted(folder.glob('*.mcap'))
+    if not files:
+        raise BagError(f'{folder}: a folder with no .mcap file in it')
+    joined = Bag(folder)
+    for k, file in enumerate(files):
+        part = read_bag(file, strict)
+        if k == 0:
+            joined.profile, joined.metadata = part.profile, part.metadata
+        offset = 1_000_000 * k  # ids are per file: keep every file's apart
+        joined.schemas.update({offset + i: sch for i, sch in part.schemas.items()})
+        joined.channels.update({offset + i: dataclasses.replace(c, schema_id=offset + c.schema_id)
+                                for i, c in part.channels.items()})
+        for m in sorted(part.messages, key=lambda m: m.sequence):
+            joined.messages.append(m._replace(sequence=len(joined.messages) + 1))
+        joined.complete = part.complete if k == 0 else joined.complete and part.complete
+        joined.problem = joined.problem or part.problem
+    return joined
 
 
 def _records(stream: Any) -> Iterator[Any]:

@@ -74,6 +74,7 @@ class Recorder:
         self._schemas: dict[str, int] = {}
         self._channels: dict[str, int] = {}
         self._sequence = 0
+        self.first_ns: int | None = None  # log time of the first message [ns]
         self._flush_ns = int(flush_period_s * 1e9)
         self._last_flush: int | None = None
         self.count = 0
@@ -101,6 +102,8 @@ class Recorder:
         if self.closed:
             return
         channel = self._channel(topic, schema)
+        if self.first_ns is None:
+            self.first_ns = log_time_ns
         self._sequence += 1
         self._writer.add_message(channel, log_time=log_time_ns, data=data,
                                  publish_time=log_time_ns, sequence=self._sequence)
@@ -110,6 +113,11 @@ class Recorder:
         elif log_time_ns - self._last_flush >= self._flush_ns:
             self._writer.flush()
             self._last_flush = log_time_ns
+
+    @property
+    def size(self) -> int:
+        """Return the bytes written to the file so far (chunks are written as they fill)."""
+        return self._stream.tell()
 
     def close(self) -> None:
         """Finish the file (summary, statistics, indexes); safe to call twice."""
