@@ -76,7 +76,9 @@ def test_sigkill_leaves_a_recoverable_file(tmp_path, capsys):
         stream(m, pub, lambda: pose_msg(m, start + 0.01 * np.sin(time.monotonic() - t0)), 10.0)
         killed_ns = int(m.get_clock().now().nanoseconds)
         run.procs.stop('fikm_node', signal.SIGKILL)
-    assert main(['bag', 'info', str(path)]) == 2
+    assert main(['bag', 'info', str(path)]) == 0  # what is there, and that it is cut
+    assert 'incomplete: the file is cut after' in capsys.readouterr().out
+    assert main(['replay', str(path)]) == 2
     assert 'truncated' in capsys.readouterr().err
     fixed = tmp_path / 'fixed.mcap'
     assert main(['bag', 'recover', str(path), str(fixed)]) == 0
