@@ -59,10 +59,12 @@ def soak(minutes: float, split_s: float, domain: int, say: Any = print) -> dict[
             read_bag(f)
         except BagError as exc:
             unreadable.append(f'{f.name}: {exc}')
-    growth = memory[-1] - memory[0] if len(memory) > 1 else 0.0
-    return {'minutes': minutes, 'rate_hz': rate, 'rate_error_pct': abs(rate - 50.0) / 50.0 * 100,
-            'rss_first_min_mb': memory[0], 'rss_end_mb': memory[-1], 'rss_growth_mb': growth,
-            'splits': len(files), 'unreadable': unreadable, 'folder': str(folder),
-            'met': {'rate within 0.5 %': abs(rate - 50.0) / 50.0 * 100 <= 0.5,
+    growth = float(memory[-1] - memory[0]) if len(memory) > 1 else 0.0
+    error = float(abs(rate - 50.0) / 50.0 * 100)
+    return {'minutes': minutes, 'rate_hz': float(rate), 'rate_error_pct': error,
+            'rss_first_min_mb': float(memory[0]), 'rss_end_mb': float(memory[-1]),
+            'rss_growth_mb': growth, 'splits': len(files), 'unreadable': unreadable,
+            'folder': str(folder),
+            'met': {'rate within 0.5 %': error <= 0.5,
                     'memory growth <= 10 MB after the first minute': growth <= 10.0,
                     'every split readable': not unreadable and len(files) > 0}}

@@ -24,6 +24,10 @@ def run_soak(args: argparse.Namespace) -> int:
     from fikm_ros.bench.soak import soak
     out = soak(args.minutes, args.split_s, 1 + os.getpid() % 100,
                lambda text: print(text, file=sys.stderr, flush=True))
+    summary = (f'soak of {out["minutes"]:g} min: {out["rate_hz"]:.3f} Hz, fikm_node '
+               f'{out["rss_first_min_mb"]:.1f} -> {out["rss_end_mb"]:.1f} MB, '
+               f'{out["splits"]} splits in {out["folder"]}')
+    print(summary, file=sys.stderr)  # whatever happens to the rest
     if args.json:
         print(dumps(out))
     else:

@@ -107,7 +107,6 @@ class FikmNode(Node):
             self.get_logger().info(f'rule bases ready in {time.perf_counter() - started:.2f} s')
         teleop = Teleop(self.chain, self.config, rulebases)
         teleop.controller.warm_up()
-        self.teleop = teleop  # the cycle runs from the next timer on
         quiet = self._quiet
         self.pub_commands = self.create_publisher(JointState, 'joint_commands', QOS_DEPTH,
                                                   event_callbacks=quiet)
@@ -162,6 +161,7 @@ class FikmNode(Node):
             f'{self.chain.name}: {self.chain.n} joints {self.chain.joint_names}, task '
             f'{self.chain.task}, mode {self.params["mode"]}, {self.config.controller.rate_hz:g} '
             f'Hz, base frame {self.chain.base_frame!r}')
+        self.teleop = teleop  # the cycle runs from the next timer on, with all of the above
 
     @property
     def loop(self) -> Teleop:
