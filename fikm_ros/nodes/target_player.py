@@ -18,6 +18,7 @@ from sensor_msgs.msg import Joy
 from fikm_ros.errors import FikmError
 from fikm_ros.kinematics.fk import Kinematics
 from fikm_ros.msgs import convert
+from fikm_ros.nodes.events import Matched
 from fikm_ros.nodes.run import init_ros, rcl_reason
 from fikm_ros.sim.scenario import scenario_names
 from fikm_ros.sim.simulate import prepare
@@ -63,7 +64,12 @@ class TargetPlayer(Node):
             kind, topic = Joy, 'joy'
         elif args.twist:
             kind, topic = TwistStamped, 'target_twist'
-        self.pub = self.create_publisher(kind, topic, 10)
+        # Playing starts once the DDS writer has matched every subscriber the graph knows:
+        # the graph can know of one before its reader matches, and what is published in
+        # between is lost (fikm_ros.nodes.events.Matched).
+        self.matched = Matched()
+        self.pub = self.create_publisher(kind, topic, 10,
+                                         event_callbacks=self.matched.callbacks())
         self.done = False
         self.k = 0
         self.start_ns = 0
@@ -76,7 +82,8 @@ class TargetPlayer(Node):
         return (sc.desired(t + self.dt) - sc.desired(t)) / self.dt
 
     def _on_timer(self) -> None:
-        if self.pub.get_subscription_count() == 0 and self.start_ns == 0:
+        known = self.pub.get_subscription_count()
+        if self.start_ns == 0 and (known == 0 or self.matched.count < known):
             self.waited += 1
             if self.waited * self.dt > self.args.wait:
                 raise FikmError(f'no subscriber on {self.pub.topic_name} after '
