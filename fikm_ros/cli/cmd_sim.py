@@ -3,14 +3,13 @@ import argparse
 import sys
 from typing import Any
 
-import numpy as np
-
 from fikm_ros.cli.table import dumps, table
 from fikm_ros.controller import ControllerConfig
 from fikm_ros.errors import ConfigError
 from fikm_ros.gain import GainConfig
 from fikm_ros.loop import LOOPS, MEASURED
 from fikm_ros.mapping import METHODS, rulebases_for
+from fikm_ros.sim.metrics import command_accel_peak
 from fikm_ros.sim.scenario import scenario_names
 from fikm_ros.sim.simulate import IDEAL, ArmModel, Prepared, prepare, simulate
 
@@ -99,15 +98,6 @@ def row(prep: Prepared, label: str, config: ControllerConfig,
         'command_accel_peak': round(command_accel_peak(run.velocity, prep.scenario.rate_hz), 4),
         'arm_tau_s': arm.tau_s, 'arm_latency_s': arm.latency_s, 'loop': config.loop,
     }
-
-
-def command_accel_peak(velocity: Any, rate_hz: float) -> float:
-    """Return the largest change of a commanded joint velocity (K, n) per cycle, × rate [/s²].
-
-    From rest before the first cycle.
-    """
-    steps = np.diff(np.vstack([np.zeros(velocity.shape[1]), velocity]), axis=0)
-    return float(np.max(np.abs(steps))) * rate_hz
 
 
 HEADERS = ['scenario', 'method', 'e_max', 'paper', 'e_avg', 'paper', 'e_ss', 'paper',

@@ -5,7 +5,7 @@ from dataclasses import dataclass, field
 import importlib
 from pathlib import Path
 import struct
-from typing import Any, NamedTuple
+from typing import Any, BinaryIO, NamedTuple
 
 from mcap.exceptions import McapError
 from mcap.records import Channel, DataEnd, Footer, Header, Message, Metadata, Schema
@@ -76,14 +76,7 @@ def read_bag(path: str | Path, strict: bool = True) -> Bag:
     if Path(path).is_dir():
         return _read_splits(Path(path), strict)
     bag = Bag(Path(path))
-    try:
-        stream = open(bag.path, 'rb')  # noqa: SIM115 - closed below
-    except OSError as exc:
-        raise BagError(f'{path}: cannot open ({exc.strerror})') from None
-    with stream:
-        if stream.read(len(MAGIC)) != MAGIC:
-            raise BagError(f'{path}: not an MCAP file (no MCAP magic at the start)')
-        stream.seek(0)
+    with _open(bag.path) as stream:
         try:
             for record in _records(stream):
                 _take(bag, record)
@@ -98,6 +91,19 @@ def read_bag(path: str | Path, strict: bool = True) -> Bag:
         raise BagError(f'{path}: truncated or corrupt after {len(bag.messages)} messages '
                        f'({why}); fikm bag recover can save what was written')
     return bag
+
+
+def _open(path: Path) -> BinaryIO:
+    """Return path opened for reading at its start; BagError if it is not an MCAP file."""
+    try:
+        stream = open(path, 'rb')  # noqa: SIM115 - the caller closes it
+    except OSError as exc:
+        raise BagError(f'{path}: cannot open ({exc.strerror})') from None
+    if stream.read(len(MAGIC)) != MAGIC:
+        stream.close()
+        raise BagError(f'{path}: not an MCAP file (no MCAP magic at the start)')
+    stream.seek(0)
+    return stream
 
 
 def _read_splits(folder: Path, strict: bool) -> Bag:
@@ -199,14 +205,7 @@ def read_messages(path: str | Path, topics: Iterable[str] | None = None,
     """
     wanted = None if topics is None else set(topics)
     bag = Bag(Path(path))  # the schemas and channels seen so far
-    try:
-        stream = open(bag.path, 'rb')  # noqa: SIM115 - closed below
-    except OSError as exc:
-        raise BagError(f'{path}: cannot open ({exc.strerror})') from None
-    with stream:
-        if stream.read(len(MAGIC)) != MAGIC:
-            raise BagError(f'{path}: not an MCAP file (no MCAP magic at the start)')
-        stream.seek(0)
+    with _open(bag.path) as stream:
         try:
             for record in _records(stream):
                 if not isinstance(record, Message):

@@ -17,7 +17,8 @@ import numpy as np
 
 from fikm_ros.controller import ControllerConfig
 from fikm_ros.mapping import rulebases_for
-from fikm_ros.sim.simulate import IDEAL, ArmModel, Prepared, Run, prepare, simulate
+from fikm_ros.sim.metrics import command_accel_peak
+from fikm_ros.sim.simulate import IDEAL, ArmModel, Prepared, prepare, simulate
 from fikm_ros.teleop.params import default_parameters, teleop_config
 
 SCENARIOS = ('arm7_line_10s', 'arm7_line_2s', 'arm7_curve', 'planar4_curve', 'planar2_step')
@@ -58,12 +59,6 @@ def node_config(prep: Prepared, **options: object) -> ControllerConfig:
     return teleop_config(params, prep.chain).controller
 
 
-def accel_peak(run: Run, rate_hz: float) -> float:
-    """Return the largest change of a commanded velocity in a cycle, × rate [/s²]."""
-    velocity = np.vstack([np.zeros(run.velocity.shape[1]), run.velocity])
-    return float(np.max(np.abs(np.diff(velocity, axis=0)))) * rate_hz
-
-
 def cells(name: str, taus: tuple[float, ...] = TAUS,
           latencies: tuple[float, ...] = LATENCIES, anticipate: bool = False,
           **options: object) -> list[Cell]:
@@ -89,7 +84,8 @@ def cells(name: str, taus: tuple[float, ...] = TAUS,
         settle = SETTLE_S if sc.kind == 'track' else SETTLE_S + (ideal.converge_1mm or 0.0)
         out.append(Cell(name, arm.tau_s, arm.latency_s, m.e_avg, ideal.e_avg + speed * delay,
                         m.e_max, m.converge_1mm, settle, m.joint_speed_peak,
-                        ideal.joint_speed_peak, accel_peak(run, sc.rate_hz), limit))
+                        ideal.joint_speed_peak, command_accel_peak(run.velocity, sc.rate_hz),
+                        limit))
     return out
 
 

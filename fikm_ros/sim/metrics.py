@@ -47,3 +47,12 @@ def _settle_time(t: Array, error: Array, motion_end: float, tol: float) -> float
     if last == len(t) - 1:
         return None
     return max(float(t[last + 1]) - motion_end, 0.0)
+
+
+def command_accel_peak(velocity: Array, rate_hz: float) -> float:
+    """Return the largest change of a commanded joint velocity (K, n) per cycle, × rate [/s²].
+
+    From rest before the first cycle.
+    """
+    steps = np.diff(np.vstack([np.zeros(velocity.shape[1]), velocity]), axis=0)
+    return float(np.max(np.abs(steps))) * rate_hz
