@@ -1,11 +1,14 @@
 import numpy as np
 import pytest
 
-from fikm_ros.fuzzy.generate import data_table, generate
+from fikm_ros.fuzzy.generate import GenerationConfig, data_table, generate, inference_error
 from fikm_ros.fuzzy.membership import memberships
 from fikm_ros.fuzzy.robot_rules import robot_rulebases
 from fikm_ros.fuzzy.rulebase import RuleBase, load_rulebases, save_rulebases
-from fikm_ros.robots import load_robot
+from fikm_ros.fuzzy.table_ii import compare, table_ii
+from fikm_ros.robots import bundled_robots, load_robot
+
+SYMMETRIC = GenerationConfig(generator='symmetric')
 
 
 @pytest.fixture(scope='module')
@@ -36,17 +39,47 @@ def test_data_table_eq9():
 
 
 def test_direct_rule_base_meets_e_max(direct):
-    """Generation reaches e_inf < 0.0013 with 3 dr functions (Sec. III)."""
+    """Sec. III: e_inf < 0.0013 (in dr units) with 3 dr functions and about 15 for J."""
     assert direct.e_inf < 0.0013
     assert len(direct.dr_breaks) == 3
+    assert 11 <= len(direct.j_breaks) <= 25
     d = data_table('direct', 1.5)
-    err = np.mean(np.abs(direct.evaluate(d.dr, d.jac) - d.out))
+    err = np.mean(np.abs(d.jac * (direct.evaluate(d.dr, d.jac) - d.out)))
     assert err == pytest.approx(direct.e_inf)
 
 
-def test_rule_table_odd_symmetry(direct):
-    """Like Table II, w is odd in dr_i and in J_ij, and zero for dr_i = 0."""
-    w = direct.w
+def test_table_ii_passes_only_in_dr_units():
+    """Table II's own w meets e_max when the error is measured in dr, not in dθ."""
+    paper = table_ii()
+    d = data_table('direct', 1.5)
+    err = paper.evaluate(d.dr, d.jac) - d.out
+    assert inference_error(err, d.jac, 'paper') == pytest.approx(0.00106, abs=1e-5)
+    assert inference_error(err, d.jac, 'symmetric') == pytest.approx(0.00242, abs=1e-5)
+
+
+def test_paper_generator_reproduces_table_ii_outer_columns(direct):
+    """The outer J > 0 columns match Table II within 2 %; J = 0 keeps Table II's sign; w is odd
+    in dr_i (Table II's row B is zero)."""
+    cols = {round(c.j, 4): c for c in compare(direct)}
+    for j in (0.375, 0.75, 1.5):
+        assert cols[j].ours_w == pytest.approx(cols[j].paper_w, rel=0.02)
+    centre = cols[0.0]
+    assert centre.ours_w is not None and centre.paper_w is not None
+    assert centre.ours_w * centre.paper_w > 0  # Table II: -1.7134; an odd table forces 0
+    np.testing.assert_allclose(direct.w, -direct.w[::-1], atol=1e-12)  # odd in dr_i
+
+
+@pytest.mark.parametrize('robot', bundled_robots())
+def test_every_bundled_robot_meets_e_max(robot):
+    """Every direct rule base of every bundled robot meets e_max with at most 25 J functions."""
+    chain = load_robot(robot)
+    for rb in robot_rulebases(chain, chain.task):
+        assert rb.e_inf < 0.0013 and len(rb.j_breaks) <= 25
+
+
+def test_symmetric_rule_table_odd_symmetry():
+    """The symmetric generator's w is odd in dr_i and in J_ij, and zero for dr_i = 0."""
+    w = generate('direct', 1.5, SYMMETRIC).w
     np.testing.assert_allclose(w, -w[::-1], atol=1e-12)
     np.testing.assert_allclose(w, -w[:, ::-1], atol=1e-12)
     np.testing.assert_allclose(w[1], 0.0, atol=1e-12)
@@ -67,7 +100,7 @@ def test_range_extension_by_scaling(direct):
     wide = direct.scaled(2.0)
     assert wide.dr_breaks[-1] == pytest.approx(0.2)
     d = data_table('direct', 1.5)
-    err_wide = np.mean(np.abs(wide.evaluate(2 * d.dr, d.jac) - 2 * d.out))
+    err_wide = np.mean(np.abs(d.jac * (wide.evaluate(2 * d.dr, d.jac) - 2 * d.out)))
     assert err_wide == pytest.approx(2 * direct.e_inf, rel=1e-9)
     # Beyond the range evaluate() scales itself the same way.
     np.testing.assert_allclose(direct.evaluate(2 * d.dr, d.jac), wide.evaluate(2 * d.dr, d.jac))

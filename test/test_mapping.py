@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 from fikm_ros.controller import ControllerConfig
+from fikm_ros.fuzzy.generate import GenerationConfig
 from fikm_ros.fuzzy.robot_rules import robot_rulebases
 from fikm_ros.kinematics.fk import Kinematics
 from fikm_ros.mapping import FikmRules, fikm_indirect, make_mapping
@@ -46,14 +47,18 @@ def test_indirect_rule_base_equals_closed_form():
         np.testing.assert_allclose(mapping(dr, jac), fikm_indirect(dr, jac), atol=1e-6)
 
 
-def test_direct_rule_base_tracks_like_indirect():
-    """Closed loop, the direct model (Eq. 4, 25) tracks nearly as the indirect one (Sec. IV-B)."""
+@pytest.mark.parametrize('generator, tol_max', [('paper', 0.2), ('symmetric', 0.05)])
+def test_direct_rule_base_tracks_like_indirect(generator, tol_max):
+    """Closed loop, the direct model (Eq. 4, 25) tracks nearly as the indirect one (Sec. IV-B).
+
+    The symmetric generator's finer model is closer to the closed form in e_max.
+    """
     prep = prepare('arm7_line_10s')
-    rbs = robot_rulebases(prep.chain, 'xyz', 'direct')
+    rbs = robot_rulebases(prep.chain, 'xyz', 'direct', GenerationConfig(generator=generator))
     direct = simulate(prep, ControllerConfig(method='fikm-direct'), rbs).metrics
     indirect = simulate(prep, ControllerConfig(method='fikm')).metrics
     assert direct.e_avg == pytest.approx(indirect.e_avg, rel=0.1)
-    assert direct.e_max == pytest.approx(indirect.e_max, rel=0.1)
+    assert direct.e_max == pytest.approx(indirect.e_max, rel=tol_max)
 
 
 @pytest.mark.parametrize('method', ['fikm', 'pinv', 'dls', 'transpose'])

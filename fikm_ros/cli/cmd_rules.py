@@ -2,10 +2,13 @@
 import argparse
 import sys
 
+import numpy as np
+
 from fikm_ros.cli.table import dumps, table
-from fikm_ros.fuzzy.generate import GenerationConfig
+from fikm_ros.fuzzy.generate import GENERATORS, GenerationConfig, data_table, inference_error
 from fikm_ros.fuzzy.robot_rules import robot_rulebases, row_bounds
 from fikm_ros.fuzzy.rulebase import RuleBase, save_rulebases
+from fikm_ros.fuzzy.table_ii import J_MAX, compare, table_ii
 from fikm_ros.robots import load_robot
 
 
@@ -22,6 +25,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help='direct: dθ_ij = dr_i / J_ij (Eq. 4); indirect: J_ij dr_i (Eq. 28)')
     p.add_argument('--dr-range', type=float, default=0.1,
                    help='fuzzified dr range [m] (Eq. 10: 0.1; Sec. III extends it by scaling)')
+    p.add_argument('--generator', choices=GENERATORS, default='paper',
+                   help='paper: Fig. 3 as Table II implies it, e_inf in dr units (default); '
+                        'symmetric: e_inf in dθ units, odd-symmetric w (more functions)')
+    p.add_argument('--table-ii', action='store_true',
+                   help="print the J_max 1.5 rule base beside the paper's Table II, column "
+                        "by column, with both tables' e_inf in dr and in dθ units")
     p.add_argument('-o', '--output', help='write the rule bases to this YAML file')
     p.add_argument('--json', action='store_true', help='print JSON')
     p.set_defaults(run=run)
@@ -39,7 +48,8 @@ def run(args: argparse.Namespace) -> int:
     chain = load_robot(args.robot, args.base, args.tip, args.task)
     task = args.task or chain.task
     print(f'generating rule bases for {chain.name} ({task}) ...', file=sys.stderr)
-    base = robot_rulebases(chain, task, args.kind, GenerationConfig())
+    config = GenerationConfig(generator=args.generator)
+    base = robot_rulebases(chain, task, args.kind, config)
     factor = args.dr_range / 0.1
     rbs = tuple(rb.scaled(factor) if factor != 1.0 else rb for rb in base)
     bounds = row_bounds(chain, task)
@@ -48,6 +58,15 @@ def run(args: argparse.Namespace) -> int:
         unique.setdefault(b, rb)
     if args.output:
         save_rulebases(args.output, {f'j_max_{b:g}': rb for b, rb in unique.items()})
+    if args.table_ii:
+        rb = unique.get(J_MAX)
+        if rb is None or rb.kind != 'direct' or factor != 1.0:
+            print(f'--table-ii needs a direct rule base for J_max {J_MAX:g} at --dr-range 0.1 '
+                  f'({chain.name} has J_max {", ".join(f"{b:g}" for b in unique)}); '
+                  'try fikm rules planar_2dof --table-ii', file=sys.stderr)
+            return 2
+        print(side_by_side(rb, config))
+        return 0
     if args.json:
         print(dumps([{'j_max': b, 'n_dr': len(rb.dr_breaks), 'n_j': len(rb.j_breaks),
                       'n_rules': rb.n_rules, 'e_inf': rb.e_inf, 'iterations': rb.iterations,
@@ -55,9 +74,38 @@ def run(args: argparse.Namespace) -> int:
                      for b, rb in unique.items()]))
         return 0
     for b, rb in unique.items():
-        met = 'met' if rb.e_inf < GenerationConfig().e_max else 'NOT met'
-        print(f'\nJ_ij in [-{b:g}, {b:g}] ({rb.kind}): {len(rb.dr_breaks)} functions for dr_i, '
-              f'{len(rb.j_breaks)} for J_ij, {rb.n_rules} rules; e_inf = {rb.e_inf:.6f} '
-              f'(e_max 0.0013 {met}) after {rb.iterations} passes in {rb.seconds:.2f} s')
+        met = 'met' if rb.e_inf < config.e_max else 'NOT met'
+        unit = 'dr' if args.generator == 'paper' and rb.kind == 'direct' else 'output'
+        print(f'\nJ_ij in [-{b:g}, {b:g}] ({rb.kind}, {args.generator}): {len(rb.dr_breaks)} '
+              f'functions for dr_i, {len(rb.j_breaks)} for J_ij, {rb.n_rules} rules; '
+              f'e_inf = {rb.e_inf:.6f} in {unit} units (e_max 0.0013 {met}) after '
+              f'{rb.iterations} passes in {rb.seconds:.2f} s')
         print(grid(rb))
     return 0
+
+
+def errors(rb: RuleBase, config: GenerationConfig) -> tuple[float, float]:
+    """Return rb's e_inf over the paper-ordered Eq. 9 table in dr and in dθ units."""
+    data = data_table('direct', rb.j_max, config)
+    err = rb.evaluate(data.dr, data.jac) - data.out
+    return inference_error(err, data.jac, 'paper'), inference_error(err, data.jac, 'symmetric')
+
+
+def side_by_side(rb: RuleBase, config: GenerationConfig) -> str:
+    """Return the generated rule base beside Table II, w at dr_i = -0.1, with differences."""
+    def f(v: float | None, fmt: str = '+.4f') -> str:
+        return '' if v is None else format(v, fmt)
+    rows = []
+    for c in compare(rb):
+        diff = '' if c.paper_w is None or c.ours_w is None else f(c.ours_w - c.paper_w)
+        rows.append([f(c.j), f(c.paper_w), f(c.ours_w), diff])
+    paper = table_ii()
+    lines = ['w at dr_i = -0.1 (row M_1A) for each J_ij function of either table; blank: '
+             "no function there. Table II's J peaks are inferred (0, ±1.5/2^k).",
+             table(['J_ij peak', 'Table II w', 'ours w', 'ours - paper'], rows), '']
+    for name, r in (('Table II', paper), (f'ours ({config.generator})', rb)):
+        e_dr, e_dt = errors(r, config)
+        mid = float(np.max(np.abs(r.w[1])))
+        lines.append(f'{name:<18} {len(r.j_breaks):>3} J functions  e_inf {e_dr:.5f} in dr, '
+                     f'{e_dt:.5f} in dθ  (e_max {config.e_max})  max |w| at dr_i = 0: {mid:.4f}')
+    return '\n'.join(lines)

@@ -1,14 +1,36 @@
-"""Automatic generation of a rule base from a data table (Sec. II-C, II-D, Fig. 3-4, Eq. 9-22)."""
-from dataclasses import dataclass
+"""Automatic generation of a rule base from a data table (Sec. II-C, II-D, Fig. 3-4, Eq. 9-22).
+
+Two generators, ``GenerationConfig.generator``:
+
+- ``paper`` (the default): Fig. 3 as written, with the one reading that reproduces Table II.
+  The table is swept in the paper's order (J_ij from J_min to J_max, at each J every dθ from
+  -0.1/J_max up), splits are single, the regions' errors are Eq. 15's dθ terms, and e_inf
+  (Eq. 17) is measured in dr units, mean |J_ij (dθ* - dθ)|: the error dr_i that the model's
+  error makes through Eq. 3. w is kept odd in dr_i, as Table II is (its rows A and C are
+  negatives, row B is zero), and not in J_ij (Table II's centre column is ±1.7134). Without
+  it the sweep's order leaves |w| up to 0.035 at dr_i = 0, a command at zero error. The paper
+  does not name the unit; with Table II's own w and dyadic J peaks (±1.5 / 2^k), e_inf is
+  0.00106 in dr and 0.00242 in dθ, so only the dr reading lets the paper's table pass its
+  own e_max = 0.0013. 14 J functions for any J_max (the table scales with it).
+- ``symmetric`` (the first generator of this project): e_inf in dθ units as Eq. 17 is
+  printed, a mirrored sweep, mirrored splits and w projected to be odd in dr_i and J_ij. It
+  fits dθ_ij far closer near J_ij = 0 (87 functions for J_max 1.5), and is odd in J_ij too;
+  it stops at ``max_functions`` above e_max for J_max near 1 (puma560).
+"""
+from dataclasses import dataclass, replace
 import time
 from typing import Callable, NamedTuple
 
 import numpy as np
 
 from fikm_ros.compiled import kernel
+from fikm_ros.errors import ConfigError
 from fikm_ros.fuzzy.membership import Memberships, infer, memberships
 from fikm_ros.fuzzy.rulebase import RuleBase
 from fikm_ros.kinematics.transforms import Array
+
+#: The rule generators (module docstring).
+GENERATORS = ('paper', 'symmetric')
 
 
 @dataclass(frozen=True)
@@ -16,6 +38,7 @@ class GenerationConfig:
     """The constants of Sec. II-C/D.
 
     Attributes:
+        generator: ``'paper'`` or ``'symmetric'`` (see the module's docstring).
         c_w: Learning rate of Eq. 16.
         e_max: Stop when the mean inference error (Eq. 17) is below this.
         de_max: Refine without new rules while e_inf falls by more than this (Δe_max).
@@ -27,6 +50,12 @@ class GenerationConfig:
 
     """
 
+    def __post_init__(self) -> None:
+        """Reject an unknown generator."""
+        if self.generator not in GENERATORS:
+            raise ConfigError(f'generator {self.generator!r}: one of {", ".join(GENERATORS)}')
+
+    generator: str = 'paper'
     c_w: float = 0.6
     e_max: float = 0.0013
     de_max: float = 5e-6
@@ -50,25 +79,41 @@ def data_table(kind: str, j_max: float,
     """Build Eq. 9's table for the direct (out = dθ) or indirect (out = J dr, Eq. 28) model.
 
     J is swept over [-j_max, j_max] in j_max/1000 steps and dθ over [-0.1/j_max, 0.1/j_max]
-    in 0.04/j_max steps, so dr = J dθ stays in [-0.1, 0.1] (Eq. 10). The sweep visits |J|
-    from j_max down and each point together with its three mirror images (-J, -dθ),
-    (J, -dθ), (-J, dθ): the paper does not give the order, and this one keeps the online
-    updates of Eq. 16 from favouring one side of the odd-symmetric table.
+    in 0.04/j_max steps, so dr = J dθ stays in [-0.1, 0.1] (Eq. 10). The order matters to
+    the online updates of Eq. 16. ``paper``: as Sec. II-C words it, J from J_min up and at
+    each J the dθ from the lowest up. ``symmetric``: |J| from j_max down, each point with its
+    three mirror images (-J, -dθ), (J, -dθ), (-J, dθ), so no side of the odd table is favoured.
     """
     lim = config.dr_range / j_max
     n_half = int(round(config.dr_range / config.dtheta_step))  # 0.1 / 0.04 -> 2, i.e. 3 values
     dtheta = np.linspace(lim, lim - n_half * config.dtheta_step / j_max, n_half + 1)
     rows: list[tuple[float, float]] = []
-    for jac in np.linspace(j_max, 0.0, config.j_steps + 1):
-        for v in dtheta:
-            if jac > 0:
-                rows += [(jac, v), (-jac, -v), (jac, -v), (-jac, v)]
-            else:
-                rows += [(0.0, v), (0.0, -v)]
+    if config.generator == 'paper':
+        up = np.concatenate([-dtheta, dtheta[::-1]])  # -0.1, -0.06, -0.02, 0.02, 0.06, 0.1
+        rows = [(jac, v) for jac in np.linspace(-j_max, j_max, 2 * config.j_steps + 1)
+                for v in up]
+    else:
+        for jac in np.linspace(j_max, 0.0, config.j_steps + 1):
+            for v in dtheta:
+                if jac > 0:
+                    rows += [(jac, v), (-jac, -v), (jac, -v), (-jac, v)]
+                else:
+                    rows += [(0.0, v), (0.0, -v)]
     table = np.array(rows)
     jj, tt = table[:, 0], table[:, 1]
     out = tt if kind == 'direct' else jj * jj * tt
     return DataTable(jj * tt, jj, out)
+
+
+def inference_error(err: Array, jac: Array, generator: str) -> float:
+    """Eq. 17: the mean of |err| over the table, err = out* - out (P,).
+
+    ``paper`` measures the error in dr units, |J_ij err| (module docstring); ``symmetric`` in
+    the output's.
+    """
+    if generator == 'paper':
+        return float(np.mean(np.abs(jac * err)))
+    return float(np.mean(np.abs(err)))
 
 
 def generate(kind: str, j_max: float, config: GenerationConfig = GenerationConfig(),
@@ -86,12 +131,16 @@ def generate(kind: str, j_max: float, config: GenerationConfig = GenerationConfi
     - Fig. 3's test is read as its prose states it: refine while -Δe_inf > Δe_max, else split.
     - Regions are split along J_ij only: dθ_ij = dr_i / J_ij is linear in dr_i, so a new dr_i
       function cannot lower the error (the paper, too, ends with 3 functions for dr_i).
-    - Each split is mirrored (a new peak at c brings one at -c) and w is projected onto
-      functions odd in dr_i and in J_ij after each pass, as Table II is; the data table is too.
+    - A region's error sums Eq. 15's terms |dθ* - dθ| over its rows (Sec. II-D's words).
     - New rules are the linear interpolation of their neighbours: Eq. 19's mean at a midpoint
       split, and the model's output is unchanged by the split.
+    - The indirect model (Eq. 28) has no table in the paper; it is always made ``symmetric``.
+    - After each pass w is projected onto functions odd in dr_i (``paper``), or odd in dr_i
+      and in J_ij (``symmetric``, whose splits are mirrored too: a peak at c brings one at -c).
     """
     start = time.perf_counter()
+    if kind == 'indirect':  # J dr is bilinear: symmetric makes it exact with 3 x 3 rules
+        config = replace(config, generator='symmetric')
     data = data_table(kind, j_max, config)
     dr_b = np.linspace(-config.dr_range, config.dr_range, 3)
     j_b = np.linspace(-j_max, j_max, 3)
@@ -101,11 +150,13 @@ def generate(kind: str, j_max: float, config: GenerationConfig = GenerationConfi
     iterations = 0
     dr_m = memberships(dr_b, data.dr)  # the dr_i functions never change
     j_m = memberships(j_b, data.jac)
+    symmetric = config.generator == 'symmetric'
     while True:
-        w = _odd(_sweep(dr_m, j_m, w, data.out, config.c_w))
+        w = _sweep(dr_m, j_m, w, data.out, config.c_w)
+        w = _odd(w) if symmetric else (w - w[::-1]) / 2  # odd in dr_i (and J_ij)
         iterations += 1
         err = infer(w, dr_m, j_m) - data.out  # Eq. 14-15 at every row
-        e_inf = float(np.mean(np.abs(err)))  # Eq. 17
+        e_inf = inference_error(err, data.jac, config.generator)  # Eq. 17
         if e_inf < config.e_max or iterations >= config.max_iterations:
             break
         if e_inf - e_old > 0 or abs(e_inf - e_old) < config.de_max:  # Eq. 18, Fig. 3
@@ -113,11 +164,12 @@ def generate(kind: str, j_max: float, config: GenerationConfig = GenerationConfi
             if split is None:
                 break
             where, frac = split
-            peak = abs(j_b[where] + frac * (j_b[where + 1] - j_b[where]))
-            j_b, w = _insert(j_b, w, where, frac)
+            peak = j_b[where] + frac * (j_b[where + 1] - j_b[where])
+            j_b, w = _insert(j_b, w, where, frac, mirrored=symmetric)
             j_m = memberships(j_b, data.jac)
-            history.append(f'pass {iterations}: e_inf {e_inf:.6f}, new J_ij functions at '
-                           f'+-{peak:.4f} ({len(j_b)} in all)')
+            at = f'+-{abs(peak):.4f}' if symmetric else f'{peak:+.4f}'
+            history.append(f'pass {iterations}: e_inf {e_inf:.6f}, new J_ij function at '
+                           f'{at} ({len(j_b)} in all)')
             if progress:
                 progress(history[-1])
         e_old = e_inf
@@ -195,14 +247,15 @@ def _split_fraction(lo: float, hi: float, x: Array) -> float | None:
     return None
 
 
-def _insert(j_b: Array, w: Array, idx: int, frac: float) -> tuple[Array, Array]:
+def _insert(j_b: Array, w: Array, idx: int, frac: float,
+            mirrored: bool) -> tuple[Array, Array]:
     """Insert a J function between functions idx and idx + 1, and its mirror (Eq. 19-22).
 
     The new rules' consequents are interpolated from the adjoining rules (Eq. 19, 22); the
-    old rules after them shift by one (Eq. 20).
+    old rules after them shift by one (Eq. 20). Without ``mirrored``, only the one function.
     """
     value = j_b[idx] + frac * (j_b[idx + 1] - j_b[idx])
-    for peak in (value, -value):
+    for peak in (value, -value) if mirrored else (value,):
         if np.any(np.isclose(j_b, peak, rtol=0.0, atol=1e-12)):
             continue
         k = int(np.searchsorted(j_b, peak)) - 1
