@@ -59,13 +59,13 @@ def run(args: argparse.Namespace) -> int:
     if args.output:
         save_rulebases(args.output, {f'j_max_{b:g}': rb for b, rb in unique.items()})
     if args.table_ii:
-        rb = unique.get(J_MAX)
-        if rb is None or rb.kind != 'direct' or factor != 1.0:
+        one = unique.get(J_MAX)
+        if one is None or one.kind != 'direct' or factor != 1.0:
             print(f'--table-ii needs a direct rule base for J_max {J_MAX:g} at --dr-range 0.1 '
                   f'({chain.name} has J_max {", ".join(f"{b:g}" for b in unique)}); '
                   'try fikm rules planar_2dof --table-ii', file=sys.stderr)
             return 2
-        print(side_by_side(rb, config))
+        print(side_by_side(one, config))
         return 0
     if args.json:
         print(dumps([{'j_max': b, 'n_dr': len(rb.dr_breaks), 'n_j': len(rb.j_breaks),
