@@ -18,6 +18,7 @@ fikm_node:
     adaptive_gain: true         # Sec. II-F gain (Table I)
     oscillation_suppression: true   # Fig. 6
     filters: true               # Eq. 26-27 low-pass filters
+    gain_reading: relative      # Fig. 5 read as: relative (e / ten-cycle mean: scale-free) | average (the mean in metres on fixed peaks: paper mode) | relative-present | above-mean
     feedforward: false          # beyond the paper: the target's velocity (a twist's, or a pose stream's) as feed-forward
     anticipate_s: 0.0           # with feedforward: aim this far ahead along the target's velocity [s]; about the arm's tau + 2 latency (0: off)
     # Beyond the paper, for arms that lag and answer late (README "Real arms").

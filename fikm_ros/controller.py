@@ -288,7 +288,7 @@ class Controller:
                 cs.command, cs.virtual = q.copy(), q.copy()
             step, k, osc, at_limit, moved, braking = fikm_cycle_tracked(
                 dr, jac, q, ff, max_error, g.errors, g.k_applied, g.dr_previous, g.last_step,
-                g.changes, gc.adaptive_gain, gc.oscillation, gc.filters, *lim, self.dt,
+                g.changes, gc.code, g.peaks, gc.oscillation, gc.filters, *lim, self.dt,
                 cfg.position_limits, cfg.velocity_limits, cfg.limit_margin, self._amax,
                 cs.command, cs.velocity, cs.virtual)
             sent = (cs.command.copy(), cs.velocity.copy())
@@ -296,7 +296,7 @@ class Controller:
             gc = g.config
             step, k, osc, at_limit, moved = fikm_cycle(
                 dr, jac, q, ff, max_error, g.errors, g.k_applied, g.dr_previous, g.last_step,
-                g.changes, gc.adaptive_gain, gc.oscillation, gc.filters, *lim, self.dt,
+                g.changes, gc.code, g.peaks, gc.oscillation, gc.filters, *lim, self.dt,
                 cfg.position_limits, cfg.velocity_limits, cfg.limit_margin)
         else:
             shaped = g.apply(cap_error(dr, max_error))

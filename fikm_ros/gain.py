@@ -6,28 +6,71 @@ from typing import NamedTuple
 import numpy as np
 
 from fikm_ros.compiled import kernel
+from fikm_ros.errors import ConfigError
 from fikm_ros.kinematics.transforms import Array
 
 #: Table I: K for error S/M/B (columns) with oscillation OFF/ON (rows).
 TABLE_I = np.array([[1.00, 2.60, 0.80],
                     [0.10, 0.40, 0.03]])
-#: Fig. 5 (our shapes; the paper gives none): peaks of S, M, B on x = e / d_avg, three evenly
-#: spaced triangles summing to one, like the rule generator's (Sec. II-C). B is non-zero exactly
-#: when the present error is above its ten-cycle average (the paper's rule) and full at twice it;
-#: M is full at the average and S at zero. (S full already at half the average, as before,
-#: left a converging error at K = 1 and the 2 s line at e_ss 1.9 mm.)
-ERROR_PEAKS = np.array([0.0, 1.0, 2.0])
 HISTORY = 10  #: cycles of error and dθ history (Sec. II-F)
 SIGN_CHANGES_ON = 4  #: Fig. 6: oscillation ON at 4 or more sign changes in the last ten dθ_j
+
+#: The readings of Fig. 5, which the paper draws but does not dimension. x is what the S, M
+#: and B triangles take; their peaks are ``RELATIVE_PEAKS`` or ``AVERAGE_PEAKS`` on it.
+#: d_avg is the mean of the last ten errors (the present one while there are none).
+#:
+#: - ``average``, paper mode: x = d_avg [m] itself, Fig. 5's caption ("an adaptive gain based
+#:   upon the average tracking error over the last 10 sample periods"), on fixed peaks. The
+#:   one reading found that reproduces Table III's sublinear trend: a gain on e / d_avg is
+#:   scale-free, so ē grows as the speed does.
+#: - ``relative``: x = e / d_avg, the present error against the average (the text: "if the
+#:   present error is greater than the averaged error ... big"), peaks 0, 1, 2. Scale-free:
+#:   the same on a 30 cm arm as on a 1.5 m one; fikm_node's default.
+#: - ``relative-present``: as relative, with the present error in the average.
+#: - ``above-mean``: as relative with peaks 0, 0.5, 1: B full once the error is above the mean.
+READINGS = ('average', 'relative', 'relative-present', 'above-mean')
+RELATIVE_PEAKS = np.array([0.0, 1.0, 2.0])  #: S, M, B on x = e / d_avg
+ABOVE_MEAN_PEAKS = np.array([0.0, 0.5, 1.0])  #: S, M, B on x = e / d_avg, B above the mean
+#: S, M, B on x = d_avg [m]. Chosen by measurement (``fikm readings``): M at 2.5 cm brings
+#: Table III's lines nearest the paper's (2 and 3 cm were tried too); B is "very large ... a
+#: potentially catastrophic problem" (Sec. II-F), an error of the arm's size: with B at 10 cm
+#: the 2-DOF large step of Sec. IV-C no longer converges within 1 mm in 1 s.
+AVERAGE_PEAKS = np.array([0.0, 0.025, 2.0])
 
 
 @dataclass(frozen=True)
 class GainConfig:
-    """Which of Sec. II-F's modifications are on (each can be switched off, Sec. V-A)."""
+    """Which of Sec. II-F's modifications are on (each can be switched off, Sec. V-A).
+
+    ``reading`` is one of READINGS, how Fig. 5 is read; ``peaks`` the S, M, B peaks on its x
+    (None: the reading's own, ``AVERAGE_PEAKS`` [m] or ``RELATIVE_PEAKS``).
+    """
 
     adaptive_gain: bool = True
     oscillation: bool = True
     filters: bool = True
+    reading: str = 'average'
+    peaks: tuple[float, float, float] | None = None
+
+    def __post_init__(self) -> None:
+        """Reject an unknown reading or peaks that are not increasing from 0."""
+        if self.reading not in READINGS:
+            raise ConfigError(f'gain_reading {self.reading!r}: one of {", ".join(READINGS)}')
+        p = self.peak_array()
+        if not (p.shape == (3,) and p[0] >= 0 and p[0] < p[1] < p[2]):
+            raise ConfigError(f'gain peaks {self.peaks}: three increasing values from 0')
+
+    def peak_array(self) -> Array:
+        """Return the S, M, B peaks (3,) the kernels take."""
+        if self.peaks is not None:
+            return np.array(self.peaks, dtype=float)
+        return {'average': AVERAGE_PEAKS, 'above-mean': ABOVE_MEAN_PEAKS}.get(
+            self.reading, RELATIVE_PEAKS).copy()
+
+    @property
+    def code(self) -> int:
+        """The kernels' form: 0 without the adaptive gain, else 1 + the reading's index."""
+        return 1 + READINGS.index(self.reading) if self.adaptive_gain else 0
 
 
 class GainOutput(NamedTuple):
@@ -39,20 +82,32 @@ class GainOutput(NamedTuple):
 
 
 @kernel
-def k_fuzzy(errors: Array, error: float, oscillating: bool) -> float:
-    """Table I's K by the memberships of x = error / d_avg (Fig. 5) and oscillation (Fig. 6).
+def k_fuzzy(errors: Array, error: float, oscillating: bool, code: int, peaks: Array) -> float:
+    """Table I's K by the S/M/B memberships of Fig. 5 and oscillation (Fig. 6).
 
-    errors (HISTORY,) holds the last errors, NaN where there is none yet; d_avg is their mean
-    (the present error when there is none). The S, M, B truth values of x sum to one.
+    errors (HISTORY,) holds the last errors [m], NaN where there is none yet; error is the
+    present one. ``code`` is :attr:`GainConfig.code` (1 + the index in READINGS), peaks (3,)
+    its S, M, B peaks. The S, M, B truth values sum to one.
     """
     total, count = 0.0, 0
     for e in errors:
         if not math.isnan(e):
             total += e
             count += 1
+    if code == 3:  # relative-present
+        total, count = total + error, count + 1
+        if count > HISTORY:
+            for e in errors:
+                if not math.isnan(e):
+                    total -= e  # the oldest leaves the ten
+                    count -= 1
+                    break
     d_avg = total / count if count else error
-    x = error / d_avg if d_avg > 0 else 1.0
-    s_peak, m_peak, b_peak = ERROR_PEAKS[0], ERROR_PEAKS[1], ERROR_PEAKS[2]
+    if code == 1:  # average
+        x = d_avg
+    else:
+        x = error / d_avg if d_avg > 0 else 1.0
+    s_peak, m_peak, b_peak = peaks[0], peaks[1], peaks[2]
     if x <= s_peak:
         mu_s, mu_m, mu_b = 1.0, 0.0, 0.0
     elif x <= m_peak:
@@ -85,15 +140,17 @@ def oscillating(changes: Array) -> bool:
 
 @kernel
 def gain_apply(errors: Array, k_applied: Array, dr_previous: Array, changes: Array, dr: Array,
-               adaptive: bool, detect: bool, filters: bool) -> tuple[Array, float, bool]:
+               code: int, peaks: Array, detect: bool,
+               filters: bool) -> tuple[Array, float, bool]:
     """Amplify and filter this cycle's error dr (m,) (Table I, Eq. 26-27).
 
-    Updates the state in place: errors (HISTORY,), k_applied (1,), dr_previous (m,).
+    ``code`` is :attr:`GainConfig.code` (0: K = 1), peaks (3,) its S, M, B peaks. Updates the
+    state in place: errors (HISTORY,), k_applied (1,), dr_previous (m,).
     Returns the dr fed to the mapping (m,), K_applied and whether oscillation is ON.
     """
     error = math.sqrt(np.sum(dr * dr))
     osc = detect and oscillating(changes)
-    k = k_fuzzy(errors, error, osc) if adaptive else 1.0
+    k = k_fuzzy(errors, error, osc, code, peaks) if code else 1.0
     errors[:-1] = errors[1:].copy()
     errors[-1] = error
     if filters:
@@ -135,6 +192,11 @@ class AdaptiveGain:
     dr_previous: Array = field(default_factory=lambda: np.zeros(0))
     last_step: Array = field(default_factory=lambda: np.zeros(0))
     changes: Array = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    peaks: Array = field(default_factory=lambda: np.zeros(3))
+
+    def __post_init__(self) -> None:
+        """Take the S, M, B peaks of the configured reading."""
+        self.peaks = self.config.peak_array()
 
     def reset(self) -> None:
         """Forget the history and the filter states."""
@@ -159,7 +221,7 @@ class AdaptiveGain:
             self.dr_previous = np.zeros(dr.shape)
         cfg = self.config
         out, k, osc = gain_apply(self.errors, self.k_applied, self.dr_previous, self.changes,
-                                 dr, cfg.adaptive_gain, cfg.oscillation, cfg.filters)
+                                 dr, cfg.code, self.peaks, cfg.oscillation, cfg.filters)
         return GainOutput(out, k, osc)
 
     def record(self, d_theta: Array) -> None:

@@ -58,7 +58,7 @@ def position_error(q: Array, goal: Array, pos: Array, rot: Array, axis: Array, z
 @kernel
 def fikm_cycle(dr: Array, jac: Array, q: Array, ff: Array, max_error: float, errors: Array,
                k_applied: Array, dr_previous: Array, last_step: Array, changes: Array,
-               adaptive: bool, detect: bool, filters: bool, lower: Array, upper: Array,
+               code: int, peaks: Array, detect: bool, filters: bool, lower: Array, upper: Array,
                vmax: Array, dt: float, position: bool, velocity: bool,
                margin: float) -> tuple[Array, float, bool, bool, float]:
     """The step after the error, for the closed-form FIKM, in one compiled call.
@@ -70,7 +70,7 @@ def fikm_cycle(dr: Array, jac: Array, q: Array, ff: Array, max_error: float, err
     K_applied, oscillating, at a position limit, and the step's task motion |J dθ|.
     """
     shaped, k, osc = gain_apply(errors, k_applied, dr_previous, changes,
-                                cap_error(dr, max_error), adaptive, detect, filters)
+                                cap_error(dr, max_error), code, peaks, detect, filters)
     d_theta = fikm_indirect(shaped, jac)
     gain_record(last_step, changes, d_theta)
     step, _, at_limit = limit_step(lower, upper, vmax, q, d_theta + ff, dt, position, velocity,
@@ -81,7 +81,7 @@ def fikm_cycle(dr: Array, jac: Array, q: Array, ff: Array, max_error: float, err
 @kernel
 def fikm_cycle_tracked(dr: Array, jac: Array, q: Array, ff: Array, max_error: float,
                        errors: Array, k_applied: Array, dr_previous: Array, last_step: Array,
-                       changes: Array, adaptive: bool, detect: bool, filters: bool,
+                       changes: Array, code: int, peaks: Array, detect: bool, filters: bool,
                        lower: Array, upper: Array, vmax: Array, dt: float, position: bool,
                        velocity: bool, margin: float, amax: Array, q_s: Array, v_s: Array,
                        virtual: Array) -> tuple[Array, float, bool, bool, float, bool]:
@@ -93,7 +93,7 @@ def fikm_cycle_tracked(dr: Array, jac: Array, q: Array, ff: Array, max_error: fl
     """
     step, k, osc, at_limit, moved = fikm_cycle(
         dr, jac, q, ff, max_error, errors, k_applied, dr_previous, last_step, changes,
-        adaptive, detect, filters, lower, upper, vmax, dt, position, velocity, margin)
+        code, peaks, detect, filters, lower, upper, vmax, dt, position, velocity, margin)
     goal = q + step
     braking = follow(q_s, v_s, goal, virtual, lower, upper, vmax, amax, dt, margin, False)
     virtual[:] = goal

@@ -6,6 +6,7 @@ import yaml
 
 from fikm_ros.controller import CONVERGED, Controller, ControllerConfig, Target
 from fikm_ros.errors import NotConverged
+from fikm_ros.gain import GainConfig
 from fikm_ros.kinematics.fk import Kinematics
 from fikm_ros.kinematics.urdf import load_urdf
 from fikm_ros.paths import config_dir
@@ -76,10 +77,18 @@ def test_four_dof_curve_does_not_hinge_on_its_start(tmp_path, start_deg, turn):
 
 
 def test_average_error_grows_more_slowly_than_speed():
-    """Table III: from the 10 s to the 5 s to the 2 s line, ē grows by less than the speed."""
+    """Table III: ē grows by x3 or less for x5 in speed (the paper: x1.78), each step less."""
     paper = ControllerConfig()
     e = [simulate(prepare(f'arm7_line_{t}s'), paper).metrics.e_avg for t in (10, 5, 2)]
     assert e[1] / e[0] < 10 / 5 and e[2] / e[1] < 5 / 2
+    assert e[2] / e[0] <= 3.0
+
+
+def test_a_scale_free_reading_grows_as_the_speed():
+    """The relative reading of Fig. 5 (e / d_avg) cannot give Table III's trend: x4.5 or more."""
+    relative = ControllerConfig(gain=GainConfig(reading='relative'))
+    e = [simulate(prepare(f'arm7_line_{t}s'), relative).metrics.e_avg for t in (10, 2)]
+    assert e[1] / e[0] > 4.5
 
 
 @pytest.mark.parametrize('name', sorted(PAPER_LENGTHS))

@@ -6,7 +6,7 @@ from typing import Any
 from fikm_ros.cli.table import dumps, table
 from fikm_ros.controller import ControllerConfig
 from fikm_ros.errors import ConfigError
-from fikm_ros.gain import GainConfig
+from fikm_ros.gain import READINGS, GainConfig
 from fikm_ros.loop import LOOPS, MEASURED
 from fikm_ros.mapping import METHODS, rulebases_for
 from fikm_ros.sim.metrics import command_accel_peak
@@ -33,6 +33,9 @@ def add_arm_options(p: argparse.ArgumentParser) -> None:
     p.add_argument('--acceleration', type=float, default=0.0, metavar='A',
                    help='joint acceleration limit [/s²] where the robot file gives none '
                         '(default 0: off, as in the paper)')
+    p.add_argument('--gain-reading', choices=READINGS, default=READINGS[0],
+                   help="how Fig. 5 is read (default average, paper mode; fikm_node's "
+                        'default is relative): see fikm readings')
 
 
 def arm_model(args: argparse.Namespace) -> ArmModel:
@@ -67,6 +70,12 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     add_arm_options(q)
     q.add_argument('--json', action='store_true', help='print JSON')
     q.set_defaults(run=run_paper)
+    r = sub.add_parser('readings', help='Sec. II-F read again: every reading of Fig. 5',
+                       description="Simulate the Table III lines and the paper's paths in "
+                                   'paper mode under every reading of Fig. 5 tried; print ē, '
+                                   'e_max and when e_max happens.')
+    r.add_argument('--json', action='store_true', help='print JSON')
+    r.set_defaults(run=run_readings)
 
 
 def _config(method: str, feedforward: bool, gain: GainConfig = GainConfig(),
@@ -112,7 +121,8 @@ def _line(r: dict[str, Any]) -> list[Any]:
 
 def run_sim(args: argparse.Namespace) -> int:
     """Simulate one scenario."""
-    gain = GainConfig(not args.no_adaptive_gain, not args.no_oscillation, not args.no_filters)
+    gain = GainConfig(not args.no_adaptive_gain, not args.no_oscillation, not args.no_filters,
+                      args.gain_reading)
     prep = prepare(args.scenario)
     config, arm = _config(args.method, args.feedforward, gain, args), arm_model(args)
     r = row(prep, args.method + ('+ff' if args.feedforward else ''), config, arm)
@@ -130,7 +140,8 @@ def run_paper(args: argparse.Namespace) -> int:
     for name in scenario_names():
         prep = prepare(name)
         for label, method, ff in PAPER_METHODS:
-            rows.append(row(prep, label, _config(method, ff, args=args), arm))
+            gain = GainConfig(reading=args.gain_reading)
+            rows.append(row(prep, label, _config(method, ff, gain, args), arm))
     if args.json:
         print(dumps(rows))
     else:
@@ -140,3 +151,30 @@ def run_paper(args: argparse.Namespace) -> int:
         print(table(HEADERS, [_line(r) for r in rows]))
         print('(errors in cm; "paper" columns from Eq. 33-41 and Table III; - where none)')
     return 0
+
+
+def run_readings(args: argparse.Namespace) -> int:
+    """Print every reading of Fig. 5 on the Table III lines, beside the paper's."""
+    from fikm_ros.sim.readings import PAPER_TABLE_III, TRIED, study
+    rows = []
+    for i, reading in enumerate(TRIED):
+        print(f'[{i + 1}/{len(TRIED)}] {reading.label} ...', file=sys.stderr)
+        rows += study((reading,))
+    if args.json:
+        print(dumps(rows))
+        return 0
+    paper = ['paper', *[f'{e:.2f} / {m:.2f}' for e, m in PAPER_TABLE_III], '1.78', '',
+             '< 1', '< 1']
+    lines = [[r['reading'], *[f"{x['e_avg_cm']:.2f} / {x['e_max_cm']:.2f} @ {x['t_e_max_s']:g}"
+                              for x in r['lines']], f"{r['e_avg_growth']:.2f}",
+              f"{r['worst_vs_paper']:.2f}", _s(r['step2_1mm_s']), _s(r['step4_0_1mm_s'])]
+             for r in rows]
+    print(table(['reading', '10 s: ē / e_max @ t [cm, s]', '5 s', '2 s', 'ē 2 s / 10 s',
+                 'worst ē / paper', '2-DOF step 1 mm [s]', '4-DOF step 0.1 mm [s]'],
+                [paper] + lines))
+    return 0
+
+
+def _s(v: float | None) -> str:
+    """A settle time, or 'no' for a run that never settled."""
+    return 'no' if v is None else f'{v:.2f}'

@@ -8,6 +8,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from fikm_ros.controller import ControllerConfig
+from fikm_ros.errors import ConfigError
 from fikm_ros.kinematics.fk import Kinematics
 from fikm_ros.mapping import method_spec, rulebases_for
 from fikm_ros.msgs import convert
@@ -30,7 +31,8 @@ def sim_parameters(prep: Prepared, config: ControllerConfig) -> dict[str, object
             'rate_hz': prep.scenario.rate_hz, 'feedforward': config.feedforward,
             'anticipate_s': config.anticipate_s, 'adaptive_gain': config.gain.adaptive_gain,
             'oscillation_suppression': config.gain.oscillation,
-            'filters': config.gain.filters, 'max_error_m': config.max_error or 0.0,
+            'filters': config.gain.filters, 'gain_reading': config.gain.reading,
+            'max_error_m': config.max_error or 0.0,
             'stall_cycles': config.stall_cycles or 0, 'loop': config.loop,
             'max_lead_s': config.max_lead_s,
             'acceleration_limits': list(config.acceleration or [])}
@@ -44,6 +46,9 @@ def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path,
     measured, ``arm.latency_s`` before they arrive), as the node takes sim_arm_node's.
     """
     sc, chain = prep.scenario, prep.chain
+    if config.gain.peaks is not None:
+        raise ConfigError('gain peaks other than the reading\'s own are not a fikm_node '
+                          'parameter: such a run cannot be recorded and replayed')
     config = replace(config, rate_hz=sc.rate_hz, task=chain.task)
     teleop = Teleop(chain, TeleopConfig(controller=config, base_frame=chain.base_frame),
                     rulebases_for(chain, chain.task, config.method))

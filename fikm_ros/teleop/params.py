@@ -55,7 +55,7 @@ def teleop_config(p: dict[str, Any], chain: Chain) -> TeleopConfig:
     if p['mode'] not in MODES:
         raise ConfigError(f'mode {p["mode"]!r}: use one of {", ".join(MODES)}')
     gain = GainConfig(bool(p['adaptive_gain']), bool(p['oscillation_suppression']),
-                      bool(p['filters']))
+                      bool(p['filters']), str(p['gain_reading']))
     controller = ControllerConfig(
         task=chain.task, method=MODES[p['mode']], rate_hz=float(p['rate_hz']), gain=gain,
         feedforward=bool(p['feedforward']), anticipate_s=float(p['anticipate_s']),
