@@ -47,7 +47,7 @@ def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path,
     """
     sc, chain = prep.scenario, prep.chain
     if config.gain.peaks is not None:
-        raise ConfigError('gain peaks other than the reading\'s own are not a fikm_node '
+        raise ConfigError("gain peaks other than the reading's own are not a fikm_node "
                           'parameter: such a run cannot be recorded and replayed')
     config = replace(config, rate_hz=sc.rate_hz, task=chain.task)
     teleop = Teleop(chain, TeleopConfig(controller=config, base_frame=chain.base_frame),
