@@ -9,6 +9,7 @@ from fikm_ros.cli import (
     cmd_lag,
     cmd_rules,
     cmd_sim,
+    cmd_singularity,
     cmd_soak,
     cmd_solve,
 )
@@ -26,6 +27,7 @@ def build_parser() -> argparse.ArgumentParser:
     cmd_sim.add_parsers(sub)
     cmd_demo.add_parser(sub)
     cmd_lag.add_parser(sub)
+    cmd_singularity.add_parser(sub)
     cmd_bag.add_parsers(sub)
     cmd_bench.add_parser(sub)
     cmd_soak.add_parser(sub)
