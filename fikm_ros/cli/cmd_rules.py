@@ -75,7 +75,8 @@ def run(args: argparse.Namespace) -> int:
         return 0
     for b, rb in unique.items():
         met = 'met' if rb.e_inf < config.e_max else 'NOT met'
-        unit = 'dr' if args.generator == 'paper' and rb.kind == 'direct' else 'output'
+        unit = ('dθ' if args.generator == 'symmetric' else 'dr') if rb.kind == 'direct' \
+            else 'output'
         print(f'\nJ_ij in [-{b:g}, {b:g}] ({rb.kind}, {args.generator}): {len(rb.dr_breaks)} '
               f'functions for dr_i, {len(rb.j_breaks)} for J_ij, {rb.n_rules} rules; '
               f'e_inf = {rb.e_inf:.6f} in {unit} units (e_max 0.0013 {met}) after '
