@@ -117,7 +117,7 @@ def run_path(path: SingularPath, chain: Chain, label: str, method: str, damping:
     q_a = np.array(path.q_a)
     duration, dt = path.duration, 1.0 / RATE_HZ
     n = int(round((duration + settle_s) * RATE_HZ)) + 1
-    t = np.arange(n) * dt
+    t = np.arange(n, dtype=float) * dt
     ref = [path.reference(kin, min(tk / duration, 1.0)) for tk in t]
     model = IDEAL.build(chain, q_a)
     qs = np.empty((n + 1, chain.n))
