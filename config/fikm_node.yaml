@@ -37,6 +37,10 @@ fikm_node:
     joint_state_timeout_s: 0.5  # joint states older than this stop the commands [s]
     twist_max_lead_m: 0.05      # an integrated twist target stays this close to the arm [m]
     stamp_check: stamp          # stamp: a target's age counts from its header stamp | receive: from when it arrived (unsynchronised hosts)
+    speed_scale: 1.0            # in (0, 1], settable while the node runs: scales the joystick, spacemouse and twist velocities and the joint velocity limits
+    motion_scale: 1.0           # device_pose: while the clutch is engaged the target moves this many times the device's displacement since engagement
+    rotation_scale: 1.0         # device_pose: ... and turns this many times the device's turn (the pose task; 0: position only)
+    clutch_button: -1           # a joy button that works the clutch of device_pose (-1: only the clutch topic, std_msgs/Bool)
     # Outputs
     commands_topic: ''          # also publish positions as std_msgs/Float64MultiArray here (ros2_control forward_position_controller)
     command_joint_names: []     # the controller's joint order for commands_topic and trajectory_topic; empty: the chain's
@@ -47,6 +51,8 @@ fikm_node:
     record_split_s: 0.0         # ... or this duration [s] (0: never); fikm bag info / replay / compare read the folder as one run
     # Joystick (sensor_msgs/Joy), like teleop_twist_joy; -1 = not used. Xbox-style layout.
     joy:
+      profile: ''               # '': the axes and buttons below (an Xbox layout) | spacenav: a 3D mouse under spacenav_node (axes 0-5, no deadman, turbo on button 1)
+      deadband: 0.0             # deflections below this (of 1) count as zero, the rest rescaled (spacenav: 0.1 unless set)
       axis_linear: {x: 1, y: 0, z: 4}          # the axis index moving along x, y, z (-1: none)
       axis_angular: {roll: 6, pitch: 7, yaw: 3}  # the axis index turning about x, y, z (-1: none)
       scale_linear: 0.2         # [m/s] at full deflection
@@ -55,4 +61,4 @@ fikm_node:
       scale_angular_turbo: 1.5  # [rad/s] at full deflection with the turbo button
       enable_button: 4          # deadman (LB): released means hold
       enable_turbo_button: 5    # RB
-      frame: base               # base: the stick moves along the base axes | tip: along the tool's own
+      frame: base               # base: the stick (and spacenav/twist) moves along the base axes | tip: along the tool's own

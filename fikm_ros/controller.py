@@ -210,6 +210,10 @@ class Controller:
             return target.position
         return np.concatenate([target.position, np.asarray(target.rotation).ravel()])
 
+    def set_speed_scale(self, scale: float) -> None:
+        """Scale every joint's velocity limit to scale (0, 1] times the robot's."""
+        self._limits[2][:] = self.chain.velocity * scale
+
     def reset(self) -> None:
         """Clear the filters, the gain history and a stall (a new target, a resume).
 

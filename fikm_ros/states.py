@@ -40,6 +40,7 @@ class Source(StrEnum):
     TWIST = 'twist'  # target_twist: integrated
     JOY = 'joy'  # the joystick's twist: integrated
     RESET = 'reset'  # ~/reset: the pose at the reset
+    DEVICE = 'device'  # device_pose through the clutch: absolute, scaled
 
     @property
     def integrated(self) -> bool:

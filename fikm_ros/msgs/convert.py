@@ -13,7 +13,16 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from fikm_ros.kinematics.fk import Pose
 from fikm_ros.kinematics.transforms import Array, matrix_to_quat
 from fikm_ros.msgs.plain import Kinds
-from fikm_ros.teleop.inputs import JointStateIn, JoyIn, PoseIn, TwistIn
+from fikm_ros.teleop.inputs import (
+    ClutchIn,
+    DevicePoseIn,
+    DeviceTwistIn,
+    JointStateIn,
+    JoyIn,
+    PoseIn,
+    SpeedScaleIn,
+    TwistIn,
+)
 from fikm_ros.teleop.output import CycleOutput
 
 #: The ROS message classes the builders below make by default (replay passes plain.PLAIN).
@@ -48,6 +57,28 @@ def twist_in(msg: TwistStamped, ns: int) -> TwistIn:
     v, w = msg.twist.linear, msg.twist.angular
     return TwistIn(ns * 1e-9, stamp_ns(msg.header.stamp) * 1e-9, msg.header.frame_id,
                    (v.x, v.y, v.z), (w.x, w.y, w.z))
+
+
+def device_twist_in(msg: Any, ns: int) -> DeviceTwistIn:
+    """Return a received geometry_msgs/Twist (a spacemouse's, unstamped) as an event."""
+    v, w = msg.linear, msg.angular
+    return DeviceTwistIn(ns * 1e-9, (v.x, v.y, v.z), (w.x, w.y, w.z))
+
+
+def device_pose_in(msg: PoseStamped, ns: int) -> DevicePoseIn:
+    """Return a received PoseStamped of a pose device as an event."""
+    p = pose_in(msg, ns)
+    return DevicePoseIn(p.t, p.stamp, p.frame, p.position, p.orientation)
+
+
+def clutch_in(msg: Any, ns: int) -> ClutchIn:
+    """Return a received std_msgs/Bool on the clutch topic as an event."""
+    return ClutchIn(ns * 1e-9, bool(msg.data))
+
+
+def speed_scale_in(msg: Any, ns: int) -> SpeedScaleIn:
+    """Return the speed_scale parameter, recorded as a std_msgs/Float64, as an event."""
+    return SpeedScaleIn(ns * 1e-9, float(msg.data))
 
 
 def joy_in(msg: Joy, ns: int) -> JoyIn:

@@ -115,6 +115,13 @@ class Bool:
     data: bool = False
 
 
+@dataclass(slots=True)
+class Float64:
+    """std_msgs/Float64."""
+
+    data: float = 0.0
+
+
 _UNPACK: dict[str, Callable[[bytes, int], tuple[Any, ...]]] = {}
 
 
@@ -204,6 +211,15 @@ def _twist_stamped(c: Cursor) -> TwistStamped:
     return TwistStamped(header, Twist(Vector3(v[0], v[1], v[2]), Vector3(v[3], v[4], v[5])))
 
 
+def _twist(c: Cursor) -> Twist:
+    v = c.doubles(6)
+    return Twist(Vector3(v[0], v[1], v[2]), Vector3(v[3], v[4], v[5]))
+
+
+def _float64(c: Cursor) -> Float64:
+    return Float64(float(c.read('d', 8)[0]))
+
+
 def _joy(c: Cursor) -> Joy:
     header = c.header()
     axes = [float(a) for a in c.read('f', 4, c.u32())]
@@ -224,6 +240,8 @@ READERS: dict[str, Callable[[Cursor], Any]] = {
     'sensor_msgs/msg/JointState': _joint_state,
     'geometry_msgs/msg/PoseStamped': _pose_stamped,
     'geometry_msgs/msg/TwistStamped': _twist_stamped,
+    'geometry_msgs/msg/Twist': _twist,
+    'std_msgs/msg/Float64': _float64,
     'sensor_msgs/msg/Joy': _joy,
     'std_msgs/msg/Float64MultiArray': _float64_multi_array,
     'std_msgs/msg/Bool': _bool,

@@ -14,11 +14,15 @@ from typing import Any
 from fikm_ros.msgs.convert import (
     OutputContext,
     array_out,
+    clutch_in,
     commands_out,
+    device_pose_in,
+    device_twist_in,
     ee_pose_out,
     joint_state_in,
     joy_in,
     pose_in,
+    speed_scale_in,
     target_out,
     trajectory_out,
     twist_in,
@@ -34,6 +38,7 @@ class Direction(StrEnum):
 
     IN = 'in'  # a topic it subscribes to
     SERVICE = 'service'  # a service; recorded as a message of the role's type
+    PARAMETER = 'parameter'  # a parameter set at run time; recorded as a message
     OUT = 'out'  # a topic it publishes
 
 
@@ -82,12 +87,19 @@ ROLES: dict[str, Role] = {role.name: role for role in (
     Role('target_twist', 'target_twist', 'geometry_msgs/msg/TwistStamped', Direction.IN,
          twist_in, played=True),
     Role('joy', 'joy', 'sensor_msgs/msg/Joy', Direction.IN, joy_in, played=True),
+    Role('device_twist', 'spacenav/twist', 'geometry_msgs/msg/Twist', Direction.IN,
+         device_twist_in, played=True),
+    Role('device_pose', 'device_pose', 'geometry_msgs/msg/PoseStamped', Direction.IN,
+         device_pose_in, played=True),
+    Role('clutch', 'clutch', 'std_msgs/msg/Bool', Direction.IN, clutch_in, played=True),
     Role('joint_states', 'joint_states', 'sensor_msgs/msg/JointState', Direction.IN,
          joint_state_in),
     Role('pause', '~/pause', 'std_msgs/msg/Bool', Direction.SERVICE,
          lambda msg, ns: PauseIn(ns * 1e-9, bool(msg.data))),
     Role('reset', '~/reset', 'std_msgs/msg/Empty', Direction.SERVICE,
          lambda _msg, ns: ResetIn(ns * 1e-9)),
+    Role('speed_scale', '~/speed_scale', 'std_msgs/msg/Float64', Direction.PARAMETER,
+         speed_scale_in),
     Role('joint_commands', 'joint_commands', 'sensor_msgs/msg/JointState', Direction.OUT,
          from_output=commands_out),
     Role('commands_topic', '', 'std_msgs/msg/Float64MultiArray', Direction.OUT,

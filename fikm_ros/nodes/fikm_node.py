@@ -12,15 +12,13 @@ from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.logging import get_logger
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
 from rclpy.serialization import deserialize_message
 from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool, Empty, Float64MultiArray
+from std_msgs.msg import Bool, Empty, Float64, Float64MultiArray
 from std_srvs.srv import SetBool, Trigger
 from trajectory_msgs.msg import JointTrajectory
 
@@ -41,12 +39,12 @@ from fikm_ros.nodes.description import RobotDescription
 from fikm_ros.nodes.diagnostics import Diagnostics
 from fikm_ros.nodes.events import PolledInputs, output_events
 from fikm_ros.nodes.faults import FaultLog
-from fikm_ros.nodes.parameters import declare_parameters
+from fikm_ros.nodes.parameters import RuntimeParameters, declare_parameters
 from fikm_ros.nodes.recording import RunRecording
 from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
 from fikm_ros.record.bag import message_type
 from fikm_ros.record.context import run_metadata
-from fikm_ros.teleop.inputs import Event, PauseIn, ResetIn
+from fikm_ros.teleop.inputs import Event, PauseIn, ResetIn, SpeedScaleIn
 from fikm_ros.teleop.params import (
     coerce,
     command_order,
@@ -80,7 +78,7 @@ class FikmNode(Node):
         if not self.params['rate_hz'] > 0:
             raise FikmError(f'parameter rate_hz = {self.params["rate_hz"]} must be > 0')
         self._sim_time = bool(self.get_parameter('use_sim_time').value)
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        RuntimeParameters(self, self._apply_parameter)
         self.rec = RunRecording(self.get_logger(), float(self.params['record_split_mb']),
                                 float(self.params['record_split_s']))
         self.faults = FaultLog(self.get_logger())
@@ -182,7 +180,7 @@ class FikmNode(Node):
         """Return the resolved name of a role's topic (or service, for pause and reset)."""
         spec = ROLES[role]
         name = self.params[BY_PARAMETER[role]] if role in BY_PARAMETER else spec.topic
-        if spec.direction == Direction.SERVICE:
+        if spec.direction in (Direction.SERVICE, Direction.PARAMETER):
             return self.resolve_service_name(name)
         return self.resolve_topic_name(name)
 
@@ -237,12 +235,13 @@ class FikmNode(Node):
         self.get_logger().info(response.message)
         return response
 
-    def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
-        """Parameters are read once at start-up: refuse changes, saying so."""
-        names = ', '.join(p.name for p in params)
-        return SetParametersResult(
-            successful=False, reason=f'{names}: fikm_node reads its parameters at start-up; '
-                                     'restart it with the new value')
+    def _apply_parameter(self, name: str, value: Any) -> None:
+        """Apply a validated run-time change (speed_scale) to the loop; record it for replay."""
+        if name == 'speed_scale' and self.teleop is not None:
+            ns = self._now_ns()
+            self.rec.record('speed_scale', Float64(data=float(value)), ns)
+            self.loop.handle(SpeedScaleIn(ns * 1e-9, float(value)))
+            self.get_logger().info(f'speed_scale {value:g}')
 
     # -- the cycle -------------------------------------------------------------------------
 

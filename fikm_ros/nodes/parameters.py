@@ -2,10 +2,11 @@
 
 Each parameter's description is its comment in ``config/<node>.yaml`` (the documented
 defaults), its type that of its default (an empty list's from :data:`LIST_TYPES`), its range
-from :data:`RANGES`; all are read once at start-up, so all are ``read_only``. ``ros2 param
-describe /fikm_node rate_hz`` then explains each. A value rclpy refuses (a wrong type, out of
+from :data:`RANGES`; all but :data:`RUNTIME` are read once at start-up, so they are
+``read_only``. ``ros2 param describe /fikm_node rate_hz`` then explains each. A value rclpy refuses (a wrong type, out of
 range) becomes one FikmError naming the parameter.
 """
+from collections.abc import Callable
 import re
 from typing import Any
 
@@ -14,6 +15,7 @@ from rcl_interfaces.msg import (
     IntegerRange,
     ParameterDescriptor,
     ParameterType,
+    SetParametersResult,
 )
 from rclpy.exceptions import (
     InvalidParameterTypeException,
@@ -45,7 +47,13 @@ RANGES: dict[str, tuple[float, float, str]] = {
     'latency_s': (0.0, 60.0, 'must be >= 0'),
     'record_split_mb': (0.0, 1e6, 'must be >= 0 (0: never)'),
     'record_split_s': (0.0, 1e7, 'must be >= 0 (0: never)'),
+    'speed_scale': (0.0, 1.0, 'must be in (0, 1]'),
+    'motion_scale': (1e-6, 1e3, 'must be > 0'),
+    'rotation_scale': (0.0, 1e3, 'must be >= 0'),
+    'joy.deadband': (0.0, 0.99, 'must be in [0, 0.99]'),
 }
+#: The parameters that can be set while the node runs (the rest are read at start-up).
+RUNTIME = frozenset({'speed_scale'})
 TYPES = {bool: ParameterType.PARAMETER_BOOL, int: ParameterType.PARAMETER_INTEGER,
          float: ParameterType.PARAMETER_DOUBLE, str: ParameterType.PARAMETER_STRING}
 
@@ -81,7 +89,8 @@ def _descriptor(name: str, default: Any, description: str) -> ParameterDescripto
             ParameterType.PARAMETER_DOUBLE_ARRAY
     else:
         kind = TYPES[type(default)]
-    d = ParameterDescriptor(name=name, type=kind, description=description, read_only=True)
+    d = ParameterDescriptor(name=name, type=kind, description=description,
+                            read_only=name not in RUNTIME)
     if name in RANGES:
         low, high, _ = RANGES[name]
         if kind == ParameterType.PARAMETER_INTEGER:
@@ -120,3 +129,46 @@ def declare_parameters(node: Node, node_name: str, defaults: dict[str, Any]) -> 
             given = re.search(r'value \((.*?)\)', str(exc))  # rclpy names the value there
             raise ConfigError(f'parameter {name} = {given[1] if given else "?"} {why}') from None
     return values
+
+
+class RuntimeParameters:
+    """The parameters of :data:`RUNTIME`, which a running node takes; it refuses the rest.
+
+    Registers rclpy's three callbacks: before validation a whole number given for a float
+    becomes one (``ros2 param set /fikm_node speed_scale 1``); validation refuses every other
+    parameter and a value outside its range, naming the range (the descriptor's range is
+    closed, and (0, 1] is not); after a change, ``apply(name, value)``.
+    """
+
+    def __init__(self, node: Node, apply: Callable[[str, Any], None]) -> None:
+        """Register the callbacks on node."""
+        self.apply = apply
+        node.add_pre_set_parameters_callback(self.pre_set)
+        node.add_on_set_parameters_callback(self.validate)
+        node.add_post_set_parameters_callback(self.post_set)
+
+    @staticmethod
+    def pre_set(params: list[Parameter]) -> list[Parameter]:
+        """Return params with a whole number for a run-time float as a float."""
+        return [Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+                if p.name in RUNTIME and p.type_ == Parameter.Type.INTEGER else p
+                for p in params]
+
+    @staticmethod
+    def validate(params: list[Parameter]) -> SetParametersResult:
+        """Accept only RUNTIME parameters, within their range."""
+        for p in params:
+            if p.name not in RUNTIME:
+                return SetParametersResult(
+                    successful=False, reason=f'{p.name}: the node reads it at start-up; '
+                                             'restart it with the new value')
+            low, high, why = RANGES[p.name]
+            if not (isinstance(p.value, float) and low < p.value <= high):
+                return SetParametersResult(successful=False,
+                                           reason=f'{p.name} = {p.value!r} {why}')
+        return SetParametersResult(successful=True)
+
+    def post_set(self, params: list[Parameter]) -> None:
+        """Apply each accepted change."""
+        for p in params:
+            self.apply(p.name, p.value)

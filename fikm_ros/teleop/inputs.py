@@ -50,6 +50,38 @@ class JoyIn(NamedTuple):
     buttons: tuple[int, ...]
 
 
+class DeviceTwistIn(NamedTuple):
+    """A geometry_msgs/Twist, unstamped, as spacenav_node publishes it: in ``joy.frame``."""
+
+    t: float
+    linear: tuple[float, float, float]  # [m/s]
+    angular: tuple[float, float, float]  # [rad/s]
+
+
+class DevicePoseIn(NamedTuple):
+    """A geometry_msgs/PoseStamped of an absolute pose device (VR controller, stylus)."""
+
+    t: float
+    stamp: float
+    frame: str
+    position: tuple[float, float, float]  # [m]
+    orientation: tuple[float, float, float, float]  # quaternion (x, y, z, w)
+
+
+class ClutchIn(NamedTuple):
+    """The clutch (std_msgs/Bool, or the joystick's clutch button): engaged or released."""
+
+    t: float
+    engaged: bool
+
+
+class SpeedScaleIn(NamedTuple):
+    """The ``speed_scale`` parameter, set at run time (0 < scale <= 1)."""
+
+    t: float
+    scale: float
+
+
 class PauseIn(NamedTuple):
     """The ``~/pause`` service: True holds, False resumes."""
 
@@ -63,7 +95,8 @@ class ResetIn(NamedTuple):
     t: float
 
 
-Event = JointStateIn | PoseIn | TwistIn | JoyIn | PauseIn | ResetIn
+Event = (JointStateIn | PoseIn | TwistIn | JoyIn | DeviceTwistIn | DevicePoseIn | ClutchIn
+         | SpeedScaleIn | PauseIn | ResetIn)
 
 
 def check_finite(what: str, values: tuple[float, ...] | Array) -> Array:
@@ -75,12 +108,12 @@ def check_finite(what: str, values: tuple[float, ...] | Array) -> Array:
     return a
 
 
-def unit_quaternion(q: tuple[float, float, float, float]) -> Array:
+def unit_quaternion(q: tuple[float, float, float, float], what: str = 'target_pose') -> Array:
     """Return q (x, y, z, w) normalised; raise InputError for a (near) zero quaternion."""
-    a = check_finite('target_pose orientation', q)
+    a = check_finite(f'{what} orientation', q)
     norm = math.sqrt(sum(v * v for v in a.tolist()))
     if norm < 1e-6:
-        raise InputError('target_pose orientation is a zero quaternion')
+        raise InputError(f'{what} orientation is a zero quaternion')
     return a / norm
 
 

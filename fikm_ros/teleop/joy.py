@@ -7,8 +7,13 @@ The default layout is an Xbox-style gamepad under the ``joy`` package's ``joy_no
 - left stick up/down -> x, left stick left/right -> y, right stick up/down -> z;
 - right stick left/right -> yaw, d-pad up/down -> pitch, d-pad left/right -> roll;
 - hold LB (the deadman) to move, add RB for the turbo scales.
+
+``joy.profile: spacenav`` is a 3D mouse under ``spacenav_node`` (``spacenav/joy``: axes 0-2
+x, y, z and 3-5 roll, pitch, yaw, in [-1, 1]; buttons 0 left, 1 right): every axis drives its
+own velocity, no deadman (the cap springs back to zero), the right button the turbo, and a
+deadband of 0.1 unless ``joy.deadband`` sets one.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import NamedTuple
 
 import numpy as np
@@ -35,6 +40,8 @@ class JoyConfig:
         enable_button: The deadman: released means hold (-1: always enabled).
         enable_turbo_button: Held with the deadman: the turbo scales (-1: none).
         frame: The axes the stick moves along: ``base`` or ``tip`` (the tool's own).
+        deadband: Deflections below this (of 1) count as zero; above it they are rescaled so
+            that full deflection is still full speed.
 
     """
 
@@ -47,6 +54,21 @@ class JoyConfig:
     enable_button: int = 4
     enable_turbo_button: int = 5
     frame: str = 'base'
+    deadband: float = 0.0
+
+    def with_profile(self, profile: str) -> 'JoyConfig':
+        """Return this mapping under a profile; raise ConfigError for an unknown one.
+
+        '' is the mapping as given (an Xbox layout by default); ``spacenav`` is a 3D mouse
+        (module docstring).
+        """
+        if profile == '':
+            return self
+        if profile != 'spacenav':
+            raise ConfigError(f'joy.profile {profile!r}: use "" (the joy.* axes and buttons, '
+                              'an Xbox layout by default) or spacenav')
+        return replace(self, axis_linear=(0, 1, 2), axis_angular=(3, 4, 5), enable_button=-1,
+                       enable_turbo_button=1, deadband=self.deadband or 0.1)
 
     def validate(self) -> None:
         """Raise ConfigError naming the first bad value."""
@@ -58,6 +80,8 @@ class JoyConfig:
                     raise ConfigError(f'joy.{group}.{label} = {index} must be >= -1')
         if self.frame not in ('base', 'tip'):
             raise ConfigError(f'joy.frame = {self.frame!r}: use base or tip')
+        if not 0.0 <= self.deadband < 1.0:
+            raise ConfigError(f'joy.deadband = {self.deadband} must be in [0, 1)')
 
 
 class JoyTwist(NamedTuple):
@@ -68,7 +92,7 @@ class JoyTwist(NamedTuple):
     angular: Array  # (3,) [rad/s]
 
 
-def _button(msg: JoyIn, index: int) -> bool:
+def button(msg: JoyIn, index: int) -> bool:
     """Return whether button index is pressed (-1: always; missing: not pressed)."""
     return index < 0 or (index < len(msg.buttons) and msg.buttons[index] != 0)
 
@@ -76,8 +100,8 @@ def _button(msg: JoyIn, index: int) -> bool:
 def joy_to_twist(config: JoyConfig, msg: JoyIn) -> JoyTwist:
     """Map axes to a twist; raise InputError for a non-finite or a missing mapped axis."""
     axes = check_finite('joy axes', msg.axes)
-    enabled = _button(msg, config.enable_button)
-    turbo = config.enable_turbo_button >= 0 and _button(msg, config.enable_turbo_button)
+    enabled = button(msg, config.enable_button)
+    turbo = config.enable_turbo_button >= 0 and button(msg, config.enable_turbo_button)
     lin_scale = config.scale_linear_turbo if turbo else config.scale_linear
     ang_scale = config.scale_angular_turbo if turbo else config.scale_angular
 
@@ -88,12 +112,21 @@ def joy_to_twist(config: JoyConfig, msg: JoyIn) -> JoyTwist:
                 continue
             if index >= len(axes):
                 raise InputError(f'joy has {len(axes)} axes; {label} is mapped to axis {index}')
-            out[k] = axes[index]
+            out[k] = _deadband(float(axes[index]), config.deadband)
         return out
 
     linear = read(config.axis_linear, LINEAR) * lin_scale
     angular = read(config.axis_angular, ANGULAR) * ang_scale
     return JoyTwist(enabled, linear, angular)
+
+
+def _deadband(a: float, band: float) -> float:
+    """Return deflection a with |a| < band as 0 and the rest rescaled onto [0, 1]."""
+    if band <= 0.0:
+        return a
+    if abs(a) < band:
+        return 0.0
+    return (abs(a) - band) / (1.0 - band) * (1.0 if a > 0 else -1.0)
 
 
 def twist_to_joy(config: JoyConfig, linear: Array, angular: Array,

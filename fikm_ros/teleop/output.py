@@ -31,6 +31,11 @@ class TeleopConfig:
             than target_timeout_s from the receive time is held, naming the clock offset);
             ``receive``: from when it arrived (for hosts whose clocks are not synchronised).
         joy: The joystick mapping.
+        motion_scale: device_pose: the target moves this many times the device (clutch.py).
+        rotation_scale: device_pose: the target turns this many times the device.
+        clutch_button: A joystick button that works the clutch (-1: only the clutch topic).
+        speed_scale: The velocity inputs and joint velocity limits times this (0, 1]; set
+            at run time by the ``speed_scale`` parameter.
 
     """
 
@@ -41,12 +46,21 @@ class TeleopConfig:
     twist_max_lead_m: float = 0.05
     joy: JoyConfig = field(default_factory=JoyConfig)
     stamp_check: str = 'stamp'
+    motion_scale: float = 1.0
+    rotation_scale: float = 1.0
+    clutch_button: int = -1
+    speed_scale: float = 1.0
 
     def validate(self) -> None:
         """Raise ConfigError naming the first bad value."""
         self.controller.validate()
         self.joy.validate()
-        require_positive(self, ('target_timeout_s', 'joint_state_timeout_s', 'twist_max_lead_m'))
+        require_positive(self, ('target_timeout_s', 'joint_state_timeout_s', 'twist_max_lead_m',
+                                'motion_scale', 'speed_scale'))
+        if not 0.0 <= self.rotation_scale < math.inf:
+            raise ConfigError(f'rotation_scale = {self.rotation_scale} must be >= 0')
+        if not 0.0 < self.speed_scale <= 1.0:
+            raise ConfigError(f'speed_scale = {self.speed_scale} must be in (0, 1]')
         if self.stamp_check not in ('stamp', 'receive'):
             raise ConfigError(f'stamp_check {self.stamp_check!r}: use stamp or receive')
 

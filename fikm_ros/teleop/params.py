@@ -72,10 +72,13 @@ def teleop_config(p: dict[str, Any], chain: Chain) -> TeleopConfig:
         scale_linear_turbo=float(p['joy.scale_linear_turbo']),
         scale_angular_turbo=float(p['joy.scale_angular_turbo']),
         enable_button=int(p['joy.enable_button']),
-        enable_turbo_button=int(p['joy.enable_turbo_button']), frame=str(p['joy.frame']))
+        enable_turbo_button=int(p['joy.enable_turbo_button']), frame=str(p['joy.frame']),
+        deadband=float(p['joy.deadband'])).with_profile(str(p['joy.profile']))
     config = TeleopConfig(controller, chain.base_frame, float(p['target_timeout_s']),
                           float(p['joint_state_timeout_s']), float(p['twist_max_lead_m']), joy,
-                          str(p['stamp_check']))
+                          str(p['stamp_check']), float(p['motion_scale']),
+                          float(p['rotation_scale']), int(p['clutch_button']),
+                          float(p['speed_scale']))
     config.validate()
     return config
 

@@ -6,43 +6,29 @@ the same messages from a bag. It owns all the state of the loop: the latest join
 the target and where it came from, the twist integration, pause, and the
 :class:`~fikm_ros.controller.Controller` with its filters and gain history.
 """
-from collections.abc import Callable
 import math
-from typing import Any
 
 import numpy as np
 
 from fikm_ros.controller import Controller, Target
-from fikm_ros.errors import InputError
 from fikm_ros.fuzzy.rulebase import RuleBase
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Pose
 from fikm_ros.kinematics.frames import Frames
-from fikm_ros.kinematics.transforms import Array, quat_to_matrix
+from fikm_ros.kinematics.transforms import Array
 from fikm_ros.latency import LatencyEstimator
 from fikm_ros.states import Source, State
-from fikm_ros.teleop.inputs import (
-    Event,
-    JointStateIn,
-    JoyIn,
-    PauseIn,
-    PoseIn,
-    ResetIn,
-    TwistIn,
-    check_finite,
-    check_joint_state,
-    stamp_or,
-    unit_quaternion,
-)
-from fikm_ros.teleop.joy import joy_to_twist
-from fikm_ros.teleop.motion import integrate_twist, pose_velocity
+from fikm_ros.teleop.clutch import Clutch
+from fikm_ros.teleop.handlers import InputHandlers
+from fikm_ros.teleop.motion import integrate_twist
 from fikm_ros.teleop.output import LEVELS, OK, WARN, CycleOutput, TeleopConfig
 
 NO_TARGET, STALE_TARGET = State.NO_TARGET, State.STALE_TARGET
 NO_JOINT_STATES, STALE_JOINT_STATES = State.NO_JOINT_STATES, State.STALE_JOINT_STATES
 INPUT_REJECTED, PAUSED = State.INPUT_REJECTED, State.PAUSED
 
-class Teleop:
+
+class Teleop(InputHandlers):
     """FIKM teleoperation: validated inputs, holding rules and the controller's step."""
 
     def __init__(self, chain: Chain, config: TeleopConfig,
@@ -67,25 +53,10 @@ class Teleop:
         self._rejected: tuple[float, str] | None = None
         self._last_t: float | None = None
         self._offset = 0.0  # the newest target's stamp less its receive time [s]
+        self.clutch = Clutch()
+        self.speed_scale = 1.0
+        self._set_speed_scale(config.speed_scale)
         self.latency = LatencyEstimator(chain.n, self.controller.dt)
-
-    # -- inputs ----------------------------------------------------------------------------
-
-    def handle(self, event: Event) -> str | None:
-        """Take one input; return why it was rejected, or None when accepted."""
-        try:
-            self._handle(event)
-        except InputError as exc:
-            self._rejected = (event.t, str(exc))
-            return str(exc)
-        return None
-
-    def _handle(self, event: Event) -> None:
-        """Dispatch one event to its handler; a handler raises InputError to reject it whole."""
-        handler = HANDLERS.get(type(event))
-        if handler is None:
-            raise InputError(f'no handler for {type(event).__name__}')
-        handler(self, event)
 
     def fault(self, t: float, why: str) -> CycleOutput:
         """Return the output of a cycle that failed at t [s]: ERROR, nothing commanded.
@@ -98,99 +69,6 @@ class Teleop:
         self._held, self._active = False, False
         return CycleOutput(t, State.ERROR, LEVELS[State.ERROR], why, None, None, None,
                            self._target, math.nan, math.nan, False)
-
-    def _on_joint_state(self, event: JointStateIn) -> None:
-        check_joint_state(event)
-        for name, p in zip(event.names, event.positions):
-            self._joints[name] = (float(p), event.t)
-
-    def _in_base(self, what: str, frame: str) -> Pose | None:
-        """Return the pose of a command's frame in the base frame (None: it is the base).
-
-        A frame that moves with the joints is taken at the joints measured now; an unknown
-        one, or a moving one before any joint states, is an InputError that says so.
-        """
-        if frame in ('', self.config.base_frame):
-            return None
-        if frame not in self.frames:
-            raise InputError(f'{what} is in frame {frame!r}, which the robot model does not '
-                             f'have (frames: {", ".join(self.frames.names)})')
-        if not self.frames.moving(frame):
-            return self.frames.pose(frame)
-        try:
-            q = np.array([self._joints[n][0] for n in self.chain.joint_names])
-        except KeyError:
-            raise InputError(f'{what} is in frame {frame!r}, which moves with the joints: '
-                             'no joint states yet') from None
-        return self.frames.pose(frame, q)
-
-    def _on_pose(self, event: PoseIn) -> None:
-        position = check_finite('target_pose position', event.position)
-        rotation = quat_to_matrix(unit_quaternion(event.orientation))
-        frame = self._in_base('target_pose', event.frame)
-        if frame is not None:  # held fixed in the base frame from now on
-            position = frame.rotation @ position + frame.position
-            rotation = frame.rotation @ rotation
-        previous, since = self._target, self._target_time
-        stamp = self._stamp(event.t, event.stamp)
-        self._set_source(Source.POSE, stamp)
-        velocity = None
-        if self.config.controller.feedforward:
-            velocity = pose_velocity(previous if self._target else None, position, rotation,
-                                     stamp - since, self.config.target_timeout_s,
-                                     self.config.controller.task)
-        self._target = Target(position, rotation, velocity)
-
-    def _on_twist(self, event: TwistIn) -> None:
-        linear = check_finite('target_twist linear', event.linear)
-        angular = check_finite('target_twist angular', event.angular)
-        frame = self._in_base('target_twist', event.frame)
-        if frame is not None:  # the frame's axes; the tip still turns about its own origin
-            linear, angular = frame.rotation @ linear, frame.rotation @ angular
-        self._set_source(Source.TWIST, self._stamp(event.t, event.stamp))
-        self._twist = (linear, angular)
-
-    def _on_joy(self, event: JoyIn) -> None:
-        joy = joy_to_twist(self.config.joy, event)
-        if self.config.joy.frame == 'tip' and joy.enabled:
-            tip = self._in_base('joy', self.chain.tip_frame)
-            if tip is not None:
-                joy = joy._replace(linear=tip.rotation @ joy.linear,
-                                   angular=tip.rotation @ joy.angular)
-        if joy.enabled and not self._joy_enabled:
-            self._target = None  # start again from the end-effector
-        self._joy_enabled = joy.enabled
-        self._set_source(Source.JOY, self._stamp(event.t, event.stamp))
-        self._twist = (joy.linear, joy.angular)
-
-    def _on_pause(self, event: PauseIn) -> None:
-        if self._paused and not event.paused:
-            self._resume()
-        self._paused = event.paused
-
-    def _on_reset(self, _event: ResetIn) -> None:
-        self._reset_pending = True
-
-    def _stamp(self, t: float, stamp: float) -> float:
-        """Return the time a target's age counts from, and remember its clock offset.
-
-        Its stamp, or (``stamp_check: receive``, or no stamp) its receive time t [s].
-        """
-        self._offset = stamp - t if stamp > 0.0 else 0.0
-        return t if self.config.stamp_check == 'receive' else stamp_or(t, stamp)
-
-    def _set_source(self, source: Source, stamp: float) -> None:
-        """Switch the target's source; a new velocity source starts from the end-effector."""
-        if source != self._source:
-            self._target = None
-        self._source = source
-        self._target_time = stamp
-
-    def _resume(self) -> None:
-        """Leave pause from the measured state: a velocity target restarts at the arm."""
-        self.controller.reset()
-        if self._source is not None and self._source.integrated:
-            self._target = None
 
     # -- the cycle -------------------------------------------------------------------------
 
@@ -271,7 +149,9 @@ class Teleop:
             return None, NO_TARGET, 'no target received yet'
         age, timeout = t - self._target_time, self.config.target_timeout_s
         offset = self._offset if self.config.stamp_check == 'stamp' else 0.0
-        if self._source != Source.RESET and (age > timeout or abs(offset) > timeout):
+        held = self._source == Source.RESET or (self._source == Source.DEVICE
+                                                  and not self.clutch.engaged)
+        if not held and (age > timeout or abs(offset) > timeout):
             if self._source.integrated:
                 self._target = None
             why = f'{self._source} target is {age:.3f} s old (target_timeout_s {timeout:g})'
@@ -284,13 +164,18 @@ class Teleop:
             return None, NO_TARGET, f'joy: deadman button {self.config.joy.enable_button} released'
         if self._source.integrated and ee is not None:
             return self._integrate(ee, dt), State.TRACKING, ''
+        if self._source == Source.DEVICE and ee is not None:
+            cfg = self.config
+            self._target = self.clutch.target(ee, cfg.motion_scale, cfg.rotation_scale)
+            if self._target is None:
+                return None, NO_TARGET, 'device_pose: the clutch has not been engaged'
         if self._target is None:
             return None, NO_TARGET, 'no target received yet'
         return self._target, State.TRACKING, ''
 
     def _integrate(self, ee: Pose, dt: float) -> Target:
         """Move the twist target by v dt from where it was (or from the end-effector)."""
-        linear, angular = self._twist
+        linear, angular = (v * self.speed_scale for v in self._twist)
         self._target = integrate_twist(self._target, ee, linear, angular, dt,
                                        self.config.twist_max_lead_m,
                                        self.config.controller.task)
@@ -314,11 +199,3 @@ class Teleop:
         """Build an output of a cycle that did not step."""
         return CycleOutput(t, state, LEVELS.get(state, OK), why, command, velocity, ee,
                            self._target, float('nan'), float('nan'), False)
-
-
-#: The handler of each input event: a new input is its event, its handler and an entry here
-#: (and its role in fikm_ros.msgs.roles).
-HANDLERS: dict[type, Callable[[Teleop, Any], None]] = {
-    JointStateIn: Teleop._on_joint_state, PoseIn: Teleop._on_pose, TwistIn: Teleop._on_twist,
-    JoyIn: Teleop._on_joy, PauseIn: Teleop._on_pause, ResetIn: Teleop._on_reset,
-}
