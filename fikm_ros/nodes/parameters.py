@@ -3,8 +3,8 @@
 Each parameter's description is its comment in ``config/<node>.yaml`` (the documented
 defaults), its type that of its default (an empty list's from :data:`LIST_TYPES`), its range
 from :data:`RANGES`; all but :data:`RUNTIME` are read once at start-up, so they are
-``read_only``. ``ros2 param describe /fikm_node rate_hz`` then explains each. A value rclpy refuses (a wrong type, out of
-range) becomes one FikmError naming the parameter.
+``read_only``. ``ros2 param describe /fikm_node rate_hz`` then explains each. A value rclpy
+refuses (a wrong type, out of range) becomes one FikmError naming the parameter.
 """
 from collections.abc import Callable
 import re

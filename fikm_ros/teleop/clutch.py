@@ -60,6 +60,9 @@ class Clutch:
         self.held = Target(position, rotation)
         return self.held
 
-    def forget(self) -> None:
-        """Start again: released, nothing held (a new source, a reset)."""
-        self.engaged, self.anchor, self.held = False, None, None
+    def restart(self) -> None:
+        """Start again from the arm, after another source: nothing held, new anchor poses.
+
+        The clutch itself stays as the operator holds it.
+        """
+        self.anchor, self.held = None, None

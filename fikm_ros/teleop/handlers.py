@@ -164,8 +164,6 @@ class InputHandlers:
         if frame is not None:
             position = frame.rotation @ position + frame.position
             rotation = frame.rotation @ rotation
-        if self._source != Source.DEVICE:
-            self.clutch.forget()
         self._set_source(Source.DEVICE, self._stamp(event.t, event.stamp))
         self.clutch.device = Pose(position, rotation)
 
@@ -202,8 +200,7 @@ class InputHandlers:
         """Switch the target's source; a new velocity source starts from the end-effector."""
         if source != self._source:
             self._target = None
-            if source != Source.DEVICE:
-                self.clutch.forget()
+            self.clutch.restart()
         self._source = source
         self._target_time = stamp
 
