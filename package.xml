@@ -25,6 +25,8 @@
   <!-- pip-only dependencies (no rosdep key in Debian): install with pip -->
   <exec_depend>python3-yourdfpy-pip</exec_depend>
   <exec_depend>python3-mcap-pip</exec_depend>
+  <exec_depend>python3-viser-pip</exec_depend>
+  <exec_depend>python3-pycollada-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-mcap-ros2-support-pip</test_depend>

@@ -39,6 +39,7 @@ setup(
             'fikm_node = fikm_ros.nodes.fikm_node:main',
             'sim_arm_node = fikm_ros.nodes.sim_arm_node:main',
             'target_player = fikm_ros.nodes.target_player:main',
+            'fikm_view = fikm_ros.nodes.fikm_view:main',
         ],
     },
 )

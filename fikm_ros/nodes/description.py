@@ -32,6 +32,7 @@ class RobotDescription:
         self.node, self.params, self._start = node, params, start
         self.topic: str | None = None
         self.text: str | None = None  # the description in use
+        self.offered: str | None = None  # the description start() is being called for
         self.why = ''
         if params['robot'] or params['robot_description']:
             return
@@ -49,6 +50,7 @@ class RobotDescription:
                     'built for the first one; restart fikm_node to change the robot')
             return
         p = self.params
+        self.offered = msg.data
         try:
             chain = load_urdf(msg.data, p['base_link'], p['tip_link'], p['task'] or 'pose',
                               from_string=True)

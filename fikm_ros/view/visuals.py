@@ -1,0 +1,122 @@
+"""A URDF's visuals as meshes: ``package://`` resolved as ROS does, meshes loaded by trimesh.
+
+``package://pkg/path`` is looked up as ``<prefix>/share/pkg/path`` for each prefix of
+``AMENT_PREFIX_PATH`` (ROS 2), then as ``<dir>/pkg/path`` and ``<dir>/path`` (a ``dir`` that
+is the package itself) for each directory of ``ROS_PACKAGE_PATH`` (ROS 1 style). ``file://``
+and plain paths are taken as they are, relative ones from the URDF's directory.
+"""
+import os
+from pathlib import Path
+from typing import NamedTuple
+
+from lxml import etree
+import numpy as np
+import trimesh
+
+from fikm_ros.kinematics.transforms import Array, xyz_rpy
+
+GREY = (180, 180, 190)
+
+
+class Visual(NamedTuple):
+    """One visual of a link: its mesh in the link's frame."""
+
+    link: str
+    origin: Array  # (4, 4) the visual in the link frame
+    mesh: trimesh.Trimesh
+    color: tuple[int, int, int]
+
+
+class Visuals(NamedTuple):
+    """What :func:`load_visuals` found: the meshes, and what did not resolve or load."""
+
+    meshes: list[Visual]
+    missing: list[str]  # 'link: uri (why)'
+
+
+def resolve(uri: str, base_dir: Path | None) -> Path | None:
+    """Return the file a mesh URI names, or None where none exists."""
+    if uri.startswith('package://'):
+        pkg, _, rest = uri[len('package://'):].partition('/')
+        candidates = [Path(p) / 'share' / pkg / rest
+                      for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
+        for d in (d for d in os.environ.get('ROS_PACKAGE_PATH', '').split(os.pathsep) if d):
+            candidates += [Path(d) / pkg / rest, Path(d) / rest] if Path(d).name == pkg else \
+                [Path(d) / pkg / rest]
+        return next((c for c in candidates if c.is_file()), None)
+    path = Path(uri[len('file://'):] if uri.startswith('file://') else uri)
+    if not path.is_absolute() and base_dir is not None:
+        path = base_dir / path
+    return path if path.is_file() else None
+
+
+def _origin(element: etree._Element) -> Array:
+    """Return an <origin>'s 4x4 transform (identity without one)."""
+    o = element.find('origin')
+    if o is None:
+        return np.eye(4)
+    xyz = [float(v) for v in (o.get('xyz') or '0 0 0').split()]
+    rpy = [float(v) for v in (o.get('rpy') or '0 0 0').split()]
+    return xyz_rpy((xyz[0], xyz[1], xyz[2]), (rpy[0], rpy[1], rpy[2]))
+
+
+def _color(visual: etree._Element, named: dict[str, tuple[int, int, int]]) -> tuple[int, int, int]:
+    """Return a visual's material colour (RGB 0-255), by value or by name; grey otherwise."""
+    m = visual.find('material')
+    if m is None:
+        return GREY
+    c = m.find('color')
+    if c is not None and c.get('rgba'):
+        r, g, b = (int(255 * float(v)) for v in c.get('rgba', '').split()[:3])
+        return (r, g, b)
+    return named.get(m.get('name', ''), GREY)
+
+
+def _geometry(g: etree._Element, base_dir: Path | None) -> tuple[trimesh.Trimesh | None, str]:
+    """Return a <geometry>'s mesh, or None and why not."""
+    if (e := g.find('box')) is not None:
+        return trimesh.creation.box([float(v) for v in e.get('size', '0 0 0').split()]), ''
+    if (e := g.find('cylinder')) is not None:
+        return trimesh.creation.cylinder(float(e.get('radius', 0)),
+                                         float(e.get('length', 0))), ''
+    if (e := g.find('sphere')) is not None:
+        return trimesh.creation.icosphere(2, float(e.get('radius', 0))), ''
+    if (e := g.find('mesh')) is None:
+        return None, 'no geometry'
+    uri = e.get('filename', '')
+    path = resolve(uri, base_dir)
+    if path is None:
+        return None, f'{uri} (not found)'
+    try:
+        mesh = trimesh.load(str(path), force='mesh')
+    except Exception as exc:  # noqa: BLE001 - trimesh raises many kinds; report which
+        return None, f'{uri} ({type(exc).__name__}: {exc})'
+    if not isinstance(mesh, trimesh.Trimesh) or mesh.is_empty:
+        return None, f'{uri} (no triangles)'
+    if e.get('scale'):
+        mesh.apply_scale([float(v) for v in e.get('scale', '1 1 1').split()])
+    return mesh, ''
+
+
+def load_visuals(urdf_text: str, links: set[str], base_dir: Path | None = None) -> Visuals:
+    """Return the visual meshes of the given links of a URDF (XML text)."""
+    root = etree.fromstring(urdf_text.encode())
+    named: dict[str, tuple[int, int, int]] = {}
+    for m in root.findall('material'):
+        c = m.find('color')
+        if c is not None and c.get('rgba'):
+            r, g, b = (int(255 * float(v)) for v in c.get('rgba', '').split()[:3])
+            named[m.get('name', '')] = (r, g, b)
+    meshes, missing = [], []
+    for link in root.iter('link'):
+        name = link.get('name', '')
+        if name not in links:
+            continue
+        for visual in link.findall('visual'):
+            g = visual.find('geometry')
+            mesh, why = _geometry(g, base_dir) if g is not None else (None, 'no geometry')
+            if mesh is None:
+                missing.append(f'{name}: {why}')
+                continue
+            meshes.append(Visual(name, _origin(visual), mesh, _color(visual, named)))
+    return Visuals(meshes, missing)
