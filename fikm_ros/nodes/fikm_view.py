@@ -30,7 +30,7 @@ from fikm_ros.nodes.parameters import declare_parameters
 from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
 from fikm_ros.teleop.params import coerce, default_parameters, load_chain
 from fikm_ros.view.panel import Panel
-from fikm_ros.view.scene import RobotScene
+from fikm_ros.view.scene import RobotScene, camera
 from fikm_ros.view.visuals import Visuals, load_visuals
 
 
@@ -102,9 +102,9 @@ class FikmView(Node):
 
     def _set_camera(self, scene: RobotScene) -> None:
         """Look at the arm from the side, far enough to see all of its reach."""
-        d = scene.size
-        self.server.initial_camera.position = (0.9 * d, -2.2 * d, 1.2 * d)
-        self.server.initial_camera.look_at = (0.0, 0.0, 0.3 * d)
+        position, look_at = camera(scene.size)
+        self.server.initial_camera.position = position
+        self.server.initial_camera.look_at = look_at
 
     def _set_dragging(self, on: bool) -> None:
         self._dragging = on

@@ -5,6 +5,7 @@ ROS-free: the node hands it each ``~/status`` as values and gets the buttons as 
 from collections import deque
 from collections.abc import Callable
 import math
+from typing import Any
 
 import numpy as np
 import viser
@@ -32,13 +33,14 @@ class Panel:
         self._t: deque[float] = deque(maxlen=history)
         self._error: deque[float] = deque(maxlen=history)
         self._gain: deque[float] = deque(maxlen=history)
-        empty = (np.zeros(2), np.zeros(2))
+        empty = (np.array([-1.0, 0.0]), np.zeros(2))
+        x_axis: Any = {'x': {'time': False}}  # seconds, not dates
         self.error_plot = server.gui.add_uplot(
-            empty, ({'label': 't [s]'}, {'label': 'error [mm]', 'stroke': 'red'}),
-            title='tracking error [mm]', aspect=2.0)
+            empty, ({'label': 't [s]'}, {'label': 'error [mm]', 'stroke': 'red', 'width': 2}),
+            title='tracking error [mm]', aspect=2.0, scales=x_axis)
         self.gain_plot = server.gui.add_uplot(
-            empty, ({'label': 't [s]'}, {'label': 'K', 'stroke': 'blue'}),
-            title='adaptive gain K (Table I)', aspect=2.0)
+            empty, ({'label': 't [s]'}, {'label': 'K', 'stroke': 'blue', 'width': 2}),
+            title='adaptive gain K (Table I)', aspect=2.0, scales=x_axis)
         self._last = ('', 0, '')
 
     def status(self, t: float, state: str, level: int, detail: str, error_m: float,
@@ -61,5 +63,18 @@ class Panel:
             self.detail.content = detail
         if len(self._t) >= 2:
             t = np.array(self._t) - self._t[-1]
-            self.error_plot.data = (t, np.array(self._error))
-            self.gain_plot.data = (t, np.array(self._gain))
+            for plot, values in ((self.error_plot, self._error), (self.gain_plot, self._gain)):
+                y = np.array(values)
+                a, b = _last_run(np.isfinite(y))  # NaN: not tracking; no line across it
+                if b - a >= 2:
+                    plot.data = (t[a:b], y[a:b])
+
+
+def _last_run(finite: np.ndarray) -> tuple[int, int]:
+    """Return the slice (a, b) of the last run of True in finite (empty: (0, 0))."""
+    idx = np.flatnonzero(finite)
+    if not idx.size:
+        return 0, 0
+    b = int(idx[-1]) + 1
+    gaps = np.flatnonzero(~finite[:b])
+    return (int(gaps[-1]) + 1 if gaps.size else 0), b

@@ -25,6 +25,14 @@ TARGET = (40, 200, 60)  #: the target: green
 TRAIL = (30, 110, 230)  #: the tip's trail: blue
 
 
+def camera(size: float) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """Return where the view looks from and at, for an arm of reach size [m].
+
+    From the front right and above (-y, +x), far enough that all of its reach shows.
+    """
+    return (0.65 * size, -1.45 * size, 0.85 * size), (0.0, 0.0, 0.3 * size)
+
+
 def wxyz(rotation: Array) -> tuple[float, float, float, float]:
     """Return a rotation (3, 3) as viser's quaternion (w, x, y, z)."""
     x, y, z, w = matrix_to_quat(rotation)
@@ -53,7 +61,7 @@ class RobotScene:
         self.kinematics, self.frames = Kinematics(chain), Frames(chain)
         self.size = max(chain.reach_bound, 0.3)
         self.trail: deque[Array] = deque(maxlen=trail_length)
-        server.scene.add_grid('/grid', width=2.5 * self.size, height=2.5 * self.size,
+        server.scene.add_grid('/grid', width=2 * self.size, height=2 * self.size,
                               cell_size=self.size / 10)
         self.meshes = visuals is not None and bool(visuals.meshes) and not visuals.missing
         self._links: dict[str, viser.FrameHandle] = {}
@@ -88,7 +96,7 @@ class RobotScene:
             '/gizmo', scale=self.size / 4, disable_rotations=chain.task != 'pose',
             depth_test=False)
         self._trail = server.scene.add_line_segments(
-            '/trail', np.zeros((1, 2, 3)), TRAIL, thickness=2.0)
+            '/trail', np.zeros((1, 2, 3)), TRAIL, thickness=3.0, thickness_units='screen')
 
     def _points(self, q: Array) -> list[Array]:
         """Return the base origin, each joint's origin and the tip at q (n,)."""
@@ -119,7 +127,8 @@ class RobotScene:
         if len(self.trail) >= 2:
             pts = np.array(self.trail)
             self._trail = self.server.scene.add_line_segments(
-                '/trail', np.stack([pts[:-1], pts[1:]], axis=1), TRAIL, thickness=2.0)
+                '/trail', np.stack([pts[:-1], pts[1:]], axis=1), TRAIL, thickness=3.0,
+                thickness_units='screen')
 
     def show_target(self, position: Array) -> None:
         """Place the target marker."""

@@ -1,0 +1,152 @@
+"""fikm_view in a real browser (headless chromium): the arm drawn, live, and draggable."""
+import os
+from pathlib import Path
+import sysconfig
+
+import numpy as np
+import pytest
+
+pytest.importorskip('rclpy')
+
+from browser import chromium, open_page, orange, project, screenshot, wait_http  # noqa: E402
+from geometry_msgs.msg import PoseStamped  # noqa: E402
+from live_helpers import DOMAIN_ID, ee_now, pose_msg, stream  # noqa: E402
+
+from fikm_ros.kinematics.fk import Kinematics  # noqa: E402
+from fikm_ros.live.session import LiveRun, ros_args  # noqa: E402
+from fikm_ros.robots import load_robot  # noqa: E402
+from fikm_ros.sim.simulate import prepare  # noqa: E402
+from fikm_ros.view.scene import camera  # noqa: E402
+
+PORT = 18000 + os.getpid() % 1000
+URL = f'http://127.0.0.1:{PORT}/'
+SIZE = (1200, 800)
+ARM = load_robot('arm_7dof')
+REACH = max(ARM.reach_bound, 0.3)
+CAMERA, LOOK_AT = camera(REACH)
+ROBOTS = Path(sysconfig.get_paths()['purelib']) / 'cmeel.prefix'
+
+
+@pytest.fixture(scope='module')
+def live():
+    """sim_arm_node, fikm_node and fikm_view for arm_7dof; the page open in chromium."""
+    with LiveRun(prepare('arm7_line_10s'), DOMAIN_ID) as run:
+        run.procs.start('fikm_view', ['fikm_view', *ros_args({'robot': 'arm_7dof',
+                                                               'port': PORT})])
+        run.wait_ready()
+        wait_http(URL)
+        with chromium() as browser:
+            run.browser, run.page = browser, open_page(browser, URL, SIZE)
+            yield run
+    assert all(code in (0, -2) for code in run.codes.values()), run.codes
+
+
+def hold_at(live, position, seconds=1.5):
+    m = live.monitor
+    pub = m.publisher(PoseStamped, 'target_pose')
+    stream(m, pub, lambda: pose_msg(m, position), seconds)
+
+
+def drawn_where_the_arm_is(live, image):
+    """Return the orange of a screenshot, after checking that it lies on the arm's joints
+    (at the joint states now) as the camera sees them."""
+    mask = orange(image)
+    _, names, q = live.monitor.states[-1]
+    q = np.array([q[names.index(n)] for n in ARM.joint_names])
+    tip, origins, _ = Kinematics(ARM).frames(q)
+    joints = np.array([project(p, CAMERA, LOOK_AT, SIZE)
+                       for p in [np.zeros(3), *origins, tip.position]])
+    ys, xs = np.nonzero(mask)
+    near = np.min(np.hypot(xs[:, None] - joints[:, 0], ys[:, None] - joints[:, 1]), axis=1)
+    assert xs.size and np.mean(near < 40) > 0.9, (xs.size, np.mean(near < 40))
+    return mask
+
+
+def test_the_arm_is_drawn(live, tmp_path):
+    """A screenshot shows the arm's orange links where the camera sees them."""
+    hold_at(live, ee_now(live.monitor) if live.monitor.ee else (0.2, -0.6, 0.6))
+    live.page.wait_for_timeout(500)
+    mask = drawn_where_the_arm_is(live, screenshot(live.page, tmp_path / 'drawn.png'))
+    assert mask.sum() > 500, mask.sum()
+    assert 'fikm_node' in live.page.content()
+
+
+def test_the_picture_follows_the_arm(live, tmp_path):
+    """While the arm moves, the drawn links move with it."""
+    start = ee_now(live.monitor)
+    live.monitor.spin_for(0.3)
+    before = drawn_where_the_arm_is(live, screenshot(live.page, tmp_path / 'before.png'))
+    hold_at(live, start + np.array([0.0, 0.25, -0.15]), 2.5)
+    live.page.wait_for_timeout(500)
+    live.monitor.spin_for(0.3)
+    after = drawn_where_the_arm_is(live, screenshot(live.page, tmp_path / 'after.png'))
+    assert np.linalg.norm(ee_now(live.monitor) - start) > 0.2
+    changed = np.logical_xor(before, after).sum()
+    assert changed > 0.2 * before.sum(), (changed, before.sum())
+
+
+def test_dragging_the_gizmo_moves_the_arm(live, tmp_path):
+    """CDP mouse events drag the gizmo's x arrow; fikm_view publishes target_pose and the
+    arm follows it."""
+    m = live.monitor
+    here = ee_now(m)
+    hold_at(live, here, 1.5)  # the gizmo sits at fikm_node's ~/target
+    live.page.wait_for_timeout(800)
+    scale = REACH / 4
+    moved = None
+    for along in (0.85, 0.7, 0.95, 0.6):
+        grip = here + [along * scale, 0.0, 0.0]
+        x0, y0 = project(grip, CAMERA, LOOK_AT, SIZE)
+        x1, y1 = project(grip + [0.15, 0.0, 0.0], CAMERA, LOOK_AT, SIZE)
+        page = live.page
+        page.mouse.move(x0, y0)
+        page.mouse.down()
+        for k in range(1, 21):
+            page.mouse.move(x0 + (x1 - x0) * k / 20, y0 + (y1 - y0) * k / 20)
+            page.wait_for_timeout(25)
+            m.spin_for(0.01)
+        page.mouse.up()
+        m.spin_for(2.5)
+        moved = ee_now(m) - here
+        if moved[0] > 0.05:
+            break
+    assert moved is not None and moved[0] > 0.1, moved  # about the 0.15 m dragged
+    assert abs(moved[1]) < 0.03 and abs(moved[2]) < 0.03, moved
+    live.page.wait_for_timeout(600)
+    screenshot(live.page, tmp_path / 'fikm_view.png')  # the README's: the arm after a drag
+
+
+def test_the_buttons_call_pause_resume_and_reset(live):
+    m = live.monitor
+    page = live.page
+    page.get_by_role('button', name='Pause').click()
+    assert m.spin_until(lambda: m.last_state() == 'PAUSED', 5.0)
+    page.get_by_role('button', name='Resume').click()
+    assert m.spin_until(lambda: m.last_state() != 'PAUSED', 5.0)
+    page.get_by_role('button', name='Reset').click()
+    assert m.spin_until(lambda: m.status and 'reset' in m.status[-1][2]['detail'], 5.0)
+    page.wait_for_timeout(1000)
+    assert 'target set to the current pose' in page.content()  # the service's answer shown
+    assert 'CONVERGED' in page.content() or 'TRACKING' in page.content()
+
+
+def test_a_manufacturer_urdf_is_drawn_with_its_meshes(live, tmp_path):
+    """UR5 of example-robot-data: package:// meshes through AMENT_PREFIX_PATH, drawn."""
+    from fikm_ros.live.processes import Processes, private_env
+    env = private_env(DOMAIN_ID)
+    env['AMENT_PREFIX_PATH'] = str(ROBOTS)
+    port = PORT + 1
+    urdf = ROBOTS / 'share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf'
+    with Processes(env) as procs:
+        procs.start('fikm_view', ['fikm_view', *ros_args(
+            {'robot': str(urdf), 'base_link': 'base_link', 'tip_link': 'tool0',
+             'port': port})])
+        wait_http(f'http://127.0.0.1:{port}/')
+        page = open_page(live.browser, f'http://127.0.0.1:{port}/', SIZE)
+        page.wait_for_timeout(2000)
+        image = screenshot(page, tmp_path / 'ur5.png')
+        page.close()
+        log = procs.log('fikm_view')
+    assert 'drawn with meshes' in log, log
+    drawn = (image.astype(int).sum(axis=2) < 600).sum()  # not the white background
+    assert drawn > 3000, drawn
