@@ -18,12 +18,17 @@ $(STAMP): requirements.txt constraints.txt setup.py setup.cfg package.xml
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	# setup.cfg puts the executables in lib/fikm_ros for `ros2 run`; link them into the venv's bin.
 	for exe in $(VENV)/lib/fikm_ros/*; do ln -sf ../lib/fikm_ros/$$(basename $$exe) $(BIN)/; done
+	# Debian's chromium for the browser tests (test_view_live.py): apt, as root, where missing.
+	command -v chromium >/dev/null || { [ "$$(id -u)" = 0 ] && apt-get update -qq && \
+		DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; } || \
+		echo "make setup: chromium is missing and cannot be installed here (not root): the browser tests will fail"
 	# Compile the numba kernels of the step once, into their on-disk cache (fikm_ros/warm.py).
 	$(BIN)/python -m fikm_ros.warm
 	touch $(STAMP)
 
+# VIEW=1 make demo: also fikm_view, the arm live in the browser (http://127.0.0.1:8080/).
 demo: setup
-	$(BIN)/fikm demo --scenario $(SCENARIO)
+	$(BIN)/fikm demo --scenario $(SCENARIO) $(if $(VIEW),--view)
 
 test: setup lint typecheck pytest
 
@@ -60,3 +65,5 @@ bags: setup
 	$(BIN)/fikm demo --scenario arm7_curve --input joy --record bags/arm7_joy_session.mcap
 	$(BIN)/fikm demo --scenario arm7_line_5s --arm-tau 0.15 --arm-latency 0.05 --record bags/arm7_line_5s_lag.mcap
 	$(BIN)/fikm report bags/arm7_line_5s.mcap -o bags/arm7_line_5s_report.png
+	$(BIN)/fikm singularity --plot bags/singularity.png > /dev/null
+	FIKM_SCREENSHOTS=bags $(BIN)/python -m pytest -q test/test_view_live.py -k dragging

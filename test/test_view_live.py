@@ -34,6 +34,7 @@ def live():
         run.procs.start('fikm_view', ['fikm_view', *ros_args({'robot': 'arm_7dof',
                                                                'port': PORT})])
         run.wait_ready()
+        assert run.monitor.spin_until(lambda: bool(run.monitor.ee), 10.0)
         wait_http(URL)
         with chromium() as browser:
             run.browser, run.page = browser, open_page(browser, URL, SIZE)
@@ -64,7 +65,7 @@ def drawn_where_the_arm_is(live, image):
 
 def test_the_arm_is_drawn(live, tmp_path):
     """A screenshot shows the arm's orange links where the camera sees them."""
-    hold_at(live, ee_now(live.monitor) if live.monitor.ee else (0.2, -0.6, 0.6))
+    hold_at(live, ee_now(live.monitor))
     live.page.wait_for_timeout(500)
     mask = drawn_where_the_arm_is(live, screenshot(live.page, tmp_path / 'drawn.png'))
     assert mask.sum() > 500, mask.sum()

@@ -2,6 +2,7 @@
 import argparse
 import os
 import sys
+from typing import Any
 
 from fikm_ros.cli.cmd_sim import HEADERS, PAPER_METHODS, _config, _line, arm_model, row
 from fikm_ros.cli.table import table
@@ -30,6 +31,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="sim_arm_node's delay of the commands and of the joint states [s]")
     d.add_argument('--loop', choices=LOOPS, help="fikm_node's loop (default: the node's, "
                    'commanded)')
+    d.add_argument('--view', action='store_true',
+                   help='also start fikm_view and print its URL: the arm live in the browser')
+    d.add_argument('--view-port', type=int, default=8080, help="fikm_view's port (8080)")
+    d.add_argument('--view-hold', type=float, default=-1.0, metavar='S',
+                   help='with --view: keep everything running this long after the path, to '
+                        'drag the gizmo (default -1: until Ctrl-C)')
     d.set_defaults(run=run_demo)
 
 
@@ -61,8 +68,11 @@ def run_demo(args: argparse.Namespace) -> int:
     if not arm.ideal:
         print(f'sim_arm_node: lag tau {arm.tau_s:g} s, latency {arm.latency_s:g} s each way; '
               f'fikm_node loop {config.loop}', flush=True)
-    with LiveRun(prep, domain, params, arm=arm) as live:
+    view = args.view_port if args.view else None
+    with LiveRun(prep, domain, params, arm=arm, view_port=view) as live:
         live.wait_ready()
+        if view is not None:
+            print(f'fikm_view: open http://127.0.0.1:{view}/ in a browser', flush=True)
         print(f'playing {sc.duration + 1.0 + live.settle_s:g} s of targets ({args.input}) ...',
               flush=True)
         code = live.play(*extra)
@@ -70,13 +80,30 @@ def run_demo(args: argparse.Namespace) -> int:
             raise FikmError(f'target_player exited {code}:\n{live.procs.log("target_player")}')
         m = live.metrics()
         rate = live.command_rate(sc.duration)
+        cm = (lambda v: None if v is None else round(v * 100, 4))
+        live_row = dict(offline, method=f'fikm (live, {args.input})', e_max_cm=cm(m.e_max),
+                        e_avg_cm=cm(m.e_avg), e_ss_cm=cm(m.e_ss), converge_1mm_s=m.converge_1mm)
+        print(table(HEADERS, [_line(live_row), _line(offline)]))
+        print(f'(errors in cm; joint_commands at {rate:.2f} Hz; logs in {live.procs.log_dir})',
+              flush=True)
+        if view is not None and args.view_hold != 0:
+            hold = 'until Ctrl-C' if args.view_hold < 0 else f'for {args.view_hold:g} s'
+            print(f'the view stays at http://127.0.0.1:{view}/ {hold}: drag the gizmo at the '
+                  'tip to move the arm', flush=True)
+            _hold(live.monitor, args.view_hold)
     bad = {k: v for k, v in live.codes.items() if v not in (0, -2)}
-    cm = (lambda v: None if v is None else round(v * 100, 4))
-    live_row = dict(offline, method=f'fikm (live, {args.input})', e_max_cm=cm(m.e_max),
-                    e_avg_cm=cm(m.e_avg), e_ss_cm=cm(m.e_ss), converge_1mm_s=m.converge_1mm)
-    print(table(HEADERS, [_line(live_row), _line(offline)]))
-    print(f'(errors in cm; joint_commands at {rate:.2f} Hz; logs in {live.procs.log_dir})')
     if bad:
         print(f'processes did not stop cleanly: {bad}', file=sys.stderr)
         return 1
     return 0
+
+
+def _hold(monitor: Any, seconds: float) -> None:
+    """Keep the run going for seconds (< 0: until Ctrl-C), the monitor listening."""
+    try:
+        if seconds < 0:
+            while True:
+                monitor.spin_for(1.0)
+        monitor.spin_for(seconds)
+    except KeyboardInterrupt:
+        print('stopping', flush=True)

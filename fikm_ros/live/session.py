@@ -39,6 +39,7 @@ class LiveRun:
     node_params: dict[str, object] = field(default_factory=dict)
     arm: ArmModel = IDEAL
     log_dir: Path | None = None
+    view_port: int | None = None  #: also start fikm_view on this port
 
     def __enter__(self) -> 'LiveRun':
         """Start rclpy in this process on the domain, the arm and the IK node."""
@@ -55,6 +56,9 @@ class LiveRun:
              'rate_hz': self.arm.rate_hz, **arm})])
         self.procs.start('fikm_node', ['fikm_node', *ros_args(
             {'robot': robot, **self.node_params})])
+        if self.view_port is not None:
+            self.procs.start('fikm_view', ['fikm_view', *ros_args(
+                {'robot': robot, 'port': self.view_port})])
         return self
 
     def wait_ready(self, timeout: float = 30.0) -> None:
