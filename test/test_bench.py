@@ -23,3 +23,6 @@ def test_bench_quick_reports_every_part(capsys):
     assert 'arm_7dof step: lag loop - paper loop [µs]' in names
     assert 'arm_7dof FIKM step median [µs]' in names and '50 Hz: timer jitter p99 [ms]' in names
     assert any(r['method'] == 'paper: FIKM' for r in out['operations'])
+    view = out['view']  # chromium is a test dependency (make setup): never skipped here
+    assert view['view_cpu_pct_of_core'] > 0 and view['page_fps'] > 0, view
+    assert 'fikm_view watched, 50 Hz joint states: CPU [% of a core]' in names

@@ -80,6 +80,9 @@ def run_bench(quick: bool, live: bool = True) -> dict[str, Any]:
         for rate in (50.0, 500.0):
             say(f'live loop at {rate:g} Hz over DDS ...')
             out['live'].append(bench_live(rate, 3.0 if quick else 10.0, domain))
+        from fikm_ros.bench.view import bench_view
+        say('fikm_view with a browser watching ...')
+        out['view'] = bench_view(4.0 if quick else 10.0, domain)
     out['targets'] = targets(out)
     return out
 
@@ -117,6 +120,12 @@ def targets(out: dict[str, Any]) -> list[dict[str, Any]]:
             checks.append(('50 Hz: timer jitter p99 [ms]', live['jitter_p99_ms'], '<=', 2.0))
             checks.append(('50 Hz: fikm_node CPU [% of a core]', live['cpu_pct_of_core'],
                            '<=', 10.0))
+    view = out.get('view') or {}
+    if 'view_cpu_pct_of_core' in view:
+        checks.append(('fikm_view watched, 50 Hz joint states: CPU [% of a core]',
+                       view['view_cpu_pct_of_core'], '<=', 25.0))
+        checks.append(('fikm_node beside a watched view: |rate error| [%]',
+                       abs(view['node_rate_hz'] - 50.0) / 50.0 * 100, '<=', 0.5))
     return [{'target': name, 'measured': value, 'limit': f'{op} {limit:g}',
              'met': value <= limit if op == '<=' else value >= limit}
             for name, value, op, limit in checks]

@@ -64,6 +64,15 @@ def render(out: dict[str, Any]) -> str:
                           round(r['jitter_max_ms'], 3), round(r['latency_p50_ms'], 2),
                           round(r['latency_p99_ms'], 2), round(r['cpu_pct_of_core'], 1)]
                          for r in out['live']])]
+    view = out.get('view')
+    if view and 'skipped' in view:
+        parts.append(f'\nfikm_view: skipped ({view["skipped"]})')
+    elif view:
+        parts.append(
+            f'\nfikm_view watched by headless chromium, joint states at 50 Hz, the arm moving: '
+            f'fikm_view {view["view_cpu_pct_of_core"]:.1f} % of a core, fikm_node '
+            f'{view["node_cpu_pct_of_core"]:.1f} % at {view["node_rate_hz"]:.2f} Hz; the page '
+            f'draws {view["page_fps"]:.1f} frames/s (SwiftShader: WebGL without a GPU)')
     parts += ['\nTargets:',
               table(['target', 'measured', 'limit', 'met'],
                     [[t['target'], round(t['measured'], 3), t['limit'],
