@@ -151,3 +151,18 @@ def test_a_manufacturer_urdf_is_drawn_with_its_meshes(live, tmp_path):
     assert 'drawn with meshes' in log, log
     drawn = (image.astype(int).sum(axis=2) < 600).sum()  # not the white background
     assert drawn > 3000, drawn
+
+
+def test_demo_view_prints_the_url_and_ends(tmp_path):
+    """fikm demo --view starts fikm_view beside the demo and prints where to look."""
+    import subprocess
+    import sys
+    domain = (DOMAIN_ID + 50) % 100 + 1
+    port = PORT + 2
+    out = subprocess.run(
+        [str(Path(sys.executable).parent / 'fikm'), 'demo', '--scenario', 'planar2_step',
+         '--view', '--view-port', str(port), '--view-hold', '2', '--domain-id', str(domain)],
+        capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert f'fikm_view: open http://127.0.0.1:{port}/ in a browser' in out.stdout
+    assert f'the view stays at http://127.0.0.1:{port}/ for 2 s' in out.stdout
