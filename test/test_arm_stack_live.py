@@ -106,6 +106,10 @@ def test_robot_from_robot_description_topic():
                 lambda: monitor.last_state() not in ('', 'NO_ROBOT_DESCRIPTION'), 20.0)
             startup = time.monotonic() - sent
             assert started, procs.log('fikm_node')
+            # sim_arm_node waits for the same description; its joint states can take a few
+            # seconds more to be heard (DDS discovery), and tracking starts with them.
+            assert monitor.spin_until(lambda: monitor.last_state() not in (
+                'NO_ROBOT_DESCRIPTION', 'NO_JOINT_STATES'), 20.0), procs.log('sim_arm_node')
             pub = monitor.publisher(PoseStamped, 'target_pose')
             goal = (0.3, 0.2, 0.4)
             stream(monitor, pub, lambda: pose_msg(monitor, goal), 3.0)
