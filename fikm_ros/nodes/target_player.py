@@ -38,6 +38,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--lead-in', type=float, default=1.0, help='hold the start first [s]')
     p.add_argument('--hold', type=float, default=1.0, help='hold the end after [s]')
     p.add_argument('--wait', type=float, default=30.0, help='wait for a subscriber [s]')
+    p.add_argument('--wait-for', default='fikm_node', metavar='NODE',
+                   help='start once a node of this name subscribes (default fikm_node; '
+                        "'': any subscriber)")
     p.add_argument('--scale-linear', type=float, default=JoyConfig().scale_linear,
                    help="fikm_node's joy.scale_linear [m/s] (with --joy)")
     return p
@@ -81,9 +84,21 @@ class TargetPlayer(Node):
         sc = self.scenario
         return (sc.desired(t + self.dt) - sc.desired(t)) / self.dt
 
-    def _on_timer(self) -> None:
+    def _ready(self) -> bool:
+        """Whether the subscriber waited for is known and every known one is matched.
+
+        Another subscriber (sim_arm_node draws the target) can be discovered first: playing
+        then would lose the path's start to the node that tracks it.
+        """
         known = self.pub.get_subscription_count()
-        if self.start_ns == 0 and (known == 0 or self.matched.count < known):
+        if known == 0 or self.matched.count < known:
+            return False
+        wanted = self.args.wait_for
+        return not wanted or any(info.node_name == wanted for info in
+                                 self.get_subscriptions_info_by_topic(self.pub.topic_name))
+
+    def _on_timer(self) -> None:
+        if self.start_ns == 0 and not self._ready():
             self.waited += 1
             if self.waited * self.dt > self.args.wait:
                 raise FikmError(f'no subscriber on {self.pub.topic_name} after '
