@@ -13,9 +13,10 @@ import urllib.request
 import numpy as np
 from playwright.sync_api import sync_playwright
 
-CHROMIUM = shutil.which('chromium') or '/usr/bin/chromium'
-ARGS = ['--headless=new', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
-        '--no-sandbox']
+from fikm_ros.bench.view import CHROMIUM_ARGS, chromium_path
+
+CHROMIUM = chromium_path()
+ARGS = list(CHROMIUM_ARGS)
 #: viser's default vertical field of view (its camera's fov) [rad].
 FOV = np.radians(75.0)
 #: Where a test's screenshots are also kept (the README's is one): FIKM_SCREENSHOTS.

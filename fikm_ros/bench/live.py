@@ -3,15 +3,37 @@ import math
 import os
 from pathlib import Path
 import time
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
+
+from fikm_ros.kinematics.transforms import Array
 
 
 def cpu_seconds(pid: int) -> float:
     """Return the user + system CPU time of a process [s]."""
     fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def circling_target(monitor: Any, start: Array, radius: float,
+                    sent: list[int] | None = None) -> Callable[[], Any]:
+    """Return a maker of target_pose messages on a circle of radius [m] from start (3,).
+
+    The target goes round at 1 rad/s, each message stamped now; each stamp is also appended
+    to sent.
+    """
+    from fikm_ros.msgs.convert import pose_stamped
+    t0 = time.monotonic()
+
+    def target() -> Any:
+        phase = time.monotonic() - t0
+        p = start + radius * np.array([math.sin(phase), 1 - math.cos(phase), 0.0])
+        ns = int(monitor.get_clock().now().nanoseconds)
+        if sent is not None:
+            sent.append(ns)
+        return pose_stamped((p, np.eye(3)), 'base_link', ns)
+    return target
 
 
 def bench_live(rate_hz: float, seconds: float, domain_id: int) -> dict[str, Any]:
@@ -25,7 +47,6 @@ def bench_live(rate_hz: float, seconds: float, domain_id: int) -> dict[str, Any]
     from geometry_msgs.msg import PoseStamped
 
     from fikm_ros.live.session import LiveRun
-    from fikm_ros.msgs.convert import pose_stamped
     from fikm_ros.sim.simulate import prepare
     prep = prepare('arm7_line_10s')
     start = prep.scenario.points[0]
@@ -36,13 +57,7 @@ def bench_live(rate_hz: float, seconds: float, domain_id: int) -> dict[str, Any]
         m.only_commands()
         pub = m.publisher(PoseStamped, 'target_pose')
         pid = run.procs.procs['fikm_node'].pid
-        t0 = time.monotonic()
-
-        def target() -> Any:
-            phase = time.monotonic() - t0
-            p = start + 0.05 * np.array([math.sin(phase), 1 - math.cos(phase), 0.0])
-            sent.append(int(m.get_clock().now().nanoseconds))
-            return pose_stamped((p, np.eye(3)), 'base_link', sent[-1])
+        target = circling_target(m, start, 0.05, sent)
 
         m.stream(pub, target, 1.0)
         sent.clear()

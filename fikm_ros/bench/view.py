@@ -5,7 +5,6 @@ fikm_view serves the page to headless chromium (Debian's, through playwright, as
 drive it). Measured over the run: fikm_view's and fikm_node's CPU, fikm_node's command rate
 (the loop must not feel the view), and the page's frame rate (requestAnimationFrame).
 """
-import math
 import os
 from pathlib import Path
 import shutil
@@ -17,11 +16,19 @@ import numpy as np
 from fikm_ros.bench.live import cpu_seconds
 
 PORT = 18900 + os.getpid() % 100
+#: Headless chromium's flags for WebGL without a GPU (SwiftShader); the browser tests use them.
+CHROMIUM_ARGS = ('--headless=new', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+                 '--no-sandbox')
+
+
+def chromium_path() -> str:
+    """Return Debian's chromium executable (which make setup installs with apt)."""
+    return shutil.which('chromium') or '/usr/bin/chromium'
 
 
 def bench_view(seconds: float, domain_id: int) -> dict[str, Any]:
     """Return the view's figures, or {'skipped': why} without chromium or playwright."""
-    chromium = shutil.which('chromium') or '/usr/bin/chromium'
+    chromium = chromium_path()
     if not Path(chromium).exists():
         return {'skipped': 'chromium is not installed (make setup installs it as root)'}
     try:
@@ -30,8 +37,8 @@ def bench_view(seconds: float, domain_id: int) -> dict[str, Any]:
         return {'skipped': 'playwright is not installed (make setup)'}
     from geometry_msgs.msg import PoseStamped
 
+    from fikm_ros.bench.live import circling_target
     from fikm_ros.live.session import LiveRun
-    from fikm_ros.msgs.convert import pose_stamped
     from fikm_ros.sim.simulate import ArmModel, prepare
     prep = prepare('arm7_line_10s')
     start = prep.scenario.points[0]
@@ -40,17 +47,10 @@ def bench_view(seconds: float, domain_id: int) -> dict[str, Any]:
         m = run.monitor
         m.only_commands()
         pub = m.publisher(PoseStamped, 'target_pose')
-        t0 = time.monotonic()
-
-        def target() -> Any:
-            phase = time.monotonic() - t0
-            p = start + 0.1 * np.array([math.sin(phase), 1 - math.cos(phase), 0.0])
-            return pose_stamped((p, np.eye(3)), 'base_link', int(m.get_clock().now().nanoseconds))
+        target = circling_target(m, start, 0.1)
 
         with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=chromium, args=[
-                '--headless=new', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
-                '--no-sandbox'])
+            browser = p.chromium.launch(executable_path=chromium, args=list(CHROMIUM_ARGS))
             page = browser.new_page(viewport={'width': 1200, 'height': 800})
             page.goto(f'http://127.0.0.1:{PORT}/')
             page.wait_for_selector('canvas', timeout=30_000)

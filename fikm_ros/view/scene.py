@@ -81,7 +81,7 @@ class RobotScene:
                                               wxyz=wxyz(v.origin[:3, :3]),
                                               position=tuple(v.origin[:3, 3]))
         else:
-            points = self._points(chain.home)
+            _, points = self._points(chain.home)
             r = self.size / 45
             for k in range(len(points) - 1):
                 length = float(np.linalg.norm(points[k + 1] - points[k]))
@@ -98,27 +98,26 @@ class RobotScene:
         self._trail = server.scene.add_line_segments(
             '/trail', np.zeros((1, 2, 3)), TRAIL, thickness=3.0, thickness_units='screen')
 
-    def _points(self, q: Array) -> list[Array]:
-        """Return the base origin, each joint's origin and the tip at q (n,)."""
+    def _points(self, q: Array) -> tuple[Pose, list[Array]]:
+        """Return the tip's pose and the base origin, each joint's origin and the tip at q."""
         tip, origins, _ = self.kinematics.frames(q)
-        return [np.zeros(3), *[o for o in origins], tip.position]
+        return tip, [np.zeros(3), *origins, tip.position]
 
     def update(self, q: Array) -> Pose:
         """Draw the arm at the joints q (n,); return the tip's pose."""
-        tip = self.kinematics.fk(q)
+        tip, points = self._points(q)  # one chain pass for the tip and the link shapes
         with self.server.atomic():
             if self.meshes:
                 for link, handle in self._links.items():
                     pose = self.frames.pose(link, q)
                     handle.position, handle.wxyz = tuple(pose.position), wxyz(pose.rotation)
             else:
-                points = self._points(q)
                 for k, seg in enumerate(self._segments):
                     a, b = points[k], points[k + 1]
                     if np.linalg.norm(b - a) > 1e-9:
                         seg.position, seg.wxyz = tuple((a + b) / 2), _along(b - a)
-                for k, ball in enumerate(self._joints):
-                    ball.position = tuple(points[k + 1] if k else points[0])
+                for ball, point in zip(self._joints, points):  # the base and each joint
+                    ball.position = tuple(point)
         self.trail.append(tip.position.copy())
         return tip
 
