@@ -47,8 +47,11 @@ lint: setup
 typecheck: setup
 	$(BIN)/mypy fikm_ros
 
+# The unit and bag layers on both cores (pytest-xdist), then the live layer one test at a time
+# (real processes with timing; each test run has its own DDS domain).
 pytest: setup
-	$(BIN)/python -m pytest -q test
+	$(BIN)/python -m pytest -q -n 2 -m 'not live' test
+	$(BIN)/python -m pytest -q -m live test
 
 # The unit layer only (no DDS, no bags): under a minute.
 test-unit: setup

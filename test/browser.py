@@ -48,16 +48,59 @@ def chromium():
             browser.close()
 
 
+#: Hides viser's notifications ("Software WebGL rendering detected"): nothing is clicked
+#: away, so no click can wait on a navigation, and no toast covers a corner of a picture.
+HIDE_NOTIFICATIONS = """
+document.addEventListener('DOMContentLoaded', () => {
+  const style = document.createElement('style');
+  style.textContent = '.mantine-Notifications-root, .mantine-Notification-root '
+    + '{ display: none !important; }';
+  document.head.appendChild(style);
+});
+"""
+
+
 def open_page(browser, url, size=(1200, 800)):
-    """Open url in a new page; return it once its 3D canvas is there."""
+    """Open url in a new page, notifications hidden; return it once it has loaded.
+
+    What the scene shows is waited for by the tests' own conditions (:func:`wait_picture`,
+    :func:`wait_text`), not for a time: SwiftShader draws a frame in 0.1 s on an idle machine
+    and in seconds on a loaded one.
+    """
     page = browser.new_page(viewport={'width': size[0], 'height': size[1]})
+    page.set_default_timeout(60_000)
+    page.add_init_script(HIDE_NOTIFICATIONS)
     page.goto(url)
-    page.wait_for_selector('canvas', timeout=30_000)
-    page.wait_for_timeout(2500)  # the scene arrives over the WebSocket
-    close = page.locator('.mantine-Notification-closeButton')  # "software WebGL"
-    if close.count():
-        close.first.click()
     return page
+
+
+def wait_picture(page, path, check, what, timeout=60.0, before=None):
+    """Take screenshots of page to path until check(image) gives (True, figure).
+
+    before() runs ahead of each screenshot (a monitor's spin, say). Return the image;
+    raise AssertionError with what and the last figure when timeout [s] runs out.
+    """
+    deadline = time.monotonic() + timeout
+    while True:
+        if before is not None:
+            before()
+        image = screenshot(page, path)
+        ok, figure = check(image)
+        if ok:
+            return image
+        if time.monotonic() > deadline:
+            raise AssertionError(f'{what}: not seen in {timeout:g} s (last: {figure})')
+        page.wait_for_timeout(200)
+
+
+def wait_text(page, *texts, timeout=30.0):
+    """Wait until the page's HTML holds one of texts; raise AssertionError naming them."""
+    deadline = time.monotonic() + timeout
+    while not any(t in (html := page.content()) for t in texts):
+        if time.monotonic() > deadline:
+            raise AssertionError(f'none of {texts} on the page in {timeout:g} s '
+                                 f'({len(html)} characters of HTML)')
+        page.wait_for_timeout(200)
 
 
 def screenshot(page, path):
@@ -73,7 +116,8 @@ def screenshot(page, path):
 def orange(image):
     """Return the mask of the link shapes' orange (255, 140, 0) as shaded in the scene."""
     r, g, b = (image[..., k].astype(int) for k in range(3))
-    return (r > 150) & (g > 60) & (g < 0.75 * r) & (b < 0.35 * r)
+    # g over 0.4 r: the error plot's red markers (255, 64, 64) are not the links.
+    return (r > 150) & (g > 0.4 * r) & (g < 0.75 * r) & (b < 0.35 * r)
 
 
 def project(point, camera, look_at, size, fov=FOV):

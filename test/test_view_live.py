@@ -8,7 +8,16 @@ import pytest
 
 pytest.importorskip('rclpy')
 
-from browser import chromium, open_page, orange, project, screenshot, wait_http  # noqa: E402
+from browser import (  # noqa: E402
+    chromium,
+    open_page,
+    orange,
+    project,
+    screenshot,
+    wait_http,
+    wait_picture,
+    wait_text,
+)
 from geometry_msgs.msg import PoseStamped  # noqa: E402
 from live_helpers import DOMAIN_ID, ee_now, pose_msg, stream  # noqa: E402
 
@@ -48,40 +57,47 @@ def hold_at(live, position, seconds=1.5):
     stream(m, pub, lambda: pose_msg(m, position), seconds)
 
 
-def drawn_where_the_arm_is(live, image):
-    """Return the orange of a screenshot, after checking that it lies on the arm's joints
-    (at the joint states now) as the camera sees them."""
-    mask = orange(image)
-    _, names, q = live.monitor.states[-1]
-    q = np.array([q[names.index(n)] for n in ARM.joint_names])
-    tip, origins, _ = Kinematics(ARM).frames(q)
-    joints = np.array([project(p, CAMERA, LOOK_AT, SIZE)
-                       for p in [np.zeros(3), *origins, tip.position]])
-    ys, xs = np.nonzero(mask)
-    near = np.min(np.hypot(xs[:, None] - joints[:, 0], ys[:, None] - joints[:, 1]), axis=1)
-    assert xs.size and np.mean(near < 40) > 0.9, (xs.size, np.mean(near < 40))
-    return mask
+def on_the_arm(live):
+    """Return a check of a screenshot: over 500 orange pixels, 90 % of them within 40 px of
+    the arm's joints (at the newest joint states) as the camera sees them."""
+    def check(image):
+        mask = orange(image)
+        _, names, q = live.monitor.states[-1]
+        q = np.array([q[names.index(n)] for n in ARM.joint_names])
+        tip, origins, _ = Kinematics(ARM).frames(q)
+        joints = np.array([project(p, CAMERA, LOOK_AT, SIZE)
+                           for p in [np.zeros(3), *origins, tip.position]])
+        ys, xs = np.nonzero(mask)
+        if not xs.size:
+            return False, 'no orange pixel'
+        near = np.min(np.hypot(xs[:, None] - joints[:, 0], ys[:, None] - joints[:, 1]), axis=1)
+        share = float(np.mean(near < 40))
+        return xs.size > 500 and share > 0.9, f'{xs.size} orange px, {share:.0%} on the joints'
+    return check
+
+
+def drawn_on_the_arm(live, path):
+    """Return the orange of the first screenshot that shows the links where the arm is."""
+    image = wait_picture(live.page, path, on_the_arm(live), 'the links drawn where the arm is',
+                         before=lambda: live.monitor.spin_for(0.1))
+    return orange(image)
 
 
 def test_the_arm_is_drawn(live, tmp_path):
     """A screenshot shows the arm's orange links where the camera sees them."""
     hold_at(live, ee_now(live.monitor))
-    live.page.wait_for_timeout(500)
-    mask = drawn_where_the_arm_is(live, screenshot(live.page, tmp_path / 'drawn.png'))
+    mask = drawn_on_the_arm(live, tmp_path / 'drawn.png')
     assert mask.sum() > 500, mask.sum()
-    assert 'fikm_node' in live.page.content()
+    wait_text(live.page, 'fikm_node')
 
 
 def test_the_picture_follows_the_arm(live, tmp_path):
     """While the arm moves, the drawn links move with it."""
     start = ee_now(live.monitor)
-    live.monitor.spin_for(0.3)
-    before = drawn_where_the_arm_is(live, screenshot(live.page, tmp_path / 'before.png'))
+    before = drawn_on_the_arm(live, tmp_path / 'before.png')
     hold_at(live, start + np.array([0.0, 0.25, -0.15]), 2.5)
-    live.page.wait_for_timeout(500)
-    live.monitor.spin_for(0.3)
-    after = drawn_where_the_arm_is(live, screenshot(live.page, tmp_path / 'after.png'))
-    assert np.linalg.norm(ee_now(live.monitor) - start) > 0.2
+    after = drawn_on_the_arm(live, tmp_path / 'after.png')
+    assert np.linalg.norm(ee_now(live.monitor) - start) > 0.2, ee_now(live.monitor) - start
     changed = np.logical_xor(before, after).sum()
     assert changed > 0.2 * before.sum(), (changed, before.sum())
 
@@ -92,7 +108,7 @@ def test_dragging_the_gizmo_moves_the_arm(live, tmp_path):
     m = live.monitor
     here = ee_now(m)
     hold_at(live, here, 1.5)  # the gizmo sits at fikm_node's ~/target
-    live.page.wait_for_timeout(800)
+    drawn_on_the_arm(live, tmp_path / 'grip.png')  # the page shows the arm at rest
     scale = REACH / 4
     moved = None
     for along in (0.85, 0.7, 0.95, 0.6):
@@ -126,9 +142,8 @@ def test_the_buttons_call_pause_resume_and_reset(live):
     assert m.spin_until(lambda: m.last_state() != 'PAUSED', 5.0)
     page.get_by_role('button', name='Reset').click()
     assert m.spin_until(lambda: m.status and 'reset' in m.status[-1][2]['detail'], 5.0)
-    page.wait_for_timeout(1000)
-    assert 'target set to the current pose' in page.content()  # the service's answer shown
-    assert 'CONVERGED' in page.content() or 'TRACKING' in page.content()
+    wait_text(page, 'target set to the current pose')  # the service's answer shown
+    wait_text(page, 'CONVERGED', 'TRACKING')
 
 
 def test_a_manufacturer_urdf_is_drawn_with_its_meshes(live, tmp_path):
@@ -144,13 +159,14 @@ def test_a_manufacturer_urdf_is_drawn_with_its_meshes(live, tmp_path):
              'port': port})])
         wait_http(f'http://127.0.0.1:{port}/')
         page = open_page(live.browser, f'http://127.0.0.1:{port}/', SIZE)
-        page.wait_for_timeout(2000)
-        image = screenshot(page, tmp_path / 'ur5.png')
+
+        def drawn(image):  # pixels that are not the white background
+            count = int((image.astype(int).sum(axis=2) < 600).sum())
+            return count > 3000, f'{count} drawn px'
+        wait_picture(page, tmp_path / 'ur5.png', drawn, 'the UR5 drawn')
         page.close()
         log = procs.log('fikm_view')
     assert 'drawn with meshes' in log, log
-    drawn = (image.astype(int).sum(axis=2) < 600).sum()  # not the white background
-    assert drawn > 3000, drawn
 
 
 def test_demo_view_prints_the_url_and_ends(tmp_path):

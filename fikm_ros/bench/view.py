@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from fikm_ros.bench.live import cpu_seconds
+from fikm_ros.errors import FikmError
 
 PORT = 18900 + os.getpid() % 100
 #: Headless chromium's flags for WebGL without a GPU (SwiftShader); the browser tests use them.
@@ -32,6 +33,7 @@ def bench_view(seconds: float, domain_id: int) -> dict[str, Any]:
     if not Path(chromium).exists():
         return {'skipped': 'chromium is not installed (make setup installs it as root)'}
     try:
+        from playwright.sync_api import Error as PlaywrightError
         from playwright.sync_api import sync_playwright
     except ImportError:
         return {'skipped': 'playwright is not installed (make setup)'}
@@ -52,19 +54,30 @@ def bench_view(seconds: float, domain_id: int) -> dict[str, Any]:
         with sync_playwright() as p:
             browser = p.chromium.launch(executable_path=chromium, args=list(CHROMIUM_ARGS))
             page = browser.new_page(viewport={'width': 1200, 'height': 800})
-            page.goto(f'http://127.0.0.1:{PORT}/')
-            page.wait_for_selector('canvas', timeout=30_000)
+            page.goto(f'http://127.0.0.1:{PORT}/', timeout=60_000)
             m.stream(pub, target, 2.0)
             page.evaluate('() => { window.__frames = 0; const tick = () => { '
                           'window.__frames++; requestAnimationFrame(tick); }; '
                           'requestAnimationFrame(tick); }')
+            # The window opens once the page draws (SwiftShader's first frames can take
+            # seconds on a loaded machine): a rate, not a start-up, is measured.
+            try:
+                page.wait_for_function('() => window.__frames >= 2', polling=100,
+                                       timeout=60_000)
+            except PlaywrightError as e:
+                raise FikmError('bench view: the page drew no frame in 60 s') from e
             pids = {name: run.procs.procs[name].pid for name in ('fikm_view', 'fikm_node')}
             cpu0 = {name: cpu_seconds(pid) for name, pid in pids.items()}
             m.commands.clear()
+            frames0 = float(page.evaluate('() => window.__frames'))
             wall0 = time.monotonic()
-            m.stream(pub, target, seconds)
+            while time.monotonic() - wall0 < seconds:
+                # Short slices, with a call to the page between them: playwright's driver is
+                # served while the target streams, not only at the end.
+                m.stream(pub, target, min(0.25, seconds - (time.monotonic() - wall0)))
+                page.evaluate('() => window.__frames')
             wall = time.monotonic() - wall0
-            frames = float(page.evaluate('() => window.__frames'))
+            frames = float(page.evaluate('() => window.__frames')) - frames0
             cpu = {name: (cpu_seconds(pid) - cpu0[name]) / wall for name, pid in pids.items()}
             browser.close()
     stamps = np.array(sorted(c[1] for c in m.commands), dtype=np.int64)
