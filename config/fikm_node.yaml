@@ -13,8 +13,10 @@ fikm_node:
     task: ''                    # xy | xyz | pose; empty: the robot's default
     rules_path: ''              # a `fikm rules -o` file; empty: generate at start-up
     # Loop
+    preset: ''                  # paper: the paper's configuration, for reproduction (mode indirect, one step a cycle with the Sec. II-F gain read as average, the measured loop, no feed-forward, acceleration limits, error cap or stall hold); a parameter given another value than its default wins
     rate_hz: 50.0               # control rate f_c [Hz] (Eq. 31)
     mode: indirect              # indirect (Eq. 28-30) | direct (Eq. 14-15) | indirect-rules | dls | pinv | transpose
+    iterations: 50              # mode indirect, beyond the paper: iterate the mapping up to this many times a cycle on the arm's model, within the joint limits, to converge (fikm_ros/converge.py); 1: the paper's one step a cycle with the adaptive gain
     adaptive_gain: true         # Sec. II-F gain (Table I)
     oscillation_suppression: true   # Fig. 6
     filters: true               # Eq. 26-27 low-pass filters
@@ -33,7 +35,8 @@ fikm_node:
     max_error_m: 0.1            # beyond the paper: error fed to the mapping capped at this [m] (0: off)
     stall_cycles: 25            # beyond the paper: hold as UNREACHABLE after this many cycles without progress (0: off)
     # Inputs
-    target_timeout_s: 0.5       # a pose, twist or joystick target older than this holds [s]
+    target_timeout_s: 0.5       # a pose target older than this holds [s]
+    twist_timeout_s: 0.1        # a twist or joystick stream older than this brakes [s], as MoveIt Servo's incoming_command_timeout (0: target_timeout_s)
     joint_state_timeout_s: 0.5  # joint states older than this stop the commands [s]
     twist_max_lead_m: 0.05      # an integrated twist target stays this close to the arm [m]
     stamp_check: stamp          # stamp: a target's age counts from its header stamp | receive: from when it arrived (unsynchronised hosts)

@@ -9,12 +9,13 @@ from typing import NamedTuple
 
 import numpy as np
 
+from fikm_ros.converge import TOLERANCE, converge
 from fikm_ros.errors import ConfigError, require_positive
 from fikm_ros.fuzzy.rulebase import RuleBase
 from fikm_ros.gain import AdaptiveGain, GainConfig
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Kinematics, Pose, task_error, task_rows
-from fikm_ros.kinematics.transforms import Array
+from fikm_ros.kinematics.transforms import Array, axis_angle_matrix
 from fikm_ros.limits import limit_step
 from fikm_ros.loop import LOOPS, MEASURED, CommandState, max_lead
 from fikm_ros.mapping import REGISTRY, ZERO, make_mapping, method_spec
@@ -66,6 +67,11 @@ class ControllerConfig:
             each joint covers at its velocity limit in this time [s] (0: no bound).
         fused: Run the closed-form FIKM's step after the error as one compiled call (False:
             stage by stage, as the other methods; the same result to the bit).
+        iterations: 1 (the paper): one FIKM step a cycle with the Sec. II-F gain. More,
+            beyond the paper, for the closed-form ``fikm``: the cycle iterates FIKM's
+            mapping on the arm's model up to this many times, within the joint limits
+            (:mod:`fikm_ros.converge`); the gain, feed-forward and max_error are then not
+            used.
         acceleration: Beyond the paper (None there: off): the acceleration limit [/s²] of
             the joints the robot file gives none, one value for all or one per joint. The
             command sent follows the loop's with its velocity changed by at most a·dt per
@@ -92,6 +98,7 @@ class ControllerConfig:
     max_lead_s: float = 0.5
     acceleration: tuple[float, ...] | None = None
     fused: bool = True
+    iterations: int = 1
 
     def validate(self) -> None:
         """Raise ConfigError naming the first bad value."""
@@ -105,6 +112,8 @@ class ControllerConfig:
             raise ConfigError(f'stall_cycles = {self.stall_cycles!r} must be >= 2')
         if not self.limit_margin >= 0:
             raise ConfigError(f'limit_margin = {self.limit_margin!r} must be >= 0')
+        if not (isinstance(self.iterations, int) and self.iterations >= 1):
+            raise ConfigError(f'iterations = {self.iterations!r} must be a whole number >= 1')
         if self.loop not in LOOPS:
             raise ConfigError(f'loop {self.loop!r}: use one of {", ".join(LOOPS)}')
         if not 0 <= self.anticipate_s < math.inf:
@@ -170,6 +179,7 @@ class Controller:
         self.gain.size(self._m, chain.n)
         self.dt = 1.0 / config.rate_hz
         self._closed_form = spec.closed_form and config.fused
+        self._iterate = spec.closed_form and config.iterations > 1
         self._accel = config.acceleration is not None
         self._limits = (chain.lower, chain.upper, chain.velocity)
         self._amax = config.accelerations(chain)
@@ -199,6 +209,45 @@ class Controller:
         jw = jac * w  # J D_c
         lam2 = self.config.damping ** 2
         return jw.T @ np.linalg.solve(jw @ jac.T + lam2 * np.eye(len(dr_ff)), dr_ff)
+
+    def _anticipation(self, velocity: Array) -> Array:
+        """Return the lead (m,) toward where the target moving at velocity (m,) will be.
+
+        The lead v·anticipate_s grows over anticipate_s, not in one cycle (a target that
+        starts to move must not throw the arm ahead), and shrinks at once.
+        """
+        lead, want = self._lead, velocity * self.config.anticipate_s
+        if float(want @ want) < float(lead @ lead):
+            lead[:] = want
+        else:
+            lead += (want - lead) * min(1.0, self.dt / self.config.anticipate_s)
+        return lead
+
+    def _converge(self, q: Array, target: Target, pose: Pose) -> tuple[Array, bool]:
+        """Return the step (n,) of FIKM iterated to the target from q (n,), a limit held.
+
+        The second: whether a position limit held a joint (:func:`fikm_ros.converge.converge`).
+
+        The goal is the target, ahead by the anticipation lead (``anticipate_s``, with the
+        target's velocity). ``max_error`` is not used: the joints' box bounds each cycle's
+        step, and a far target is approached in joint space (a straight line to it in the
+        task space can pass the base, where the arm is slow).
+        """
+        cfg = self.config
+        goal = np.array(target.position, dtype=float)
+        rotation = pose.rotation if target.rotation is None else np.asarray(target.rotation)
+        if cfg.anticipate_s and target.velocity is not None:
+            lead = self._anticipation(np.asarray(target.velocity, dtype=float)[:self._m])
+            goal[:min(self._m, 3)] += lead[:3]
+            if self._m == 6:
+                turn = float(np.linalg.norm(lead[3:]))
+                if turn > 0.0:
+                    rotation = axis_angle_matrix(lead[3:] / turn, turn) @ rotation
+        step, _, held = converge(q, goal, np.ascontiguousarray(rotation, dtype=float),
+                                 cfg.iterations, TOLERANCE, *self._limits, self.dt,
+                                 cfg.position_limits, cfg.velocity_limits, cfg.limit_margin,
+                                 *self.kinematics.arrays, self._m)
+        return step, held
 
     def _where(self, target: Target) -> Array:
         """Return what tells whether the target moved: its position (3,).
@@ -275,18 +324,14 @@ class Controller:
             dr_ff = velocity * self.dt
             dr = error - dr_ff
             if cfg.anticipate_s:  # toward where the target will be when the arm gets there
-                # The lead v·anticipate_s grows over anticipate_s, not in one cycle (a target
-                # that starts to move must not throw the arm ahead), and shrinks at once.
-                lead, want = self._lead, velocity * cfg.anticipate_s
-                if float(want @ want) < float(lead @ lead):
-                    lead[:] = want
-                else:
-                    lead += (want - lead) * min(1.0, self.dt / cfg.anticipate_s)
-                dr = dr + lead
+                dr = dr + self._anticipation(velocity)
             ff = self._feedforward(dr_ff, jac)
         g, lim, max_error = self.gain, self._limits, cfg.max_error or 0.0
         braking, sent = False, None
-        if self._closed_form and self._accel:
+        if self._iterate:
+            step, at_limit = self._converge(q, target, pose)
+            k, osc, moved = 1.0, False, task_motion(jac, step)
+        elif self._closed_form and self._accel:
             gc, cs = g.config, self.command
             if cs.command is None or cs.virtual is None:
                 cs.command, cs.virtual = q.copy(), q.copy()

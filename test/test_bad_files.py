@@ -59,6 +59,8 @@ def node_fails(*params):
     (['target_timeout_s:=-1.0'], 'target_timeout_s = -1.0 must be > 0'),
     (['rate_hz:=fast'], 'parameter rate_hz'),
     (['robot:=nope'], "no robot 'nope'"),
+    (['preset:=papr'], "preset 'papr': use one of paper"),
+    (['iterations:=0'], 'parameter iterations = 0 must be in [1, 1000]'),
 ])
 def test_node_bad_parameter_stops_with_one_line(params, words):
     """A bad parameter stops fikm_node with exit code 1 and one line naming it."""

@@ -11,9 +11,10 @@ def test_bench_quick_reports_every_part(capsys):
     methods = {(r['robot'], r['method']) for r in out['compute']}
     assert ('arm_7dof', 'fikm') in methods and ('puma560', 'dls') in methods
     assert all(r['step_median_us'] > 0 for r in out['compute'])
-    assert all(r['mapping_median_us'] > 0 for r in out['compute']
-               if r['method'] != 'fikm+lag-loop')  # the same mapping as fikm's
+    assert all(r['mapping_median_us'] > 0 for r in out['compute']  # fikm's mapping in these
+               if r['method'] not in ('fikm+lag-loop', 'fikm 50 (node default)'))
     assert ('arm_7dof', 'fikm+lag-loop') in methods
+    assert ('arm_7dof', 'fikm 50 (node default)') in methods
     assert {r['robot'] for r in out['rules']} == {'planar_2dof', 'planar_4dof', 'puma560',
                                                   'arm_7dof'}
     assert out['replay']['matches'] and out['replay']['cycles_per_s'] > 0
@@ -21,6 +22,7 @@ def test_bench_quick_reports_every_part(capsys):
     assert out['live'][0]['cycles'] > 100
     names = [t['target'] for t in out['targets']]
     assert 'arm_7dof step: lag loop - paper loop [µs]' in names
+    assert 'arm_7dof node default cycle (50 iterations) median [µs]' in names
     assert 'arm_7dof FIKM step median [µs]' in names and '50 Hz: timer jitter p99 [ms]' in names
     assert any(r['method'] == 'paper: FIKM' for r in out['operations'])
     view = out['view']  # chromium is a test dependency (make setup): never skipped here

@@ -24,12 +24,15 @@ ARMS = {  # file, base, tip, a start away from singularities
             [0.2, -1.2, 1.4, -1.6, -1.5, 0.3]),
     'panda': (ROBOTS / 'panda_description/urdf/panda.urdf', 'panda_link0', 'panda_hand',
               [0.0, -0.6, 0.0, -2.2, 0.0, 1.6, 0.8]),
+    'kinova': (ROBOTS / 'kinova_description/robots/kinova.urdf', 'base',
+               'j2s6s200_end_effector', [4.8, 2.9, 1.0, 4.2, 1.4, 1.3]),  # Jaco2, continuous
     'pendulum': (ROBOTS / 'double_pendulum_description/urdf/double_pendulum_continuous.urdf',
                  'base_link', 'link2', [0.3, 0.5]),  # continuous joints
 }
-JOGGED = ('panda', 'ur5', 'ur_style')  # the arms with six or more joints
+JOGGED = ('kinova', 'panda', 'ur5', 'ur_style')  # the arms with six or more joints
 DT = 0.02
-TOOL = {'ur_style': 'tool0', 'ur5': 'tool0', 'panda': 'panda_hand'}
+TOOL = {'ur_style': 'tool0', 'ur5': 'tool0', 'panda': 'panda_hand',
+        'kinova': 'j2s6s200_end_effector'}
 
 
 def _truth(q, arm='ur_style'):
@@ -42,9 +45,8 @@ def _truth(q, arm='ur_style'):
 
 
 def _teleop(arm='ur_style', **params):
-    """fikm_node's loop on an arm's URDF (task pose) at its defaults, with feed-forward."""
+    """fikm_node's loop on an arm's URDF (task pose) at its defaults."""
     path, base, tip, _ = ARMS[arm]
-    params = {'feedforward': True, **params}
     chain = load_urdf(path, base, tip)
     p = {**default_parameters('fikm_node'), 'robot': str(path), 'base_link': base,
          'tip_link': tip, **params}
@@ -110,7 +112,8 @@ def test_dh_robots_name_their_link_frames():
 
 @pytest.mark.parametrize('arm', JOGGED)
 def test_tool_frame_linear_jog_keeps_direction_and_orientation(arm):
-    """A twist along the tool's x moves the tip along it within 2°, orientation within 0.05."""
+    """A twist along the tool's x moves the tip along it within 0.5°, orientation within
+    0.01 rad."""
     chain, teleop = _teleop(arm)
     q0 = np.array(ARMS[arm][3])
     start = _truth(q0, arm)
@@ -120,23 +123,23 @@ def test_tool_frame_linear_jog_keeps_direction_and_orientation(arm):
     moved = end[:3, 3] - start[:3, 3]
     along = start[:3, 0]  # the tool's x axis at the start, in the base frame
     angle = np.degrees(np.arccos(moved @ along / np.linalg.norm(moved)))
-    assert np.linalg.norm(moved) > 0.05 and angle <= 2.0, (np.linalg.norm(moved), angle)
-    assert np.linalg.norm(rotation_vector(end[:3, :3] @ start[:3, :3].T)) <= 0.05
+    assert np.linalg.norm(moved) > 0.07 and angle <= 0.5, (np.linalg.norm(moved), angle)
+    assert np.linalg.norm(rotation_vector(end[:3, :3] @ start[:3, :3].T)) <= 0.01
 
 
 @pytest.mark.parametrize('arm', JOGGED)
 def test_tool_frame_rotation_turns_about_the_tip(arm):
-    """A twist about the tool's z turns the tip about its own origin: it moves <= 5 mm."""
+    """A 0.6 rad turn about the tool's z turns the tip about its own origin: it moves < 1 mm."""
     chain, teleop = _teleop(arm)
     q0 = np.array(ARMS[arm][3])
     start = _truth(q0, arm)
     twist = lambda t: [TwistIn(t, t, TOOL[arm], (0.0, 0.0, 0.0), (0.0, 0.0, 0.3))]  # noqa: E731
-    q = _run(teleop, chain, q0, twist, 1.5)
+    q = _run(teleop, chain, q0, twist, 2.0)
     end = _truth(q, arm)
     turned = rotation_vector(end[:3, :3] @ start[:3, :3].T)
-    assert np.linalg.norm(turned) > 0.2 and abs(turned @ start[:3, 2]) > 0.9 * \
-        np.linalg.norm(turned)  # about the tool's z
-    assert np.linalg.norm(end[:3, 3] - start[:3, 3]) <= 0.005
+    assert np.linalg.norm(turned) > 0.55 and abs(turned @ start[:3, 2]) > 0.99 * \
+        np.linalg.norm(turned), turned  # about the tool's z
+    assert np.linalg.norm(end[:3, 3] - start[:3, 3]) < 0.001
 
 
 @pytest.mark.parametrize('arm', JOGGED)
@@ -158,6 +161,34 @@ def test_pose_in_the_tool_frame_is_held_in_the_base(arm):
         q = out.command
         teleop.handle(PoseIn(t, t, '', tuple(goal), tuple(matrix_to_quat(start[:3, :3]))))
     assert np.linalg.norm(_truth(q, arm)[:3, 3] - goal) < 1e-3
+
+
+@pytest.mark.parametrize('arm', ['ur5', 'panda'])
+def test_a_stamped_pose_in_the_tool_frame_sent_again_names_the_same_target(arm):
+    """As tf2 resolves a stamped pose: where the tool was at the stamp, from the joint states
+    kept. Sent again 0.4 s later, with the same stamp, after the tool has moved 3 cm, the
+    message names the same target; one stamped older than the joint states kept is refused."""
+    chain, teleop = _teleop(arm)
+    q = np.array(ARMS[arm][3])
+    start = _truth(q, arm)
+    names = tuple(chain.joint_names)
+    message = lambda t: PoseIn(t, 1.0, TOOL[arm], (0.03, 0.0, 0.0), (0, 0, 0, 1.0))  # noqa: E731
+    targets = []
+    for k in range(21):
+        t = 1.0 + k * DT
+        teleop.handle(JointStateIn(t, names, tuple(q)))
+        if k in (0, 20):
+            assert teleop.handle(message(t)) is None
+        out = teleop.cycle(t)
+        targets.append(out.target.position.copy())
+        q = out.command
+    assert np.linalg.norm(_truth(q, arm)[:3, 3] - start[:3, 3]) > 0.029  # the tool moved
+    np.testing.assert_allclose(targets[-1], targets[0], atol=1e-9)
+    np.testing.assert_allclose(targets[0], start[:3, 3] + 0.03 * start[:3, 0], atol=1e-9)
+    t = 1.0 + 200 * DT  # 4 s on: the stamp is older than the joint states kept
+    teleop.handle(JointStateIn(t, names, tuple(q)))
+    why = teleop.handle(message(t))
+    assert why is not None and 'stamped 4.000 s before the newest joint states' in why, why
 
 
 def test_joystick_in_the_tool_frame():

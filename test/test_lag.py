@@ -67,7 +67,8 @@ def test_lagging_arm_targets(name):
 
 def test_the_papers_loop_fails_on_a_lagging_arm():
     """The measured loop, stepping from joints that have not caught up, misses the targets."""
-    line = cells('arm7_line_10s', taus=(0.15,), latencies=(0.05,), loop='measured')[1]
+    line = cells('arm7_line_10s', taus=(0.15,), latencies=(0.05,), loop='measured',
+                 iterations=1)[1]
     assert not line.ok['tracking'] and not line.ok['settling']
 
 
@@ -121,16 +122,18 @@ def test_arm_model_options_are_checked():
 def test_teleop_holds_brake_then_command_once():
     """A stale target mid-motion brakes within a·dt per cycle, commands rest once, then none."""
     prep = prepare('arm7_line_10s')
-    params = {**default_parameters('fikm_node'), 'robot': prep.scenario.robot}
+    params = {**default_parameters('fikm_node'), 'robot': prep.scenario.robot,
+              'target_timeout_s': 0.1}
     teleop = Teleop(prep.chain, teleop_config(params, prep.chain))
     names, q = tuple(prep.chain.joint_names), prep.q0.copy()
-    far = Kinematics(prep.chain).fk(q).position + np.array([0.2, 0.2, -0.2])
+    start = Kinematics(prep.chain).fk(q).position
     velocities, commands = [], []
     for k in range(80):
         t = 0.02 * k
         teleop.handle(JointStateIn(t, names, tuple(q)))
-        if k < 20:  # then the target stops coming: stale after target_timeout_s (0.5 s)
-            teleop.handle(PoseIn(t, 0.0, '', tuple(far), (0.0, 0.0, 0.0, 1.0)))
+        if k < 20:  # a target moving at 0.35 m/s, then none: stale 0.1 s later
+            where = start + np.array([0.2, 0.2, -0.2]) * t
+            teleop.handle(PoseIn(t, 0.0, '', tuple(where), (0.0, 0.0, 0.0, 1.0)))
         out = teleop.cycle(t)
         commands.append(out.command)
         if out.command is not None:
@@ -138,7 +141,7 @@ def test_teleop_holds_brake_then_command_once():
             q = out.command  # the ideal arm
     stale = [k for k, c in enumerate(commands) if c is None]
     assert stale and all(c is None for c in commands[stale[0]:])  # nothing after the hold
-    assert np.all(velocities[-1] == 0.0) and np.abs(velocities[20]).max() > 0.1  # braked
+    assert np.all(velocities[-1] == 0.0) and np.abs(velocities[19]).max() > 0.1  # braked
     dv = np.abs(np.diff(np.vstack([np.zeros(7), velocities]), axis=0))
     assert dv.max() <= 10.0 * 0.02 + 1e-9
     assert out.state == 'STALE_TARGET'

@@ -102,6 +102,23 @@ def test_twist_moves_along_it(live):
     assert moved[1] < -0.05 and np.linalg.norm(moved[[0, 2]]) < 0.01, moved
 
 
+def test_a_twist_stream_that_stops_brakes_after_0_1_s(live):
+    """A 2 s jog at 4 cm/s travels 8 cm: when the stream stops, the arm brakes after
+    twist_timeout_s (0.1 s), as MoveIt Servo after incoming_command_timeout, not after the
+    pose's 0.5 s (which let it travel 10 cm)."""
+    m = live.monitor
+    pub = m.publisher(TwistStamped, 'target_twist')
+    start = ee_now(m)
+    stream(m, pub, lambda: twist_msg(m, (0.0, 0.04, 0.0)), 2.0)
+    at_stop = ee_now(m)
+    assert m.spin_until(lambda: m.last_state() == 'STALE_TARGET', 2.0), m.last_state()
+    m.spin_for(0.5)
+    after = (ee_now(m) - at_stop)[1]
+    travelled = (ee_now(m) - start)[1]
+    assert 'twist_timeout_s 0.1' in m.status[-1][2]['detail'], m.status[-1][2]['detail']
+    assert after < 0.01 and 0.07 < travelled < 0.088, (after, travelled)
+
+
 def test_joystick_moves_and_deadman_release_holds(live):
     """The stick with the deadman held moves the arm along z; released, the arm holds."""
     m = live.monitor

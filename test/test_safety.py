@@ -138,5 +138,6 @@ def test_clock_offset_is_named_and_receive_check_ignores_it(offset):
         if check == 'stamp':
             assert out.state == 'STALE_TARGET' and f'stamped {offset:+.3f} s' in out.detail
             assert 'clock offset' in out.detail and out.command is None
-        else:
-            assert out.state == 'TRACKING', out.detail
+        else:  # not held: it tracks the target, or has reached it
+            assert out.state in ('TRACKING', 'CONVERGED') and out.command is not None, \
+                out.detail

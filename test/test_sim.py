@@ -151,3 +151,32 @@ def test_every_scenario_runs():
     for name in scenario_names():
         m = simulate(prepare(name), ControllerConfig()).metrics
         assert np.isfinite(m.e_max) and np.isfinite(m.e_avg)
+
+
+def test_solve_reaches_every_target_of_the_random_set():
+    """fikm solve --random-set: the 24 targets on the Panda, UR5, Kinova and Z1 URDFs, each
+    within 1 mm and 0.01 rad (its wall time is in the README, from the same command)."""
+    from fikm_ros.sim.solve_set import solve_set
+    rows = solve_set()
+    assert len(rows) == 24 and {r['task'] for r in rows} == {'xyz', 'pose'}
+    for r in rows:
+        assert r['converged'] and r['position_mm'] < 1.0 and r['orientation_rad'] < 0.01, r
+
+
+def test_preset_paper_is_the_papers_configuration_and_fikm_paper_is_unchanged(capsys):
+    """fikm_node's preset paper is the loop fikm paper simulates, whose output is, to the
+    byte, what it printed before the converging default (test/data/fikm_paper.txt)."""
+    from dataclasses import replace
+
+    from fikm_ros.cli.cmd_sim import _config
+    from fikm_ros.cli.main import main
+    from fikm_ros.teleop.params import default_parameters, teleop_config
+    chain = load_robot('arm_7dof')
+    params = default_parameters('fikm_node')
+    paper = teleop_config({**params, 'preset': 'paper'}, chain).controller
+    assert paper == replace(_config('fikm', False), task=chain.task)
+    assert teleop_config(params, chain).controller.iterations == 50  # the default is not
+    assert teleop_config({**params, 'preset': 'paper', 'iterations': 7},
+                         chain).controller.iterations == 7  # a value given wins
+    assert main(['paper']) == 0
+    assert capsys.readouterr().out == (DATA / 'fikm_paper.txt').read_text()

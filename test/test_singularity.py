@@ -67,3 +67,48 @@ def test_cli_writes_the_plot(tmp_path, capsys):
     assert main(['singularity', '--quick', '--plot', str(plot)]) == 0
     assert plot.stat().st_size > 10_000
     assert 'folded line' in capsys.readouterr().out
+
+
+# FIKM iterated to convergence within the cycle ('fikm 50', fikm_node's default), limits on.
+CONVERGED = 'fikm 50'
+
+
+def test_converged_fikm_tracks_as_close_as_dls_on_every_path_the_arm_can_follow(rows):
+    """On the joint paths (but the folded one) ē is within 2 times DLS λ 0.05's and e_max
+    within 3 times."""
+    for path in PATHS:
+        if path.kind != 'joint' or path.name == 'folded':
+            continue
+        ours = _row(rows, path.robot, path.name, CONVERGED, 'on')
+        dls = _row(rows, path.robot, path.name, 'dls 0.05', 'on')
+        assert ours['e_avg_cm'] <= 2 * dls['e_avg_cm'], (path.name, ours, dls)
+        assert ours['e_max_cm'] <= 3 * dls['e_max_cm'], (path.name, ours, dls)
+
+
+def test_converged_fikm_settles_within_0_3_s_after_each_path(rows):
+    """Within 1 mm at most 0.3 s after the path, on every path but the PUMA's wrist line
+    (the README's figure: its wrist turns over at the singularity and ends at a joint
+    limit)."""
+    for path in PATHS:
+        if (path.robot, path.name) == ('puma560', 'wrist line'):
+            continue
+        settle = _row(rows, path.robot, path.name, CONVERGED, 'on')['settle_1mm_s']
+        assert settle is not None and settle <= 0.3, (path.robot, path.name, settle)
+
+
+@pytest.mark.parametrize('path', ['folded', 'folded line'])
+def test_converged_fikm_gets_through_the_base_closer_than_every_baseline(rows, path):
+    """Through the folded 2-DOF arm's base its e_max is the lowest of every method."""
+    ours = _row(rows, 'planar_2dof', path, CONVERGED, 'on')['e_max_cm']
+    others = {label: _row(rows, 'planar_2dof', path, label, 'on')['e_max_cm']
+              for label, *_ in METHODS if label != CONVERGED}
+    assert all(ours < e for e in others.values()), (ours, others)
+
+
+@pytest.mark.parametrize('robot', ['puma560', 'ur5'])
+def test_converged_fikm_along_a_wrist_line_is_no_further_off_than_one_step(rows, robot):
+    """Along the wrist lines its e_max is no worse than one FIKM step a cycle (its joint
+    speed is: the README says by how much)."""
+    ours = _row(rows, robot, 'wrist line', CONVERGED, 'on')
+    step = _row(rows, robot, 'wrist line', 'fikm', 'on')
+    assert ours['e_max_cm'] <= step['e_max_cm'], (ours, step)

@@ -25,6 +25,9 @@ METHODS = tuple(spec.name for spec in REGISTRY.values() if spec.benchmarked)
 #: fikm_node's loop for an arm that lags: from the last command, with acceleration limits.
 LAG_LOOP: dict[str, Any] = {'method': 'fikm', 'loop': 'commanded', 'acceleration': (10.0,)}
 LAG_METHOD = 'fikm+lag-loop'
+#: fikm_node's default cycle: that loop with the mapping iterated to convergence (issue 21).
+NODE_LOOP: dict[str, Any] = {**LAG_LOOP, 'iterations': 50}
+NODE_METHOD = 'fikm 50 (node default)'
 
 
 def percentiles(samples_ns: list[int]) -> tuple[float, float]:
@@ -96,15 +99,17 @@ def bench_robot(robot: str, n: int) -> list[dict[str, Any]]:
     # The same FIKM step in the loop for a lagging arm, timed in the same turns (issue 12).
     lag = Controller(chain, ControllerConfig(task=chain.task, **LAG_LOOP))
     steps[LAG_METHOD] = partial(_step, lag, qs, goals)
+    node = Controller(chain, ControllerConfig(task=chain.task, **NODE_LOOP))
+    steps[NODE_METHOD] = partial(_step, node, qs, goals)
     step_t, map_t = time_interleaved(steps, n), time_interleaved(maps, n)
     rows = [{'robot': robot, 'rows': m, 'dof': chain.n, 'method': method,
              'step_median_us': step_t[method][0], 'step_p99_us': step_t[method][1],
              'mapping_median_us': map_t[method][0], 'mapping_p99_us': map_t[method][1]}
             for method in METHODS]
-    return rows + [{'robot': robot, 'rows': m, 'dof': chain.n, 'method': LAG_METHOD,
-                    'step_median_us': step_t[LAG_METHOD][0],
-                    'step_p99_us': step_t[LAG_METHOD][1], 'mapping_median_us': None,
-                    'mapping_p99_us': None}]
+    return rows + [{'robot': robot, 'rows': m, 'dof': chain.n, 'method': name,
+                    'step_median_us': step_t[name][0], 'step_p99_us': step_t[name][1],
+                    'mapping_median_us': None, 'mapping_p99_us': None}
+                   for name in (LAG_METHOD, NODE_METHOD)]
 
 
 def bench_pinocchio(robot: str, n: int) -> dict[str, Any] | None:

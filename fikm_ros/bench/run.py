@@ -5,7 +5,14 @@ import sys
 import time
 from typing import Any
 
-from fikm_ros.bench.compute import LAG_METHOD, ROBOTS, bench_frames, bench_pinocchio, bench_robot
+from fikm_ros.bench.compute import (
+    LAG_METHOD,
+    NODE_METHOD,
+    ROBOTS,
+    bench_frames,
+    bench_pinocchio,
+    bench_robot,
+)
 from fikm_ros.bench.opcount import table_rows
 from fikm_ros.paths import share_dir
 
@@ -103,6 +110,8 @@ def targets(out: dict[str, Any]) -> list[dict[str, Any]]:
         ('arm_7dof step: lag loop - paper loop [µs]',
          _row(out, 'arm_7dof', LAG_METHOD)['step_median_us'] - fikm['step_median_us'], '<=',
          3.0),
+        ('arm_7dof node default cycle (50 iterations) median [µs]',
+         _row(out, 'arm_7dof', NODE_METHOD)['step_median_us'], '<=', 150.0),
         ('a pose in a moving frame - in the base [µs]',
          out['frames']['moving_median_us'] - out['frames']['base_median_us'], '<=', 2.0),
         ('replay [cycles/s]', out['replay']['cycles_per_s'], '>=', 20000.0),

@@ -33,6 +33,9 @@ def add_arm_options(p: argparse.ArgumentParser) -> None:
     p.add_argument('--acceleration', type=float, default=0.0, metavar='A',
                    help='joint acceleration limit [/s²] where the robot file gives none '
                         '(default 0: off, as in the paper)')
+    p.add_argument('--iterations', type=int, default=1, metavar='N',
+                   help="mapping iterations a cycle (default 1: the paper's one step; "
+                        "fikm_node's default is 50)")
     p.add_argument('--gain-reading', choices=READINGS, default=READINGS[0],
                    help="how Fig. 5 is read (default average, paper mode; fikm_node's "
                         'default is relative): see fikm readings')
@@ -84,8 +87,10 @@ def _config(method: str, feedforward: bool, gain: GainConfig = GainConfig(),
     loop = args.loop if args is not None else MEASURED
     accel = args.acceleration if args is not None else 0.0
     anticipate = args.anticipate if args is not None and feedforward else 0.0
+    iterations = getattr(args, 'iterations', 1) if args is not None else 1
     return ControllerConfig(method=method, feedforward=feedforward, gain=gain, loop=loop,
-                            acceleration=(accel,) if accel else None, anticipate_s=anticipate)
+                            acceleration=(accel,) if accel else None, anticipate_s=anticipate,
+                            iterations=iterations)
 
 
 def row(prep: Prepared, label: str, config: ControllerConfig,

@@ -16,7 +16,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                        description='Track paths through and near singular configurations '
                                    '(planar_2dof stretched and folded, puma560 wrist and '
                                    'shoulder, arm_7dof near stretch, UR5 wrist where '
-                                   'example-robot-data is installed) with fikm, fikm-direct, '
+                                   'example-robot-data is installed) with fikm (one step a '
+                                   "cycle, the paper's), fikm 50 (iterated to convergence "
+                                   "within the cycle, fikm_node's default), fikm-direct, "
                                    'dls (λ 0.01, 0.05), pinv and transpose, joint limits off '
                                    'and on.')
     p.add_argument('--quick', action='store_true',

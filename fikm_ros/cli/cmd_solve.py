@@ -20,21 +20,35 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument('--robot', help='bundled robot name or DH .yaml path')
     src.add_argument('--urdf', help='URDF file (with --base and --tip)')
+    src.add_argument('--random-set', action='store_true',
+                     help='solve the 24 random targets on the Panda, UR5, Kinova and Z1 URDFs '
+                          'of example-robot-data (sim/solve_set.py); print each, and exit 1 '
+                          'unless every one is within 1 mm and 0.01 rad')
     p.add_argument('--base', default='base_link', help='URDF base link')
     p.add_argument('--tip', default='tool0', help='URDF tip link')
-    p.add_argument('--target', type=float, nargs='+', required=True, metavar='V',
+    p.add_argument('--target', type=float, nargs='+', metavar='V',
                    help='X Y Z [m], then QX QY QZ QW for --task pose')
     p.add_argument('--task', choices=('xy', 'xyz', 'pose'), help='task space (robot default)')
     p.add_argument('--seed', type=float, nargs='+', help='start joint positions')
     p.add_argument('--method', default='fikm', help='mapping (default fikm)')
     p.add_argument('--tolerance', type=float, default=1e-4, help='error tolerance [m]')
     p.add_argument('--max-cycles', type=int, default=3000, help='give up after this many')
+    p.add_argument('--iterations', type=int, default=50,
+                   help="mapping iterations a cycle (fikm_node's iterations; 1: the paper's "
+                        'one step a cycle)')
+    p.add_argument('--restarts', type=int, default=10,
+                   help='start again from random joints this many times when stuck '
+                        '(default 10)')
     p.add_argument('--json', action='store_true', help='print JSON')
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Solve and print."""
+    if args.random_set:
+        return _random_set(args)
+    if args.target is None:
+        raise ConfigError('--target X Y [Z] [QX QY QZ QW] is needed (or --random-set)')
     chain = load_robot(args.urdf or args.robot, args.base, args.tip, args.task)
     task = args.task or chain.task
     if len(args.target) not in (2, 3, 7):
@@ -54,10 +68,10 @@ def run(args: argparse.Namespace) -> int:
         if len(args.seed) != chain.n:
             raise ConfigError(f'--seed has {len(args.seed)} values for {chain.n} joints')
         seed = np.array(args.seed)
-    config = ControllerConfig(task=task, method=args.method)
+    config = ControllerConfig(task=task, method=args.method, iterations=args.iterations)
     try:
         sol, ok = solve(chain, position, rotation, seed, config, args.tolerance,
-                        args.max_cycles), True
+                        args.max_cycles, args.restarts), True
     except NotConverged as exc:
         assert isinstance(exc.result, Solution)
         sol, ok = exc.result, False
@@ -70,3 +84,23 @@ def run(args: argparse.Namespace) -> int:
         print(f'residual error {sol.error * 1000:.4f} mm after {sol.cycles} cycles: '
               + ('converged' if ok else f'NOT converged within {args.tolerance * 1000:g} mm'))
     return 0 if ok else 1
+
+
+def _random_set(args: argparse.Namespace) -> int:
+    """Solve the random set; print a row each and the worst figures."""
+    from fikm_ros.sim.solve_set import solve_set
+    rows = solve_set(args.iterations)
+    if not rows:
+        raise ConfigError('--random-set needs example-robot-data (make setup installs it)')
+    good = [r['converged'] and r['position_mm'] < 1.0 and r['orientation_rad'] < 0.01
+            for r in rows]
+    if args.json:
+        print(dumps(rows))
+    else:
+        print(table(['arm', 'task', 'converged', 'mm', 'rad', 'cycles', 's'],
+                    [[r['arm'], r['task'], r['converged'], round(r['position_mm'], 4),
+                      round(r['orientation_rad'], 5), r['cycles'], round(r['seconds'], 3)]
+                     for r in rows]))
+        print(f'{sum(good)} of {len(rows)} within 1 mm and 0.01 rad; slowest '
+              f'{max(r["seconds"] for r in rows):.3f} s')
+    return 0 if all(good) else 1

@@ -35,7 +35,8 @@ def sim_parameters(prep: Prepared, config: ControllerConfig) -> dict[str, object
             'max_error_m': config.max_error or 0.0,
             'stall_cycles': config.stall_cycles or 0, 'loop': config.loop,
             'max_lead_s': config.max_lead_s,
-            'acceleration_limits': list(config.acceleration or [])}
+            'acceleration_limits': list(config.acceleration or []),
+            'iterations': config.iterations}
 
 
 def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path,

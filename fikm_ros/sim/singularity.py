@@ -28,10 +28,12 @@ from fikm_ros.sim.simulate import IDEAL
 RATE_HZ = 50.0  #: f_c (Eq. 31)
 SETTLE_S = 3.0  #: the run goes on this long after the path [s]; not settled by then: null
 QUICK_SETTLE_S = 1.0  #: the same in the quick form
-#: The methods compared: label, method, DLS damping λ.
-METHODS = (('fikm', 'fikm', 0.05), ('fikm-direct', 'fikm-direct', 0.05),
-           ('dls 0.01', 'dls', 0.01), ('dls 0.05', 'dls', 0.05), ('pinv', 'pinv', 0.05),
-           ('transpose', 'transpose', 0.05))
+#: The methods compared: label, method, DLS damping λ, iterations a cycle (``fikm 50``:
+#: FIKM iterated to convergence within the cycle, fikm_ros.converge).
+METHODS = (('fikm', 'fikm', 0.05, 1), ('fikm 50', 'fikm', 0.05, 50),
+           ('fikm-direct', 'fikm-direct', 0.05, 1), ('dls 0.01', 'dls', 0.01, 1),
+           ('dls 0.05', 'dls', 0.05, 1), ('pinv', 'pinv', 0.05, 1),
+           ('transpose', 'transpose', 0.05, 1))
 #: Where example-robot-data (a test dependency) puts its URDFs.
 EXAMPLE_ROBOTS = Path(sysconfig.get_paths()['purelib']) / 'cmeel.prefix' / 'share' / \
     'example-robot-data' / 'robots'
@@ -108,10 +110,11 @@ def chain_of(robot: str) -> Chain | None:
 
 
 def run_path(path: SingularPath, chain: Chain, label: str, method: str, damping: float,
-             limits: bool, settle_s: float = SETTLE_S) -> dict[str, Any]:
+             limits: bool, settle_s: float = SETTLE_S, iterations: int = 1) -> dict[str, Any]:
     """Track one path with one method, then hold its end for ``settle_s``; return its row."""
     config = ControllerConfig(task=chain.task, method=method, rate_hz=RATE_HZ,
-                              damping=damping, position_limits=limits, velocity_limits=limits)
+                              damping=damping, position_limits=limits, velocity_limits=limits,
+                              iterations=iterations)
     controller = Controller(chain, config, rulebases_for(chain, chain.task, method))
     kin = Kinematics(chain)
     q_a = np.array(path.q_a)
@@ -156,10 +159,10 @@ def study(quick: bool = False, paths: tuple[SingularPath, ...] = PATHS,
             continue
         if progress:
             progress(f'{path.robot} {path.name} ...')
-        for label, method, damping in METHODS:
+        for label, method, damping, iterations in METHODS:
             for limits in (False, True):
                 rows.append(run_path(path, chain, label, method, damping, limits,
-                                     QUICK_SETTLE_S if quick else SETTLE_S))
+                                     QUICK_SETTLE_S if quick else SETTLE_S, iterations))
     return rows
 
 

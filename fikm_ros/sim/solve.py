@@ -21,8 +21,14 @@ class Solution(NamedTuple):
 
 def solve(chain: Chain, position: Array, rotation: Array | None = None,
           seed: Array | None = None, config: ControllerConfig | None = None,
-          tolerance: float = 1e-4, max_cycles: int = 2000) -> Solution:
+          tolerance: float = 1e-4, max_cycles: int = 2000, restarts: int = 10,
+          patience: int = 40) -> Solution:
     """Run the controller from ``seed`` (default: home) until the error is below tolerance.
+
+    A run that has not improved its best error by 1 % in ``patience`` cycles is stuck (at a
+    joint limit, say): the solve starts again from joints drawn at random within the limits
+    (a fixed draw: the same answer every time), up to ``restarts`` times, within
+    ``max_cycles`` cycles in all.
 
     Raises:
         NotConverged: the error did not fall below tolerance within max_cycles (out of reach,
@@ -31,16 +37,30 @@ def solve(chain: Chain, position: Array, rotation: Array | None = None,
     """
     config = config or ControllerConfig(task=chain.task)
     config = replace(config, converged_tolerance=tolerance, task=config.task or chain.task)
-    controller = Controller(chain, config)
-    q = (chain.home if seed is None else np.asarray(seed, dtype=float)).copy()
     target = Target(np.asarray(position, dtype=float), rotation)
+    rng = np.random.default_rng(0)
+    low = np.where(np.isfinite(chain.lower), chain.lower, -np.pi)
+    high = np.where(np.isfinite(chain.upper), chain.upper, np.pi)
+    q = (chain.home if seed is None else np.asarray(seed, dtype=float)).copy()
     best = Solution(q, np.inf, 0, False)
-    for cycle in range(1, max_cycles + 1):
-        result = controller.step(q, target)
-        if result.error_norm < best.error:
-            best = Solution(q.copy(), result.error_norm, cycle - 1, False)
-        if result.state == CONVERGED:
-            return Solution(q, result.error_norm, cycle - 1, True)
-        q = result.command
+    cycle = 0
+    for _ in range(restarts + 1):
+        controller = Controller(chain, config)
+        mark, run_best, since = np.inf, np.inf, 0
+        while cycle < max_cycles and since < patience:
+            cycle += 1
+            result = controller.step(q, target)
+            if result.error_norm < best.error:
+                best = Solution(q.copy(), result.error_norm, cycle - 1, False)
+            if result.state == CONVERGED:
+                return Solution(q, result.error_norm, cycle - 1, True)
+            run_best = min(run_best, result.error_norm)
+            since += 1
+            if run_best < 0.99 * mark:  # 1 % better than when last counted from
+                mark, since = run_best, 0
+            q = result.command
+        if cycle >= max_cycles:
+            break
+        q = rng.uniform(low, high)
     raise NotConverged(f'did not converge within {max_cycles} cycles: best error '
                        f'{best.error * 1000:.3f} mm', best)

@@ -6,6 +6,7 @@ the loop's state; the cycle (session.py) reads that state. A new input is its ev
 (inputs.py), its handler here and an entry in :data:`HANDLERS` (and its role in
 fikm_ros.msgs.roles).
 """
+from collections import deque
 from collections.abc import Callable
 import math
 from typing import Any
@@ -41,6 +42,9 @@ from fikm_ros.teleop.joy import button, joy_to_twist
 from fikm_ros.teleop.motion import pose_velocity
 from fikm_ros.teleop.output import TeleopConfig
 
+#: How long the joint states are kept to resolve a stamped command in a moving frame [s].
+HISTORY_S = 2.0
+
 
 class InputHandlers:
     """The inputs' handlers and the state they keep (set up by Teleop.__init__)."""
@@ -52,6 +56,7 @@ class InputHandlers:
     clutch: Clutch
     speed_scale: float
     _joints: dict[str, tuple[float, float]]
+    _history: deque[tuple[float, Array]]  # (receive time [s], joints (n,)), oldest first
     _source: Source | None
     _target: Target | None
     _target_time: float
@@ -82,12 +87,44 @@ class InputHandlers:
         check_joint_state(event)
         for name, p in zip(event.names, event.positions):
             self._joints[name] = (float(p), event.t)
+        try:
+            q = np.array([self._joints[n][0] for n in self.chain.joint_names])
+        except KeyError:
+            return
+        history = self._history
+        history.append((event.t, q))
+        while history[0][0] < event.t - HISTORY_S:
+            history.popleft()
 
-    def _in_base(self, what: str, frame: str) -> Pose | None:
+    def _joints_at(self, what: str, frame: str, t: float) -> Array:
+        """Return the joints (n,) measured at time t [s], as tf2 looks a stamp up.
+
+        Interpolated between the joint states received around t; the newest for a t after
+        them. A t before the joint states kept (:data:`HISTORY_S`) is an InputError.
+        """
+        history = self._history
+        if not history:
+            raise InputError(f'{what} is in frame {frame!r}, which moves with the joints: '
+                             'no joint states yet')
+        newest = history[-1]
+        if t >= newest[0]:
+            return newest[1]
+        if t < history[0][0]:
+            raise InputError(f'{what} is stamped {newest[0] - t:.3f} s before the newest '
+                             f'joint states, in frame {frame!r}, which moves with the joints: '
+                             f'only the last {newest[0] - history[0][0]:.3f} s of them are kept')
+        k = len(history) - 1
+        while history[k - 1][0] > t:
+            k -= 1
+        (t0, q0), (t1, q1) = history[k - 1], history[k]
+        return q0 + (q1 - q0) * ((t - t0) / (t1 - t0)) if t1 > t0 else q1
+
+    def _in_base(self, what: str, frame: str, at: float | None = None) -> Pose | None:
         """Return the pose of a command's frame in the base frame (None: it is the base).
 
-        A frame that moves with the joints is taken at the joints measured now; an unknown
-        one, or a moving one before any joint states, is an InputError that says so.
+        A frame that moves with the joints is taken at the joints measured at time ``at``
+        [s] (a message's stamp; None: now); an unknown one, or a moving one before any
+        joint states, is an InputError that says so.
         """
         if frame in ('', self.config.base_frame):
             return None
@@ -96,6 +133,8 @@ class InputHandlers:
                              f'have (frames: {", ".join(self.frames.names)})')
         if not self.frames.moving(frame):
             return self.frames.pose(frame)
+        if at is not None:
+            return self.frames.pose(frame, self._joints_at(what, frame, at))
         try:
             q = np.array([self._joints[n][0] for n in self.chain.joint_names])
         except KeyError:
@@ -106,7 +145,8 @@ class InputHandlers:
     def _on_pose(self, event: PoseIn) -> None:
         position = check_finite('target_pose position', event.position)
         rotation = quat_to_matrix(unit_quaternion(event.orientation))
-        frame = self._in_base('target_pose', event.frame)
+        stamp = stamp_or(event.t, event.stamp)  # the frame is taken where it was then
+        frame = self._in_base('target_pose', event.frame, stamp)
         if frame is not None:  # held fixed in the base frame from now on
             position = frame.rotation @ position + frame.position
             rotation = frame.rotation @ rotation

@@ -36,6 +36,9 @@ class TeleopConfig:
         clutch_button: A joystick button that works the clutch (-1: only the clutch topic).
         speed_scale: The velocity inputs and joint velocity limits times this (0, 1]; set
             at run time by the ``speed_scale`` parameter.
+        twist_timeout_s: A twist or joystick stream older than this brakes [s], as MoveIt
+            Servo's ``incoming_command_timeout`` (0: target_timeout_s, as before it was
+            added). Poses keep target_timeout_s.
 
     """
 
@@ -50,6 +53,7 @@ class TeleopConfig:
     rotation_scale: float = 1.0
     clutch_button: int = -1
     speed_scale: float = 1.0
+    twist_timeout_s: float = 0.1
 
     def validate(self) -> None:
         """Raise ConfigError naming the first bad value."""
@@ -57,6 +61,9 @@ class TeleopConfig:
         self.joy.validate()
         require_positive(self, ('target_timeout_s', 'joint_state_timeout_s', 'twist_max_lead_m',
                                 'motion_scale', 'speed_scale'))
+        if not 0.0 <= self.twist_timeout_s < math.inf:
+            raise ConfigError(f'twist_timeout_s = {self.twist_timeout_s} must be >= 0 '
+                              '(0: target_timeout_s)')
         if not 0.0 <= self.rotation_scale < math.inf:
             raise ConfigError(f'rotation_scale = {self.rotation_scale} must be >= 0')
         if not 0.0 < self.speed_scale <= 1.0:

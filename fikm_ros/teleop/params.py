@@ -39,6 +39,30 @@ def default_parameters(node: str = 'fikm_node', path: Path | None = None) -> dic
     return flatten(data[node]['ros__parameters'])
 
 
+#: The presets: parameter values that replace the defaults (``preset``).
+PRESETS: dict[str, dict[str, Any]] = {
+    'paper': {'mode': 'indirect', 'iterations': 1, 'adaptive_gain': True,
+              'oscillation_suppression': True, 'filters': True, 'gain_reading': 'average',
+              'loop': 'measured', 'feedforward': False, 'anticipate_s': 0.0,
+              'acceleration_limits': [], 'max_error_m': 0.0, 'stall_cycles': 0},
+}
+
+
+def with_preset(p: dict[str, Any]) -> dict[str, Any]:
+    """Return the parameters p with their ``preset`` applied.
+
+    A preset's value replaces a parameter left at its default; one given another value
+    wins. Raises ConfigError naming an unknown preset.
+    """
+    name = p.get('preset', '')
+    if not name:
+        return p
+    if name not in PRESETS:
+        raise ConfigError(f'preset {name!r}: use one of {", ".join(PRESETS)} (or leave it empty)')
+    defaults = default_parameters('fikm_node')
+    return {**p, **{k: v for k, v in PRESETS[name].items() if p.get(k) == defaults[k]}}
+
+
 def load_chain(p: dict[str, Any]) -> Chain:
     """Return the robot the parameters name (robot, or robot_description with the links)."""
     task = p['task'] or None
@@ -52,6 +76,7 @@ def load_chain(p: dict[str, Any]) -> Chain:
 
 def teleop_config(p: dict[str, Any], chain: Chain) -> TeleopConfig:
     """Return the loop options of the parameters; raises ConfigError naming a bad one."""
+    p = with_preset(p)
     if p['mode'] not in MODES:
         raise ConfigError(f'mode {p["mode"]!r}: use one of {", ".join(MODES)}')
     gain = GainConfig(bool(p['adaptive_gain']), bool(p['oscillation_suppression']),
@@ -64,7 +89,8 @@ def teleop_config(p: dict[str, Any], chain: Chain) -> TeleopConfig:
         converged_tolerance=float(p['converged_tolerance']), damping=float(p['damping']),
         max_error=float(p['max_error_m']) or None, stall_cycles=int(p['stall_cycles']) or None,
         loop=str(p['loop']), max_lead_s=float(p['max_lead_s']),
-        acceleration=acceleration_limits(p['acceleration_limits'], chain.n))
+        acceleration=acceleration_limits(p['acceleration_limits'], chain.n),
+        iterations=int(p['iterations']))
     joy = JoyConfig(
         axis_linear=tuple(int(p[f'joy.axis_linear.{a}']) for a in LINEAR),  # type: ignore
         axis_angular=tuple(int(p[f'joy.axis_angular.{a}']) for a in ANGULAR),  # type: ignore
@@ -78,7 +104,7 @@ def teleop_config(p: dict[str, Any], chain: Chain) -> TeleopConfig:
                           float(p['joint_state_timeout_s']), float(p['twist_max_lead_m']), joy,
                           str(p['stamp_check']), float(p['motion_scale']),
                           float(p['rotation_scale']), int(p['clutch_button']),
-                          float(p['speed_scale']))
+                          float(p['speed_scale']), float(p['twist_timeout_s']))
     config.validate()
     return config
 

@@ -6,6 +6,7 @@ the same messages from a bag. It owns all the state of the loop: the latest join
 the target and where it came from, the twist integration, pause, and the
 :class:`~fikm_ros.controller.Controller` with its filters and gain history.
 """
+from collections import deque
 import math
 
 import numpy as np
@@ -41,6 +42,7 @@ class Teleop(InputHandlers):
         self.kinematics = self.controller.kinematics
         self.frames = Frames(chain)
         self._joints: dict[str, tuple[float, float]] = {}  # name -> (position, receive time)
+        self._history: deque[tuple[float, Array]] = deque()
         self._source: Source | None = None
         self._target: Target | None = None
         self._target_time = 0.0  # stamp of the newest input of the source [s]
@@ -151,10 +153,13 @@ class Teleop(InputHandlers):
         offset = self._offset if self.config.stamp_check == 'stamp' else 0.0
         held = self._source == Source.RESET or (self._source == Source.DEVICE
                                                   and not self.clutch.engaged)
-        if not held and (age > timeout or abs(offset) > timeout):
+        name, limit = 'target_timeout_s', timeout
+        if self._source.integrated and self.config.twist_timeout_s:
+            name, limit = 'twist_timeout_s', self.config.twist_timeout_s
+        if not held and (age > limit or abs(offset) > timeout):
             if self._source.integrated:
                 self._target = None
-            why = f'{self._source} target is {age:.3f} s old (target_timeout_s {timeout:g})'
+            why = f'{self._source} target is {age:.3f} s old ({name} {limit:g})'
             if abs(offset) > timeout:
                 why += (f'; it was stamped {offset:+.3f} s from when it arrived: a clock offset '
                         'between the hosts? Synchronise them, or set stamp_check: receive')
