@@ -84,7 +84,7 @@ def wait_picture(page, path, check, what, timeout=60.0, before=None):
     while True:
         if before is not None:
             before()
-        image = screenshot(page, path)
+        image = screenshot(page, path, keep=False)
         ok, figure = check(image)
         if ok:
             return image
@@ -103,10 +103,10 @@ def wait_text(page, *texts, timeout=30.0):
         page.wait_for_timeout(200)
 
 
-def screenshot(page, path):
-    """Take a screenshot to path (and to FIKM_SCREENSHOTS, if set); return it as RGB."""
+def screenshot(page, path, keep=True):
+    """Take a screenshot to path (and, if keep, to FIKM_SCREENSHOTS if set); return it as RGB."""
     page.screenshot(path=str(path))
-    if KEEP:
+    if KEEP and keep:
         Path(KEEP).mkdir(parents=True, exist_ok=True)
         shutil.copy(path, Path(KEEP) / Path(path).name)
     import matplotlib.image

@@ -8,7 +8,7 @@ ask for joint speeds without bound. Every method starts at q_a on the paper's id
 its command by the next cycle) at 50 Hz. After the path the run goes on ``SETTLE_S``.
 The error is the tip's position error as in :func:`fikm_ros.sim.simulate.simulate`.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 import sysconfig
 from typing import Any
@@ -110,12 +110,17 @@ def chain_of(robot: str) -> Chain | None:
 
 
 def run_path(path: SingularPath, chain: Chain, label: str, method: str, damping: float,
-             limits: bool, settle_s: float = SETTLE_S, iterations: int = 1) -> dict[str, Any]:
-    """Track one path with one method, then hold its end for ``settle_s``; return its row."""
-    config = ControllerConfig(task=chain.task, method=method, rate_hz=RATE_HZ,
-                              damping=damping, position_limits=limits, velocity_limits=limits,
-                              iterations=iterations)
-    controller = Controller(chain, config, rulebases_for(chain, chain.task, method))
+             limits: bool, settle_s: float = SETTLE_S, iterations: int = 1,
+             config: ControllerConfig | None = None) -> dict[str, Any]:
+    """Track one path with one method, then hold its end for ``settle_s``; return its row.
+
+    ``config`` (fikm_node's loop, say) replaces method, damping and iterations.
+    """
+    if config is None:
+        config = ControllerConfig(method=method, damping=damping, iterations=iterations)
+    config = replace(config, task=chain.task, rate_hz=RATE_HZ, position_limits=limits,
+                     velocity_limits=limits)
+    controller = Controller(chain, config, rulebases_for(chain, chain.task, config.method))
     kin = Kinematics(chain)
     q_a = np.array(path.q_a)
     duration, dt = path.duration, 1.0 / RATE_HZ
