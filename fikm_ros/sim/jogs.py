@@ -64,8 +64,10 @@ def _matrix(pose: Any) -> Array:
 
 
 def jog_figures(**params: Any) -> dict[str, dict[str, float]]:
-    """Return, per arm: how far off its axis a linear jog went [deg], how far it went [m],
-    how far the tip moved in the turn [mm] and how far it turned [rad].
+    """Return each arm's jog figures.
+
+    How far off its axis a linear jog went [deg], how far it went [m], how far the tip
+    moved in the turn [mm] and how far it turned [rad].
     """
     out = {}
     for arm in ARMS:
