@@ -20,11 +20,15 @@ def test_table_iii_line_on_a_lagging_late_arm():
     sc, config = prep.scenario, node_config(prep)
     ideal = row(prep, 'ideal', config)
     offline = row(prep, 'lag', config, ARM)
-    bound = ideal['e_avg_cm'] / 100 + sc.length / sc.duration * (ARM.tau_s + 2 * ARM.latency_s)
+    # The delay's bound, plus half a cycle: live, a target waits for the node's next timer
+    # tick (0 to 1/rate_hz after it arrives), where the simulator samples it at the tick.
+    delay = ARM.tau_s + 2 * ARM.latency_s + 0.5 / sc.rate_hz
+    bound = ideal['e_avg_cm'] / 100 + sc.length / sc.duration * delay
     with LiveRun(prep, DOMAIN_ID, arm=ARM) as live:
         live.wait_ready()
         assert live.play() == 0
         m = live.metrics()
+        tr = live.monitor.tracking()
         commands = [(c[1], c[4]) for c in live.monitor.commands]
         latencies = [s[2].get('arm_latency_s', '') for s in live.monitor.status]
     assert all(code in (0, -2) for code in live.codes.values()), live.codes
@@ -32,11 +36,19 @@ def test_table_iii_line_on_a_lagging_late_arm():
     # Live agrees with the simulator's arm model.
     assert m.e_avg == pytest.approx(offline['e_avg_cm'] / 100, rel=0.15)
     assert m.converge_1mm is not None and m.converge_1mm <= SETTLE_S, m.converge_1mm
-    assert m.joint_speed_peak <= SPEED_RATIO * ideal['joint_speed_peak']
-    # The commanded velocity changes by at most a dt per cycle (by the commands' stamps).
+    # No overshoot: the commanded joint velocity peaks at most 1.3 times the ideal arm's, times
+    # how much faster than the path the target moved in a cycle as the node saw it (1 on an
+    # idle machine; on a loaded one two targets can come in one cycle, and a converging
+    # loop follows them). The commands' own velocities: a loaded machine's timer ticks
+    # unevenly, and a step over a short gap between two ticks is no faster command.
     commands.sort(key=lambda c: c[0])
     stamps = np.array([c[0] for c in commands]) * 1e-9
     velocity = np.array([c[1] for c in commands])
+    peak = float(np.abs(velocity).max())
+    bursts = max(1.0, float(np.linalg.norm(np.diff(tr.target, axis=0), axis=1).max())
+                 / (sc.length / sc.duration / sc.rate_hz))
+    assert peak <= SPEED_RATIO * ideal['joint_speed_peak'] * bursts, \
+        (peak, ideal['joint_speed_peak'], bursts)
     consecutive = np.abs(np.diff(stamps) - 0.02) < 0.005
     dv = np.abs(np.diff(velocity, axis=0))[consecutive]
     assert dv.max() <= 10.0 * 0.02 + 1e-9

@@ -94,11 +94,17 @@ class LiveRun:
         if len(tr.t) < 2:
             raise FikmError('no tracking cycles were seen')
         commands = {c[1]: c[3] for c in self.monitor.commands}
-        rows, last = [], self.prep.q0
-        for s in tr.stamps:  # a command lost on the way repeats the one before
-            last = commands.get(int(s), last)
-            rows.append(last)
-        q = np.array(rows)
+        q = np.array([commands.get(int(s), np.full(len(self.prep.q0), np.nan))
+                      for s in tr.stamps], dtype=float)
+        # A command lost on the way (a loaded machine drops some) is taken halfway between
+        # its neighbours: repeating the one before made the next look like a double step,
+        # a joint speed twice the node's.
+        k = np.arange(len(q))
+        seen = ~np.isnan(q[:, 0])
+        if not seen.any():
+            q[:] = self.prep.q0
+        for j in range(q.shape[1]):
+            q[:, j] = np.interp(k, k[seen], q[seen, j]) if seen.any() else q[:, j]
         # The motion starts at the first cycle whose target moved (not at LEAD_IN_S: the
         # first targets can be lost while DDS discovery completes).
         moved = moved_cycles(tr)
