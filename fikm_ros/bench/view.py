@@ -70,19 +70,22 @@ def bench_view(seconds: float, domain_id: int) -> dict[str, Any]:
             cpu0 = {name: cpu_seconds(pid) for name, pid in pids.items()}
             m.commands.clear()
             frames0 = float(page.evaluate('() => window.__frames'))
+            since = int(m.get_clock().now().nanoseconds)  # commands queued before: not counted
             wall0 = time.monotonic()
-            while time.monotonic() - wall0 < seconds:
-                # Short slices, with a call to the page between them: playwright's driver is
-                # served while the target streams, not only at the end.
-                m.stream(pub, target, min(0.25, seconds - (time.monotonic() - wall0)))
-                page.evaluate('() => window.__frames')
+            m.stream(pub, target, seconds)
             wall = time.monotonic() - wall0
-            frames = float(page.evaluate('() => window.__frames')) - frames0
             cpu = {name: (cpu_seconds(pid) - cpu0[name]) / wall for name, pid in pids.items()}
+            # The page's rate over a window that holds a frame: a loaded machine's
+            # SwiftShader can take seconds for one.
+            page.wait_for_function(f'() => window.__frames > {frames0}', polling=100,
+                                   timeout=60_000)
+            frames = float(page.evaluate('() => window.__frames')) - frames0
+            fps = frames / (time.monotonic() - wall0)
             browser.close()
-    stamps = np.array(sorted(c[1] for c in m.commands), dtype=np.int64)
+    stamps = np.array(sorted(c[1] for c in m.commands if c[1] >= since), dtype=np.int64)
     rate = float((len(stamps) - 1) / ((stamps[-1] - stamps[0]) * 1e-9))
+
     return {'seconds': seconds, 'joint_states_hz': 50.0,
             'view_cpu_pct_of_core': cpu['fikm_view'] * 100,
             'node_cpu_pct_of_core': cpu['fikm_node'] * 100,
-            'node_rate_hz': rate, 'page_fps': frames / wall}
+            'node_rate_hz': rate, 'page_fps': fps}
