@@ -24,6 +24,9 @@ LIVE = {'test_live', 'test_bags_live', 'test_faults_live', 'test_lag_live', 'tes
         'test_colcon_build', 'test_bench', 'test_private_apis', 'test_arm_stack_live',
         'test_two_hosts_live', 'test_view_live', 'test_operator_live'}
 BAG = {'test_record', 'test_plain'}
+#: Live files whose figures are timing on the whole machine (a 1 kHz stream, the benchmark, two
+#: network namespaces): ``make pytest`` runs them alone, after the rest of the live layer.
+SERIAL = {'test_faults_live', 'test_bench', 'test_two_hosts_live'}
 
 
 def pytest_collection_modifyitems(items):
@@ -32,3 +35,5 @@ def pytest_collection_modifyitems(items):
         module = item.path.stem
         layer = 'live' if module in LIVE else 'bag' if module in BAG else 'unit'
         item.add_marker(getattr(pytest.mark, layer))
+        if module in SERIAL:
+            item.add_marker(pytest.mark.serial)

@@ -7,8 +7,14 @@ from sensor_msgs.msg import Joy
 
 from fikm_ros.msgs.convert import to_stamp
 
-#: This test run's private DDS domain (tests started by another run never hear it).
-DOMAIN_ID = 1 + os.getpid() % 100
+#: The pytest-xdist worker this process is (0 without xdist) and the run it belongs to.
+WORKER = int(os.environ.get('PYTEST_XDIST_WORKER', 'gw0')[2:])
+_RUN = os.getppid() if 'PYTEST_XDIST_WORKER' in os.environ else os.getpid()
+#: This test run's private DDS domain (tests started by another run never hear it), one per
+#: xdist worker: odd for worker 0, even for worker 1.
+DOMAIN_ID = 1 + (_RUN % 49) * 2 + WORKER % 2
+#: A second private domain of this worker, for a test that starts a run of its own.
+SECOND_DOMAIN_ID = 100 + WORKER % 2
 
 
 def pose_msg(monitor, position, frame='base_link', quat=(0.0, 0.0, 0.0, 1.0)):

@@ -20,10 +20,6 @@ def test_table_iii_line_on_a_lagging_late_arm():
     sc, config = prep.scenario, node_config(prep)
     ideal = row(prep, 'ideal', config)
     offline = row(prep, 'lag', config, ARM)
-    # The delay's bound, plus half a cycle: live, a target waits for the node's next timer
-    # tick (0 to 1/rate_hz after it arrives), where the simulator samples it at the tick.
-    delay = ARM.tau_s + 2 * ARM.latency_s + 0.5 / sc.rate_hz
-    bound = ideal['e_avg_cm'] / 100 + sc.length / sc.duration * delay
     with LiveRun(prep, DOMAIN_ID, arm=ARM) as live:
         live.wait_ready()
         assert live.play() == 0
@@ -32,9 +28,21 @@ def test_table_iii_line_on_a_lagging_late_arm():
         commands = [(c[1], c[4]) for c in live.monitor.commands]
         latencies = [s[2].get('arm_latency_s', '') for s in live.monitor.status]
     assert all(code in (0, -2) for code in live.codes.values()), live.codes
-    assert m.e_avg <= bound, (m.e_avg, bound)
-    # Live agrees with the simulator's arm model.
-    assert m.e_avg == pytest.approx(offline['e_avg_cm'] / 100, rel=0.15)
+    # ~/status reports the round trip (0.1 s) plus what the lag adds (up to tau), plus what a
+    # loaded machine adds by starving the nodes' timers (0.05 s seen under a 2-core burn; up to
+    # five cycles allowed).
+    known = [float(v) for v in latencies if v]
+    assert known and 0.09 <= known[-1] <= 0.1 + ARM.tau_s + 0.1, known[-5:]
+    # The delay's bound: the arm's (or, on a loaded machine, the longer one the node measured),
+    # plus half a cycle: live, a target waits for the node's next timer tick (0 to 1/rate_hz
+    # after it arrives), where the simulator samples it at the tick.
+    delay = max(ARM.tau_s + 2 * ARM.latency_s, known[-1]) + 0.5 / sc.rate_hz
+    bound = ideal['e_avg_cm'] / 100 + sc.length / sc.duration * delay
+    assert m.e_avg <= bound, (m.e_avg, bound, known[-1])
+    # Live agrees with the simulator's arm model (with the same extra delay).
+    extra = delay - (ARM.tau_s + 2 * ARM.latency_s)
+    expected = offline['e_avg_cm'] / 100 + sc.length / sc.duration * extra
+    assert m.e_avg == pytest.approx(expected, rel=0.15), (m.e_avg, expected)
     assert m.converge_1mm is not None and m.converge_1mm <= SETTLE_S, m.converge_1mm
     # No overshoot: the commanded joint velocity peaks at most 1.3 times the ideal arm's, times
     # how much faster than the path the target moved in a cycle as the node saw it (1 on an
@@ -53,6 +61,3 @@ def test_table_iii_line_on_a_lagging_late_arm():
     dv = np.abs(np.diff(velocity, axis=0))[consecutive]
     assert dv.max() <= 10.0 * 0.02 + 1e-9
     assert all_commands_finite(live.monitor)
-    # ~/status reports the round trip (0.1 s) plus what the lag adds (up to tau).
-    known = [float(v) for v in latencies if v]
-    assert known and 0.09 <= known[-1] <= 0.1 + ARM.tau_s + 0.03, known[-5:]

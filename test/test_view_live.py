@@ -19,7 +19,7 @@ from browser import (  # noqa: E402
     wait_text,
 )
 from geometry_msgs.msg import PoseStamped  # noqa: E402
-from live_helpers import DOMAIN_ID, ee_now, pose_msg, stream  # noqa: E402
+from live_helpers import DOMAIN_ID, SECOND_DOMAIN_ID, ee_now, pose_msg, stream  # noqa: E402
 
 from fikm_ros.kinematics.fk import Kinematics  # noqa: E402
 from fikm_ros.live.session import LiveRun, ros_args  # noqa: E402
@@ -27,7 +27,7 @@ from fikm_ros.robots import load_robot  # noqa: E402
 from fikm_ros.sim.simulate import prepare  # noqa: E402
 from fikm_ros.view.scene import camera  # noqa: E402
 
-PORT = 18000 + os.getpid() % 1000
+PORT = 18000 + (os.getpid() % 300) * 3  # three ports a worker: the view, the UR5, the demo
 URL = f'http://127.0.0.1:{PORT}/'
 SIZE = (1200, 800)
 ARM = load_robot('arm_7dof')
@@ -173,7 +173,7 @@ def test_demo_view_prints_the_url_and_ends(tmp_path):
     """fikm demo --view starts fikm_view beside the demo and prints where to look."""
     import subprocess
     import sys
-    domain = (DOMAIN_ID + 50) % 100 + 1
+    domain = SECOND_DOMAIN_ID
     port = PORT + 2
     out = subprocess.run(
         [str(Path(sys.executable).parent / 'fikm'), 'demo', '--scenario', 'planar2_step',

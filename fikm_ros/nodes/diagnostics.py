@@ -28,12 +28,14 @@ class Diagnostics:
         self.hardware_id = hardware_id
         self._cycle_us: list[float] = []
         self._first_ns: int | None = None
+        self._last_ns = 0
         self._last: CycleOutput | None = None
 
     def cycle(self, out: CycleOutput, ns: int, cycle_us: float) -> None:
         """Count a cycle at ns [ns] that took cycle_us [µs]."""
         self._cycle_us.append(cycle_us)
         self._first_ns = ns if self._first_ns is None else self._first_ns
+        self._last_ns = ns
         self._last = out
 
     def array(self, ns: int, input_ns: dict[str, int]) -> DiagnosticArray:
@@ -47,7 +49,9 @@ class Diagnostics:
             status.level, status.message = DiagnosticStatus.WARN, 'no cycle in the period'
         else:
             status.level, status.message = bytes([out.level]), f'{out.state}: {out.detail}'
-        span = (ns - self._first_ns) * 1e-9 if self._first_ns is not None else 0.0
+        # From the period's first cycle to its last (to the publish time instead, a period of
+        # N cycles read up to one cycle long: 49 Hz for 50).
+        span = (self._last_ns - self._first_ns) * 1e-9 if self._first_ns is not None else 0.0
         values = {
             'rate_hz': _fmt((len(times) - 1) / span if span > 0 and times else math.nan, 5),
             'cycle_time_p99_us': _fmt(float(np.percentile(times, 99)) if times else math.nan, 4),
