@@ -25,9 +25,10 @@ LIVE = {'test_live', 'test_bags_live', 'test_faults_live', 'test_lag_live', 'tes
         'test_two_hosts_live', 'test_view_live', 'test_operator_live'}
 BAG = {'test_record', 'test_plain'}
 #: Live files whose figures are timing on the whole machine (a 1 kHz stream, the benchmark, two
-#: network namespaces, the 50 Hz command rate): ``make pytest`` runs them alone, after the
+#: network namespaces, the 50 Hz command rate, a lagging arm's tracking): ``make pytest`` runs
+#: them alone, after the
 #: rest of the live layer.
-SERIAL = {'test_faults_live', 'test_bench', 'test_two_hosts_live', 'test_live'}
+SERIAL = {'test_faults_live', 'test_bench', 'test_two_hosts_live', 'test_live', 'test_lag_live'}
 
 
 def pytest_collection_modifyitems(items):
