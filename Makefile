@@ -47,13 +47,12 @@ lint: setup
 typecheck: setup
 	$(BIN)/mypy fikm_ros
 
-# The unit and bag layers on both cores (pytest-xdist); the live layer on both cores too, a
-# file to a worker, each worker on its own DDS domain; then the live tests timed on the whole
-# machine (1 kHz inputs, the benchmark, two hosts) alone.
+# The unit and bag layers on both cores (pytest-xdist), then the live layer one test at a
+# time: its tests time real processes, and two of them side by side made each other miss
+# (a browser on one core put a lagging arm's tracking 13 % over its bound on the other).
 pytest: setup
 	$(BIN)/python -m pytest -q -n 2 -m 'not live' test
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m 'live and not serial' test
-	$(BIN)/python -m pytest -q -m serial test
+	$(BIN)/python -m pytest -q -m live test
 
 # The unit layer only (no DDS, no bags): under a minute.
 test-unit: setup

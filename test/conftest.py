@@ -24,11 +24,6 @@ LIVE = {'test_live', 'test_bags_live', 'test_faults_live', 'test_lag_live', 'tes
         'test_colcon_build', 'test_bench', 'test_private_apis', 'test_arm_stack_live',
         'test_two_hosts_live', 'test_view_live', 'test_operator_live'}
 BAG = {'test_record', 'test_plain'}
-#: Live files whose figures are timing on the whole machine (a 1 kHz stream, the benchmark, two
-#: network namespaces, the 50 Hz command rate, a lagging arm's tracking): ``make pytest`` runs
-#: them alone, after the
-#: rest of the live layer.
-SERIAL = {'test_faults_live', 'test_bench', 'test_two_hosts_live', 'test_live', 'test_lag_live'}
 
 
 def pytest_collection_modifyitems(items):
@@ -37,5 +32,3 @@ def pytest_collection_modifyitems(items):
         module = item.path.stem
         layer = 'live' if module in LIVE else 'bag' if module in BAG else 'unit'
         item.add_marker(getattr(pytest.mark, layer))
-        if module in SERIAL:
-            item.add_marker(pytest.mark.serial)
