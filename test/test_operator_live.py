@@ -24,8 +24,14 @@ def recording(tmp_path_factory):
 
 @pytest.fixture(scope='module')
 def live(recording):
-    """fikm_node with the spacenav profile and a clutch scale of 0.5, recorded."""
-    params = {'joy.profile': 'spacenav', 'motion_scale': 0.5, 'record_path': str(recording)}
+    """fikm_node with the spacenav profile and a clutch scale of 0.5, recorded.
+
+    twist_timeout_s is the pose's 0.5 s here: the distances compared are speed_scale's, and a
+    loaded machine can stall the test's own stream for 0.1 s, which brakes the arm (the
+    timeout has its own test, in test_live.py).
+    """
+    params = {'joy.profile': 'spacenav', 'motion_scale': 0.5, 'record_path': str(recording),
+              'twist_timeout_s': 0.5}
     with LiveRun(prepare('arm7_line_10s'), DOMAIN_ID, params) as run:
         run.wait_ready()
         assert run.monitor.spin_until(lambda: bool(run.monitor.ee), 10.0)
