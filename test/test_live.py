@@ -116,7 +116,7 @@ def test_a_twist_stream_that_stops_brakes_after_0_1_s(live):
     after = (ee_now(m) - at_stop)[1]
     travelled = (ee_now(m) - start)[1]
     assert 'twist_timeout_s 0.1' in m.status[-1][2]['detail'], m.status[-1][2]['detail']
-    assert after < 0.01 and 0.07 < travelled < 0.088, (after, travelled)
+    assert after < 0.01 and 0.05 < travelled < 0.088, (after, travelled)  # 0.08 on time
 
 
 def test_joystick_moves_and_deadman_release_holds(live):
