@@ -103,8 +103,9 @@ class LiveRun:
         seen = ~np.isnan(q[:, 0])
         if not seen.any():
             q[:] = self.prep.q0
-        for j in range(q.shape[1]):
-            q[:, j] = np.interp(k, k[seen], q[seen, j]) if seen.any() else q[:, j]
+        else:
+            for j in range(q.shape[1]):
+                q[:, j] = np.interp(k, k[seen], q[seen, j])
         # The motion starts at the first cycle whose target moved (not at LEAD_IN_S: the
         # first targets can be lost while DDS discovery completes).
         moved = moved_cycles(tr)

@@ -133,14 +133,8 @@ class InputHandlers:
                              f'have (frames: {", ".join(self.frames.names)})')
         if not self.frames.moving(frame):
             return self.frames.pose(frame)
-        if at is not None:
-            return self.frames.pose(frame, self._joints_at(what, frame, at))
-        try:
-            q = np.array([self._joints[n][0] for n in self.chain.joint_names])
-        except KeyError:
-            raise InputError(f'{what} is in frame {frame!r}, which moves with the joints: '
-                             'no joint states yet') from None
-        return self.frames.pose(frame, q)
+        return self.frames.pose(frame, self._joints_at(what, frame,
+                                                       math.inf if at is None else at))
 
     def _on_pose(self, event: PoseIn) -> None:
         position = check_finite('target_pose position', event.position)
