@@ -34,6 +34,17 @@ fikm_node:
     damping: 0.05               # lambda of the dls mode
     max_error_m: 0.1            # beyond the paper: error fed to the mapping capped at this [m] (0: off)
     stall_cycles: 25            # beyond the paper: hold as UNREACHABLE after this many cycles without progress (0: off)
+    # Collisions (README "Collisions"): the arm keeps clear of itself and of the scene
+    collision: auto             # auto: a URDF's <collision> shapes (a DH robot has none) | true: also capsules along a DH robot's links | false: off
+    collision_mode: approach    # approach: only motion toward an obstacle is limited | scale: MoveIt Servo's law, the whole motion slowed near one
+    collision_detection_distance: 0.1  # pairs nearer than this are checked [m]
+    scene_min_distance: 0.02    # the arm keeps this far from the scene's objects [m] (scale: MoveIt's scene_collision_proximity_threshold)
+    self_min_distance: 0.01     # and its links this far from each other [m] (scale: MoveIt's self_collision_proximity_threshold)
+    collision_gain: 10.0        # approach: a pair's gap beyond its minimum closes by at most this fraction per second [1/s]
+    collision_deceleration: 2.0 # approach: and no faster than it can brake at this [m/s^2]
+    collision_allow: []         # link pairs never checked, besides the generated matrix's: ["panda_hand panda_link5", ...] (fikm collisions ROBOT prints the matrix)
+    collision_scene_file: ''    # a YAML of scene objects (config/scenes/*.yaml), for a fixed cell; the collision_objects topic (visualization_msgs/MarkerArray) adds to it
+    collision_capsule_radius: 0.05  # collision: true on a DH robot: the capsules' radius [m]
     # Inputs
     target_timeout_s: 0.5       # a pose target older than this holds [s]
     twist_timeout_s: 0.1        # a twist or joystick stream older than this brakes [s], as MoveIt Servo's incoming_command_timeout (0: target_timeout_s)

@@ -9,6 +9,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from fikm_ros.collision.guard import FREE, Guard, Report
 from fikm_ros.converge import TOLERANCE, converge
 from fikm_ros.errors import ConfigError, require_positive
 from fikm_ros.fuzzy.rulebase import RuleBase
@@ -31,7 +32,7 @@ from fikm_ros.states import State
 
 # States a step reports (the node adds the ones about its inputs).
 TRACKING, CONVERGED = State.TRACKING, State.CONVERGED
-UNREACHABLE, JOINT_LIMIT = State.UNREACHABLE, State.JOINT_LIMIT
+UNREACHABLE, JOINT_LIMIT, OBSTACLE = State.UNREACHABLE, State.JOINT_LIMIT, State.OBSTACLE
 
 
 @dataclass(frozen=True)
@@ -160,14 +161,20 @@ class StepResult(NamedTuple):
     state: State  # TRACKING, CONVERGED, UNREACHABLE or JOINT_LIMIT
     pose: Pose  # end-effector pose at the joints the step started from
     start: Array  # (n,) those joints: the measured ones, or the last command (``loop``)
+    collision: Report = FREE  # what the collision stage saw (fikm_ros.collision.guard)
 
 class Controller:
     """FIKM (or a baseline) with the adaptive gain, limits and feed-forward."""
 
     def __init__(self, chain: Chain, config: ControllerConfig,
-                 rulebases: tuple[RuleBase, ...] | None = None) -> None:
-        """Set up the loop for chain; rule bases (one per task row) for rule-based methods."""
+                 rulebases: tuple[RuleBase, ...] | None = None,
+                 guard: Guard | None = None) -> None:
+        """Set up the loop for chain; rule bases (one per task row) for rule-based methods.
+
+        guard: the collision stage (None: off), which limits every step before it is sent.
+        """
         config.validate()
+        self.guard = guard
         self.chain = chain
         self.config = config
         self.kinematics = Kinematics(chain)
@@ -278,7 +285,32 @@ class Controller:
 
         See :meth:`fikm_ros.loop.CommandState.brake`.
         """
-        return self.command.brake(self.command.start(np.asarray(q, dtype=float)))
+        cs = self.command
+        before = None if cs.command is None else cs.command.copy()
+        command, velocity = cs.brake(cs.start(np.asarray(q, dtype=float)))
+        if before is not None and self.guard is not None:
+            command, velocity, _ = self._keep_clear(before, command, velocity, None)
+        return command, velocity
+
+    def _keep_clear(self, before: Array, command: Array, velocity: Array,
+                    jac: Array | None) -> tuple[Array, Array, Report]:
+        """Return the command sent (n,) and its velocity, kept clear from the last one (n,).
+
+        The guard limits the loop's step; the command sent follows the loop's joints under
+        the acceleration limits (:mod:`fikm_ros.smoother`), and where it lags it takes
+        another path, or brakes along one: so that path is limited too.
+        """
+        if jac is None:
+            jac = self.kinematics.jacobian(before, self.config.task)[1]
+        moved, report = self.guard.limit(before, command - before, jac,  # type: ignore
+                                         self._limits[2], self.dt)
+        if report.limited:
+            cs = self.command
+            command = before + moved
+            velocity = moved / self.dt
+            cs.command, cs.velocity = command.copy(), velocity.copy()
+            cs.virtual = command.copy() if cs.virtual is None else cs.virtual
+        return command, velocity, report
 
     def warm_up(self) -> None:
         """Run one step at home and forget it, so the compiled kernels are ready.
@@ -331,7 +363,7 @@ class Controller:
         if self._iterate:
             step, at_limit = self._converge(q, target, pose)
             k, osc, moved = 1.0, False, task_motion(jac, step)
-        elif self._closed_form and self._accel:
+        elif self._closed_form and self._accel and self.guard is None:
             gc, cs = g.config, self.command
             if cs.command is None or cs.virtual is None:
                 cs.command, cs.virtual = q.copy(), q.copy()
@@ -354,15 +386,26 @@ class Controller:
             step, _, at_limit = limit_step(*lim, q, d_theta + ff, self.dt, cfg.position_limits,
                                            cfg.velocity_limits, cfg.limit_margin)
             k, osc, moved = shaped.gain, shaped.oscillating, task_motion(jac, step)
+        report = FREE
+        before = self.command.command
+        before = q if before is None else before.copy()
+        if self.guard is not None:
+            step, report = self.guard.limit(q, step, jac, lim[2], self.dt)
         if sent is None:
             command, velocity, braking = self.command.send(q, step)
         else:
             command, velocity = sent
+        if self.guard is not None and not np.array_equal(command, q + step):
+            command, velocity, sent_report = self._keep_clear(before, command, velocity, jac)
+            report = report if not sent_report.limited else sent_report
         state = TRACKING
         if error_norm < cfg.converged_tolerance:
             state = CONVERGED
+        elif report.stopping or (report.blocked and error_norm > 10 * cfg.converged_tolerance):
+            state = OBSTACLE
         elif at_limit or braking:
             state = JOINT_LIMIT
         elif error_norm > 10 * cfg.converged_tolerance and moved < 1e-3 * error_norm:
             state = UNREACHABLE
-        return StepResult(command, velocity, step, error, error_norm, k, osc, state, pose, q)
+        return StepResult(command, velocity, step, error, error_norm, k, osc, state, pose, q,
+                          report)

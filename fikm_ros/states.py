@@ -14,6 +14,7 @@ class State(StrEnum):
     CONVERGED = 'CONVERGED'
     UNREACHABLE = 'UNREACHABLE'
     JOINT_LIMIT = 'JOINT_LIMIT'
+    OBSTACLE = 'OBSTACLE'  # held (or braking) because the way to the target is through one
     # The teleoperation loop's holds and stops (fikm_ros.teleop.session).
     NO_TARGET = 'NO_TARGET'
     STALE_TARGET = 'STALE_TARGET'
@@ -30,7 +31,8 @@ class State(StrEnum):
         return self in STEPPED
 
 
-STEPPED = frozenset({State.TRACKING, State.CONVERGED, State.UNREACHABLE, State.JOINT_LIMIT})
+STEPPED = frozenset({State.TRACKING, State.CONVERGED, State.UNREACHABLE, State.JOINT_LIMIT,
+                      State.OBSTACLE})
 
 
 class Source(StrEnum):

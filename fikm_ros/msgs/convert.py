@@ -15,6 +15,7 @@ from fikm_ros.kinematics.transforms import Array, matrix_to_quat
 from fikm_ros.msgs.plain import Kinds
 from fikm_ros.teleop.inputs import (
     ClutchIn,
+    CollisionObjectsIn,
     DevicePoseIn,
     DeviceTwistIn,
     JointStateIn,
@@ -43,6 +44,18 @@ def to_stamp(ns: int, kinds: Kinds = ROS) -> Time:
 def joint_state_in(msg: JointState, ns: int) -> JointStateIn:
     """Return a received JointState as an event at receive time ns."""
     return JointStateIn(ns * 1e-9, tuple(msg.name), tuple(float(p) for p in msg.position))
+
+
+def collision_objects_in(msg: Any, ns: int) -> CollisionObjectsIn:
+    """Return a received visualization_msgs/MarkerArray as an event of plain markers."""
+    markers = []
+    for m in msg.markers:
+        p, o, s = m.pose.position, m.pose.orientation, m.scale
+        markers.append({'ns': m.ns, 'id': int(m.id), 'type': int(m.type),
+                        'action': int(m.action), 'frame_id': m.header.frame_id,
+                        'position': (p.x, p.y, p.z), 'orientation': (o.x, o.y, o.z, o.w),
+                        'scale': (s.x, s.y, s.z)})
+    return CollisionObjectsIn(ns * 1e-9, tuple(markers))
 
 
 def pose_in(msg: PoseStamped, ns: int) -> PoseIn:
@@ -128,6 +141,7 @@ def status(out: CycleOutput, name: str, hardware_id: str, cycle_time_us: float,
     values = {'detail': out.detail, 'error_m': _fmt(out.error_m), 'gain': _fmt(out.gain),
               'oscillating': str(out.oscillating).lower(),
               'arm_latency_s': _fmt(out.arm_latency_s),
+              'nearest_m': _fmt(out.nearest_m), 'nearest_pair': out.nearest_pair,
               'cycle_time_us': f'{cycle_time_us:.1f}',
               'commanding': str(out.command is not None).lower(), **(extra or {})}
     msg.values = [KeyValue(key=k, value=v) for k, v in values.items()]

@@ -15,6 +15,7 @@ from fikm_ros.msgs.convert import (
     OutputContext,
     array_out,
     clutch_in,
+    collision_objects_in,
     commands_out,
     device_pose_in,
     device_twist_in,
@@ -59,6 +60,8 @@ class Role:
         played: Whether ``fikm play`` republishes it by default (the operator's inputs).
         recorded: Whether a recording keeps it (replay needs every input, and the outputs
             it compares).
+        latched: An input subscribed transient local and reliable: a late joiner gets the
+            last message (the scene, as RViz's markers are published).
 
     """
 
@@ -71,6 +74,7 @@ class Role:
     view: bool = False
     played: bool = False
     recorded: bool = True
+    latched: bool = False
 
     def resolved(self, node: str = NODE) -> str:
         """Return the role's default fully qualified name for a node of that name."""
@@ -94,6 +98,8 @@ ROLES: dict[str, Role] = {role.name: role for role in (
     Role('clutch', 'clutch', 'std_msgs/msg/Bool', Direction.IN, clutch_in, played=True),
     Role('joint_states', 'joint_states', 'sensor_msgs/msg/JointState', Direction.IN,
          joint_state_in),
+    Role('collision_objects', 'collision_objects', 'visualization_msgs/msg/MarkerArray',
+         Direction.IN, collision_objects_in, latched=True),
     Role('pause', '~/pause', 'std_msgs/msg/Bool', Direction.SERVICE,
          lambda msg, ns: PauseIn(ns * 1e-9, bool(msg.data))),
     Role('reset', '~/reset', 'std_msgs/msg/Empty', Direction.SERVICE,

@@ -15,6 +15,7 @@ from geometry_msgs.msg import PoseStamped
 from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.publisher import Publisher
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState
@@ -22,6 +23,7 @@ from std_msgs.msg import Bool, Empty, Float64, Float64MultiArray
 from std_srvs.srv import SetBool, Trigger
 from trajectory_msgs.msg import JointTrajectory
 
+from fikm_ros.collision.load import collision_guard
 from fikm_ros.errors import FikmError
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.mapping import rulebases_for
@@ -56,6 +58,9 @@ from fikm_ros.teleop.session import CycleOutput, Teleop
 
 QOS_DEPTH = 10
 INPUT_DEPTH = 1000  #: inputs may come in bursts (1 kHz joint states): queue 1 s of them
+#: The scene (collision_objects): a late joiner gets the last array, as RViz's markers.
+LATCHED = QoSProfile(depth=10, durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                     reliability=ReliabilityPolicy.RELIABLE)
 
 
 def _taken_by_the_cycle(msg: Any) -> None:
@@ -103,7 +108,16 @@ class FikmNode(Node):
         rulebases = rulebases_for(self.chain, self.chain.task, method, self.params['rules_path'])
         if rulebases is not None:
             self.get_logger().info(f'rule bases ready in {time.perf_counter() - started:.2f} s')
-        teleop = Teleop(self.chain, self.config, rulebases)
+        started = time.perf_counter()
+        offered = self.description.offered if hasattr(self, 'description') else None
+        guard = collision_guard({**self.params, 'robot_description': offered}
+                                if offered else self.params, self.chain)
+        if guard is not None:
+            self.get_logger().info(
+                f'collisions: {len(guard.shapes)} shapes, {len(guard.pairs)} self pairs, '
+                f'{len(guard.scene.objects)} scene objects, mode {guard.config.mode}, ready in '
+                f'{time.perf_counter() - started:.2f} s')
+        teleop = Teleop(self.chain, self.config, rulebases, guard)
         teleop.controller.warm_up()
         quiet = self._quiet
         self.pub_commands = self.create_publisher(JointState, 'joint_commands', QOS_DEPTH,
@@ -142,8 +156,9 @@ class FikmNode(Node):
         self._input_schema: dict[Subscription, str] = {}
         for role in TOPIC_INPUTS:  # the registry's (fikm_ros.msgs.roles)
             spec = ROLES[role]
+            qos = LATCHED if spec.latched else INPUT_DEPTH
             sub = self.create_subscription(message_type(spec.schema), spec.topic,
-                                           _taken_by_the_cycle, INPUT_DEPTH,
+                                           _taken_by_the_cycle, qos,
                                            callback_group=self.inputs,
                                            event_callbacks=self.inputs.events(), raw=True)
             self.inputs.subscriptions.append(sub)

@@ -12,6 +12,7 @@ from pathlib import Path
 import time
 from typing import Any
 
+from fikm_ros.collision.load import collision_guard
 from fikm_ros.mapping import rulebases_for
 from fikm_ros.msgs import convert
 from fikm_ros.msgs.convert import OutputContext
@@ -31,7 +32,7 @@ from fikm_ros.teleop.session import Teleop
 #: Parameters added after bags were first recorded, with the values that reproduce a bag
 #: recorded without them (the loop of those versions).
 BEFORE = {'loop': 'measured', 'acceleration_limits': [], 'gain_reading': 'relative',
-          'iterations': 1, 'twist_timeout_s': 0.0, 'preset': ''}
+          'iterations': 1, 'twist_timeout_s': 0.0, 'preset': '', 'collision': 'false'}
 
 #: Roles whose messages a replay regenerates and compares exactly.
 EXACT = tuple(r for r in CYCLE_OUTPUTS if ROLES[r].recorded)  # commands, views
@@ -68,7 +69,7 @@ def build_teleop(bag: Bag) -> tuple[Teleop, dict[str, Any], dict[str, str]]:
     chain = load_chain(params)
     config = teleop_config(params, chain)
     rbs = rulebases_for(chain, chain.task, config.controller.method, params['rules_path'])
-    teleop = Teleop(chain, config, rbs)
+    teleop = Teleop(chain, config, rbs, collision_guard(params, chain))
     teleop.controller.warm_up()  # load the compiled kernels before the timed loop
     return teleop, params, json.loads(run['topics'])
 

@@ -23,6 +23,7 @@ from fikm_ros.states import Source
 from fikm_ros.teleop.clutch import Clutch
 from fikm_ros.teleop.inputs import (
     ClutchIn,
+    CollisionObjectsIn,
     DevicePoseIn,
     DeviceTwistIn,
     Event,
@@ -201,6 +202,20 @@ class InputHandlers:
         self._set_source(Source.DEVICE, self._stamp(event.t, event.stamp))
         self.clutch.device = Pose(position, rotation)
 
+    def _on_collision_objects(self, event: CollisionObjectsIn) -> None:
+        """Take the markers into the scene, at the newest measured joints (home before any).
+
+        Refused markers are named (InputError) after the others are taken.
+        """
+        guard = self.controller.guard
+        if guard is None:
+            raise InputError('collision_objects: collision checking is off (collision: false, '
+                             'or the robot has no collision shapes)')
+        q = self._history[-1][1] if self._history else self.chain.home
+        refused = guard.apply_markers(list(event.markers), q)
+        if refused:
+            raise InputError('collision_objects: ' + '; '.join(refused))
+
     def _on_clutch(self, event: ClutchIn) -> None:
         self.clutch.set(event.engaged, self._target if self._source == Source.DEVICE else None)
 
@@ -252,5 +267,5 @@ HANDLERS: dict[type, Callable[[InputHandlers, Any], None]] = {
     JointStateIn: _H._on_joint_state, PoseIn: _H._on_pose, TwistIn: _H._on_twist,
     JoyIn: _H._on_joy, DeviceTwistIn: _H._on_device_twist, DevicePoseIn: _H._on_device_pose,
     ClutchIn: _H._on_clutch, SpeedScaleIn: _H._on_speed_scale, PauseIn: _H._on_pause,
-    ResetIn: _H._on_reset,
+    ResetIn: _H._on_reset, CollisionObjectsIn: _H._on_collision_objects,
 }

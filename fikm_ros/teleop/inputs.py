@@ -5,7 +5,7 @@ messages, so replaying it rebuilds the same events. Times are seconds on the nod
 always derived from integer nanoseconds as ``ns * 1e-9`` so that a replay gets the same floats.
 """
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -95,8 +95,15 @@ class ResetIn(NamedTuple):
     t: float
 
 
+class CollisionObjectsIn(NamedTuple):
+    """A visualization_msgs/MarkerArray of scene objects (fikm_ros.collision.scene)."""
+
+    t: float
+    markers: tuple[dict[str, Any], ...]  # ns, id, type, action, frame_id, position, ...
+
+
 Event = (JointStateIn | PoseIn | TwistIn | JoyIn | DeviceTwistIn | DevicePoseIn | ClutchIn
-         | SpeedScaleIn | PauseIn | ResetIn)
+         | SpeedScaleIn | PauseIn | ResetIn | CollisionObjectsIn)
 
 
 def check_finite(what: str, values: tuple[float, ...] | Array) -> Array:

@@ -14,7 +14,7 @@ OK, WARN, ERROR = 0, 1, 2  #: diagnostic_msgs/DiagnosticStatus levels
 #: The level of each state that is not OK.
 LEVELS = {State.NO_JOINT_STATES: ERROR, State.STALE_JOINT_STATES: ERROR, State.ERROR: ERROR,
           State.STALE_TARGET: WARN, State.INPUT_REJECTED: WARN, State.UNREACHABLE: WARN,
-          State.JOINT_LIMIT: WARN}
+          State.JOINT_LIMIT: WARN, State.OBSTACLE: WARN}
 
 
 @dataclass(frozen=True)
@@ -87,3 +87,5 @@ class CycleOutput(NamedTuple):
     gain: float  # K_applied (NaN when not tracking)
     oscillating: bool
     arm_latency_s: float = math.nan  # the arm's estimated latency (fikm_ros.latency) [s]
+    nearest_m: float = math.inf  # the nearest pair the collision stage checks [m]
+    nearest_pair: str = ''  # which: 'link - link' or 'link - ns/id'

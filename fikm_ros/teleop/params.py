@@ -138,7 +138,7 @@ def command_order(names: list[str], chain: Chain) -> tuple[int, ...]:
 
 
 #: List parameters whose items are strings (an empty list default says no type).
-STRING_LISTS = {'command_joint_names'}
+STRING_LISTS = {'command_joint_names', 'collision_allow'}
 
 
 def coerce(values: dict[str, Any], defaults: dict[str, Any]) -> dict[str, Any]:

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from fikm_ros.collision.guard import Guard, Report
 from fikm_ros.controller import Controller, Target
 from fikm_ros.fuzzy.rulebase import RuleBase
 from fikm_ros.kinematics.chain import Chain
@@ -33,12 +34,13 @@ class Teleop(InputHandlers):
     """FIKM teleoperation: validated inputs, holding rules and the controller's step."""
 
     def __init__(self, chain: Chain, config: TeleopConfig,
-                 rulebases: tuple[RuleBase, ...] | None = None) -> None:
-        """Set up the loop; raises ConfigError for a bad option."""
+                 rulebases: tuple[RuleBase, ...] | None = None,
+                 guard: Guard | None = None) -> None:
+        """Set up the loop (guard: the collision stage, or None); ConfigError for a bad option."""
         config.validate()
         self.chain = chain
         self.config = config
-        self.controller = Controller(chain, config.controller, rulebases)
+        self.controller = Controller(chain, config.controller, rulebases, guard)
         self.kinematics = self.controller.kinematics
         self.frames = Frames(chain)
         self._joints: dict[str, tuple[float, float]] = {}  # name -> (position, receive time)
@@ -123,10 +125,18 @@ class Teleop(InputHandlers):
         self._held, self._active = False, True
         result = self.controller.step(q, target)
         state, why = result.state, f'{self._source} target'
+        report = result.collision
+        if report.limited and self._source is not None and self._source.integrated:
+            # A jog does not run ahead into what stopped it: it goes on from the command.
+            at = self.kinematics.fk(result.command)
+            self._target = Target(at.position, at.rotation, target.velocity)
+        if report.limited or state == State.OBSTACLE:
+            why = f'{why}; {collision_detail(report, state == State.OBSTACLE)}'
         ee_pose = result.pose if result.start is q else self.kinematics.fk(q)
         return CycleOutput(t, state, LEVELS.get(state, OK), why, result.command,
                            result.velocity, ee_pose, target, result.error_norm,
-                           result.gain, result.oscillating), q
+                           result.gain, result.oscillating, math.nan, report.distance,
+                           report.pair), q
 
     def _measured(self, t: float) -> tuple[Array | None, str]:
         """Return the measured joints (n,), or None and why they are not usable."""
@@ -204,3 +214,13 @@ class Teleop(InputHandlers):
         """Build an output of a cycle that did not step."""
         return CycleOutput(t, state, LEVELS.get(state, OK), why, command, velocity, ee,
                            self._target, float('nan'), float('nan'), False)
+
+
+def collision_detail(report: Report, held: bool) -> str:
+    """Return the status's words for what the collision stage did."""
+    where = f'{report.pair} at {report.distance * 100:.1f} cm'
+    if report.stopping:
+        return f'stopping: {where}, nearer than the arm can stop for'
+    if held:
+        return f'holding: the way to the target is through {where}'
+    return f'approach limited: {where}'

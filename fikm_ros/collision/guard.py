@@ -1,0 +1,207 @@
+"""The collision stage of the controller: a step in, the step that keeps clear out.
+
+:class:`Guard` holds the arm's shapes, the pairs the matrix keeps, the scene and the law's
+options; :meth:`Guard.limit` is called by :meth:`fikm_ros.controller.Controller.step` on the
+loop's step, before the command is sent (:mod:`fikm_ros.collision.damper` for the laws).
+"""
+from dataclasses import dataclass
+import math
+from pathlib import Path
+from typing import Any, NamedTuple
+
+from lxml import etree
+import numpy as np
+
+from fikm_ros.collision import damper, matrix
+from fikm_ros.collision.distances import Measure, Near, frame_poses
+from fikm_ros.collision.scene import Scene
+from fikm_ros.collision.shapes import Shape, load_shapes
+from fikm_ros.errors import ConfigError
+from fikm_ros.kinematics.chain import Chain
+from fikm_ros.kinematics.fk import Kinematics
+from fikm_ros.kinematics.frames import Frames
+from fikm_ros.kinematics.transforms import Array
+
+APPROACH, SCALE = 'approach', 'scale'
+MODES = (APPROACH, SCALE)
+
+
+@dataclass(frozen=True)
+class CollisionConfig:
+    """Options of the collision stage (the node's ``collision_*`` parameters).
+
+    Attributes:
+        mode: ``approach`` (ours: only motion toward an obstacle is limited) or ``scale``
+            (MoveIt Servo's: the whole motion is slowed near one).
+        detection_distance: Pairs nearer than this are checked [m].
+        scene_min_distance: The arm keeps this far from scene objects [m].
+        self_min_distance: And its links this far from each other [m].
+        gain: k of the velocity damper [1/s].
+        deceleration: a of the braking bound [m/s²].
+
+    """
+
+    mode: str = APPROACH
+    detection_distance: float = 0.1
+    scene_min_distance: float = 0.02
+    self_min_distance: float = 0.01
+    gain: float = 10.0
+    deceleration: float = 2.0
+
+    def validate(self) -> None:
+        """Raise ConfigError naming the first bad value."""
+        if self.mode not in MODES:
+            raise ConfigError(f'collision_mode {self.mode!r}: use one of {", ".join(MODES)}')
+        for name in ('scene_min_distance', 'self_min_distance', 'gain', 'deceleration'):
+            if not 0 < getattr(self, name) < math.inf:
+                raise ConfigError(f'collision_{name.removeprefix("collision_")} = '
+                                  f'{getattr(self, name)!r} must be > 0')
+        if not max(self.scene_min_distance, self.self_min_distance) \
+                < self.detection_distance < math.inf:
+            raise ConfigError(f'collision_detection_distance = {self.detection_distance!r} '
+                              'must be larger than scene_min_distance and self_min_distance')
+
+
+class Report(NamedTuple):
+    """What the stage saw and did in one cycle."""
+
+    distance: float  # the nearest pair's distance [m] (inf: none within detection)
+    pair: str  # 'link - object' of the nearest pair ('' when none)
+    limited: bool  # the step was changed
+    blocked: bool  # what is left of the step is under 5 % of it
+    stopping: bool  # a pair was nearer than the arm could stop for: braking hard
+
+
+FREE = Report(math.inf, '', False, False, False)
+
+
+class Guard:
+    """The shapes, the checked pairs, the scene and the law."""
+
+    def __init__(self, chain: Chain, shapes: list[Shape], pairs: list[tuple[int, int]],
+                 config: CollisionConfig) -> None:
+        """Check the pairs (shape indices) of shapes and the scene, by config."""
+        config.validate()
+        self.chain, self.shapes, self.config = chain, shapes, config
+        self.pairs = pairs
+        self.measure = Measure(shapes, pairs)
+        self.scene = Scene()
+        self.frames = Frames(chain)
+        self._arrays = Kinematics(chain).arrays
+        self._prismatic = self._arrays[4]
+        #: The nearest pairs of the last cycle (for the view).
+        self.last: list[Near] = []
+
+    def name(self, index: int) -> str:
+        """Return the name of a shape (its link) or of a scene object (index past shapes)."""
+        if index < len(self.shapes):
+            return self.shapes[index].link
+        return self.scene.bodies()[index - len(self.shapes)].name
+
+    def frame_pose(self, q: Array) -> Any:
+        """Return a lookup frame name -> pose (4, 4) in the base at q (n,) (None: unknown)."""
+        def pose(name: str) -> Array | None:
+            name = name or self.chain.base_frame
+            if name not in self.frames:
+                return None
+            p = self.frames.pose(name, q)
+            t = np.eye(4)
+            t[:3, :3], t[:3, 3] = p.rotation, p.position
+            return t
+        return pose
+
+    def apply_markers(self, markers: list[dict[str, Any]], q: Array) -> list[str]:
+        """Take markers (plain dicts) into the scene at the arm's joints q; return refusals."""
+        return self.scene.apply(markers, self.frame_pose(q))
+
+    def distances(self, q: Array) -> tuple[list[Near], Array, Array]:
+        """Return the pairs within the detection distance at q (n,), joint origins and axes."""
+        rots, ps, origins, axes = frame_poses(np.asarray(q, dtype=float), *self._arrays)
+        placed = self.measure.place(rots, ps)
+        near = self.measure.near(placed, self.scene.bodies(), self.config.detection_distance)
+        return near, origins, axes
+
+    def limit(self, q: Array, step: Array, jac: Array, vmax: Array,
+              dt: float) -> tuple[Array, Report]:
+        """Return the step (n,) from q (n,) that keeps clear, and the report.
+
+        jac (m, n): the task's Jacobian at q (the metric of the correction); vmax (n,) [/s]:
+        the joints' velocity limits, which the result still keeps.
+        """
+        cfg = self.config
+        near, origins, axes = self.distances(q)
+        self.last = near
+        if not near:
+            return step, FREE
+        count = len(self.shapes)
+        rows = np.array([self.measure.rate_row(p, origins, axes, self._prismatic)
+                         for p in near])
+        dist = np.array([p.distance for p in near])
+        least = np.where(np.array([p.b >= count for p in near]), cfg.scene_min_distance,
+                         cfg.self_min_distance)
+        nearest = int(np.argmin(dist - least))
+        pair = f'{self.name(near[nearest].a)} - {self.name(near[nearest].b)}'
+        wanted = rows @ step  # the change of each distance the step wants [m]
+        if cfg.mode == SCALE:
+            s = damper.scale_factor(dist, least)
+            out = step * s
+            return out, Report(float(dist[nearest]), pair, s < 1.0, s < 0.05, s == 0.0)
+        bounds = np.array([damper.allowed_approach(g, cfg.gain, cfg.deceleration, dt)
+                           for g in dist - least - damper.MARGIN])
+        if bool(np.all(wanted >= -bounds)):
+            return step, Report(float(dist[nearest]), pair, False, False, False)
+        out = np.empty_like(step)
+        dirs = np.linalg.solve(damper.task_metric(jac), rows.T).T
+        damper.project(step, rows, dirs, bounds, out)
+        out = damper.within_velocity(out, vmax, dt)
+        size = float(np.linalg.norm(step))
+        blocked = float(np.linalg.norm(out)) < 0.05 * size
+        brake = np.array([damper.stopping_speed(max(g, 0.0), cfg.deceleration, dt) * dt
+                          for g in dist - least])
+        stopping = bool(np.any(-wanted > brake + 1e-12))
+        return out, Report(float(dist[nearest]), pair, True, blocked, stopping)
+
+
+def adjacent_links(root: etree._Element, with_shapes: set[str]) -> set[matrix.Pair]:
+    """Return the link pairs a joint joins, through links without shapes (as MoveIt does)."""
+    edges: dict[str, set[str]] = {}
+    for j in root.iter('joint'):
+        p, c = j.find('parent'), j.find('child')
+        if p is None or c is None:
+            continue
+        a, b = p.get('link', ''), c.get('link', '')
+        edges.setdefault(a, set()).add(b)
+        edges.setdefault(b, set()).add(a)
+    out = set()
+    for start in with_shapes:
+        seen, todo = {start}, [start]
+        while todo:
+            for nxt in edges.get(todo.pop(), ()):
+                if nxt in seen:
+                    continue
+                seen.add(nxt)
+                if nxt in with_shapes:
+                    out.add(matrix._pair(start, nxt))
+                else:
+                    todo.append(nxt)
+    return out
+
+
+def build_guard(chain: Chain, urdf_text: str, config: CollisionConfig,
+                base_dir: Path | None = None, allow: list[matrix.Pair] = (),  # type: ignore
+                where: str = 'robot_description',
+                progress: bool = False) -> tuple[Guard | None, dict[matrix.Pair, str]]:
+    """Return the guard of a URDF's collision shapes (None: it has none) and the matrix."""
+    shapes = load_shapes(urdf_text, chain, base_dir, where)
+    if not shapes:
+        return None, {}
+    adjacent = adjacent_links(etree.fromstring(urdf_text.encode()), {s.link for s in shapes})
+    dropped = matrix.load_or_generate(chain, shapes, adjacent, progress)
+    links = {s.link for s in shapes}
+    for a, b in allow:
+        for link in (a, b):
+            if link not in links:
+                raise ConfigError(f'collision_allow: {link!r} is not a link with collision '
+                                  f'shapes (those: {", ".join(sorted(links))})')
+    return Guard(chain, shapes, matrix.self_pairs(shapes, dropped, list(allow)), config), \
+        dropped
