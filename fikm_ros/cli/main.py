@@ -5,6 +5,7 @@ import sys
 from fikm_ros.cli import (
     cmd_bag,
     cmd_bench,
+    cmd_collisions,
     cmd_defaults,
     cmd_demo,
     cmd_lag,
@@ -30,6 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
     cmd_lag.add_parser(sub)
     cmd_singularity.add_parser(sub)
     cmd_defaults.add_parser(sub)
+    cmd_collisions.add_parser(sub)
     cmd_bag.add_parsers(sub)
     cmd_bench.add_parser(sub)
     cmd_soak.add_parser(sub)

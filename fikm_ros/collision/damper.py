@@ -54,6 +54,18 @@ def allowed_approach(gap: float, gain: float, deceleration: float, dt: float) ->
 
 
 @kernel
+def approach_bounds(gaps: Array, gain: float, deceleration: float,
+                    dt: float) -> tuple[Array, Array]:
+    """Return each pair's allowed approach c (P,) [m] and the braking bound alone (P,) [m]."""
+    c = np.empty(gaps.shape[0])
+    brake = np.empty(gaps.shape[0])
+    for p in range(gaps.shape[0]):
+        c[p] = allowed_approach(gaps[p], gain, deceleration, dt)
+        brake[p] = stopping_speed(max(gaps[p], 0.0), deceleration, dt) * dt
+    return c, brake
+
+
+@kernel
 def project(wanted: Array, rows: Array, dirs: Array, bounds: Array, out: Array) -> int:
     """Write the step nearest to wanted (n,) with rows[i] · step >= -bounds[i] into out (n,).
 
@@ -65,7 +77,10 @@ def project(wanted: Array, rows: Array, dirs: Array, bounds: Array, out: Array) 
     lam = np.zeros(r)
     norms = np.empty(r)
     for i in range(r):
-        norms[i] = rows[i] @ dirs[i]
+        acc = 0.0
+        for j in range(n):
+            acc += rows[i, j] * dirs[i, j]
+        norms[i] = acc
     for j in range(n):
         out[j] = wanted[j]
     for sweep in range(SWEEPS):
@@ -91,6 +106,40 @@ def project(wanted: Array, rows: Array, dirs: Array, bounds: Array, out: Array) 
 def task_metric(jac: Array, joint_weight: float = JOINT_WEIGHT) -> Array:
     """Return W = J^T J + ε I (n, n): the step nearest in the task's motion (J (m, n))."""
     return jac.T @ jac + joint_weight * np.eye(jac.shape[1])
+
+
+@kernel
+def approach_step(step: Array, rows: Array, gaps: Array, jac: Array, vmax: Array, dt: float,
+                  gain: float, deceleration: float,
+                  joint_weight: float) -> tuple[Array, bool, bool, bool]:
+    """Return the ``approach`` law's step (n,) and whether it limited, blocked, stopped.
+
+    rows (P, n): the pairs' rate rows; gaps (P,): their distance beyond d_min + MARGIN [m];
+    jac (m, n) the metric's Jacobian; vmax (n,) [/s]. ``blocked``: under 5 % of the step
+    is left; ``stopping``: a pair approached faster than a braking from it allows.
+    """
+    p, n = rows.shape
+    bounds, brake = approach_bounds(gaps, gain, deceleration, dt)
+    wanted = rows @ step
+    free, stopping = True, False
+    for i in range(p):
+        if wanted[i] < -bounds[i]:
+            free = False
+        if -wanted[i] > brake[i] + 1e-12:
+            stopping = True
+    if free:
+        return step.copy(), False, False, False
+    metric = jac.T @ jac + joint_weight * np.eye(n)
+    dirs = np.ascontiguousarray(np.linalg.solve(metric, np.ascontiguousarray(rows.T)).T)
+    out = np.empty(n)
+    project(step, np.ascontiguousarray(rows), dirs, bounds, out)
+    over = 0.0
+    for j in range(n):
+        over = max(over, abs(out[j]) / (vmax[j] * dt))
+    if over > 1.0:
+        out /= over
+    blocked = math.sqrt(float(out @ out)) < 0.05 * math.sqrt(float(step @ step))
+    return out, True, blocked, stopping
 
 
 def scale_factor(distances: Array, thresholds: Array) -> float:

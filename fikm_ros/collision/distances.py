@@ -70,6 +70,36 @@ def point_rate(point: Array, k: int, origins: Array, axes: Array, prismatic: Arr
         out[j] += sign * (normal[0] * v0 + normal[1] * v1 + normal[2] * v2)
 
 
+@kernel
+def rate_rows(points_a: Array, points_b: Array, normals: Array, ka: Array, kb: Array,
+              origins: Array, axes: Array, prismatic: Array) -> Array:
+    """Return the rows g (P, n) of P pairs: d' = g q' (kb < 0: b is fixed, a scene object).
+
+    points_a, points_b, normals (P, 3): the witness points and the normal from a to b.
+    """
+    rows = np.zeros((points_a.shape[0], origins.shape[0]))
+    for p in range(points_a.shape[0]):
+        point_rate(points_a[p], ka[p], origins, axes, prismatic, normals[p], -1.0, rows[p])
+        if kb[p] >= 0:
+            point_rate(points_b[p], kb[p], origins, axes, prismatic, normals[p], 1.0, rows[p])
+    return rows
+
+
+class Hits(NamedTuple):
+    """The pairs measured in one cycle, as arrays.
+
+    a, b (P,), distance (P,) [m], and the witness points and normal (a toward b) (P, 3) in
+    the base frame.
+    """
+
+    a: Array
+    b: Array
+    distance: Array
+    point_a: Array
+    point_b: Array
+    normal: Array
+
+
 class Near(NamedTuple):
     """One pair measured: a the arm's shape, b the other (a shape of the arm or of the scene)."""
 
@@ -81,11 +111,16 @@ class Near(NamedTuple):
     normal: Array  # (3,) unit, from a toward b
 
 
-def box_gap(center: Array, transform: Array, half: Array) -> float:
-    """Return the distance [m] from a point (3,) to a box of half sides (3,) at transform."""
-    local = transform[:3, :3].T @ (center - transform[:3, 3])
+def box_gaps(centers: Array, transform: Array, half: Array) -> Array:
+    """Return the distances [m] from points (s, 3) to a box of half sides (3,) at transform."""
+    local = (centers - transform[:3, 3]) @ transform[:3, :3]
     out = np.maximum(np.abs(local) - half, 0.0)
-    return float(math.sqrt(float(out @ out)))
+    return np.sqrt((out * out).sum(axis=1))
+
+
+def transform3s(t: Array) -> coal.Transform3s:
+    """Return coal's transform of a 4x4 one."""
+    return coal.Transform3s(t[:3, :3], t[:3, 3])
 
 
 class Measure:
@@ -97,7 +132,13 @@ class Measure:
         self.self_pairs = np.array(self_pairs, dtype=int).reshape(-1, 2)
         self._k = np.array([s.k for s in shapes], dtype=int)
         self._offset = np.array([s.offset for s in shapes]).reshape(-1, 4, 4)
+        self._center = np.array([s.center for s in shapes]).reshape(-1, 3)
         self._radius = np.array([s.radius for s in shapes])
+        self._geometry = [s.geometry for s in shapes]
+        self._tfs = [coal.Transform3s() for _ in shapes]
+        self._points = np.concatenate([s.points for s in shapes]) if shapes else \
+            np.zeros((0, 3))
+        self._starts = np.cumsum([0] + [len(s.points) for s in shapes])
         self._request = coal.DistanceRequest()
         self._result = coal.DistanceResult()
 
@@ -107,52 +148,107 @@ class Measure:
         frames[:, :3, :3], frames[:, :3, 3], frames[:, 3, 3] = rots, ps, 1.0
         return frames[self._k] @ self._offset
 
-    def pair(self, geom_a: coal.CollisionGeometry, ta: Array, geom_b: coal.CollisionGeometry,
-             tb: Array) -> tuple[float, Array, Array, Array]:
+    def pair(self, geom_a: coal.CollisionGeometry, ta: coal.Transform3s | Array,
+             geom_b: coal.CollisionGeometry,
+             tb: coal.Transform3s | Array) -> tuple[float, Array, Array, Array]:
         """Return coal's signed distance, the witness points and the normal (a toward b)."""
         res = self._result
         res.clear()
-        d = coal.distance(geom_a, coal.Transform3s(ta[:3, :3], ta[:3, 3]), geom_b,
-                          coal.Transform3s(tb[:3, :3], tb[:3, 3]), self._request, res)
-        pa, pb = np.array(res.getNearestPoint1()), np.array(res.getNearestPoint2())
-        normal = np.array(res.normal)
-        length = float(np.linalg.norm(normal))
+        if isinstance(ta, np.ndarray):
+            ta = transform3s(ta)
+        if isinstance(tb, np.ndarray):
+            tb = transform3s(tb)
+        d = coal.distance(geom_a, ta, geom_b, tb, self._request, res)
+        pa, pb, normal = res.getNearestPoint1(), res.getNearestPoint2(), res.normal
+        length = math.sqrt(float(normal @ normal))
         if not length > 0:
             gap = pb - pa
-            length = float(np.linalg.norm(gap))
+            length = math.sqrt(float(gap @ gap))
             normal = gap / length if length > 0 else np.array([0.0, 0.0, 1.0])
-        else:
+        elif length != 1.0:
             normal = normal / length
         return float(d), pa, pb, normal
 
-    def near(self, placed: Array, scene: list[SceneObject], within: float) -> list[Near]:
-        """Return the pairs nearer than ``within`` [m]: self pairs, then shape-scene pairs."""
-        out = []
-        centers = placed[:, :3, 3]
-        shapes = self.shapes
-        if len(self.self_pairs):
-            i, j = self.self_pairs[:, 0], self.self_pairs[:, 1]
-            bound = (np.linalg.norm(centers[i] - centers[j], axis=1) - self._radius[i]
-                     - self._radius[j])
-            for a, b in self.self_pairs[bound < within]:
-                d, pa, pb, n = self.pair(shapes[a].geometry, placed[a], shapes[b].geometry,
-                                         placed[b])
-                if d < within:
-                    out.append(Near(d, int(a), int(b), pa, pb, n))
+    def centers(self, placed: Array) -> Array:
+        """Return the shapes' bounding-sphere centres (s, 3) in the base frame."""
+        return np.einsum('sij,sj->si', placed[:, :3, :3], self._center) + placed[:, :3, 3]
+
+    def bounds(self, centers: Array, scene: list[SceneObject]) -> tuple[Array, Array, Array]:
+        """Return every pair (a (P,), b (P,)) and a lower bound of its distance (P,) [m].
+
+        The self pairs first, then each shape with each scene object (b = shapes + the
+        object's index). A bound: the bounding spheres' gap, or a sphere's exact distance
+        to a box.
+        """
+        radius, count = self._radius, len(self.shapes)
+        i, j = self.self_pairs[:, 0], self.self_pairs[:, 1]
+        gap = centers[i] - centers[j]
+        first = [np.sqrt((gap * gap).sum(axis=1)) - radius[i] - radius[j]]
+        a_list, b_list = [i], [j]
+        every = np.arange(count)
         for o, body in enumerate(scene):
-            for a in range(len(shapes)):
-                if body.half is not None:
-                    bound = box_gap(centers[a], body.transform, body.half) - self._radius[a]
-                else:
-                    bound = (float(np.linalg.norm(centers[a] - body.transform[:3, 3]))
-                             - self._radius[a] - body.radius)
-                if bound >= within:
-                    continue
-                d, pa, pb, n = self.pair(shapes[a].geometry, placed[a], body.geometry,
-                                         body.transform)
-                if d < within:
-                    out.append(Near(d, a, len(shapes) + o, pa, pb, n))
-        return out
+            if body.half is not None:
+                bound = box_gaps(centers, body.transform, body.half) - radius
+            else:
+                gap = centers - body.transform[:3, 3]
+                bound = np.sqrt((gap * gap).sum(axis=1)) - radius - body.radius
+            first.append(bound)
+            a_list.append(every)
+            b_list.append(np.full(count, count + o))
+        return np.concatenate(a_list), np.concatenate(b_list), np.concatenate(first)
+
+    def levers(self, centers: Array, origins: Array, prismatic: Array) -> Array:
+        """Return w (s, n): a point of shape s moves at most Σ_j w_sj |q'_j| [m/s].
+
+        For a joint j before the shape's frame: the farthest the shape reaches from the
+        joint's origin (1 for a prismatic joint); 0 for the joints after it.
+        """
+        gap = centers[:, None, :] - origins[None, :, :]
+        w = np.sqrt((gap * gap).sum(axis=2)) + self._radius[:, None]
+        w[:, prismatic] = 1.0
+        return np.where(np.arange(len(origins))[None, :] < self._k[:, None], w, 0.0)
+
+    def measure(self, rot: Array, trans: Array, a: Array, b: Array,
+                scene: list[SceneObject]) -> Hits:
+        """Return the exact distances and witness points of the pairs (a[i], b[i]).
+
+        rot (s, 3, 3), trans (s, 3): the shapes' placement in the base frame (C order).
+        """
+        count, total = len(self.shapes), len(a)
+        hits = Hits(a, b, np.empty(total), np.empty((total, 3)), np.empty((total, 3)),
+                    np.empty((total, 3)))
+        geometry, tfs = self._geometry, self._tfs
+        pairs = list(zip(a.tolist(), b.tolist()))
+        for s in {i for i, _ in pairs} | {j for _, j in pairs if j < count}:
+            tfs[s].setRotation(rot[s])
+            tfs[s].setTranslation(trans[s])
+        res, request, distance = self._result, self._request, coal.distance
+        d, pa, pb, normal = hits.distance, hits.point_a, hits.point_b, hits.normal
+        for p, (i, j) in enumerate(pairs):
+            if j < count:
+                geom_b, tb = geometry[j], tfs[j]
+            else:
+                body = scene[j - count]
+                geom_b, tb = body.geometry, body.coal
+            res.clear()
+            d[p] = distance(geometry[i], tfs[i], geom_b, tb, request, res)
+            pa[p], pb[p], normal[p] = res.getNearestPoint1(), res.getNearestPoint2(), res.normal
+        bad = (normal * normal).sum(axis=1) < 0.25
+        for p in np.flatnonzero(bad).tolist():  # coal gave no normal: along the witnesses
+            gap = pb[p] - pa[p]
+            length = math.sqrt(float(gap @ gap))
+            normal[p] = gap / length if length > 0 else (0.0, 0.0, 1.0)
+        return hits
+
+    def near(self, placed: Array, scene: list[SceneObject], within: float) -> list[Near]:
+        """Return every pair nearer than ``within`` [m]."""
+        a, b, bound = self.bounds(self.centers(placed), scene)
+        keep = bound < within
+        h = self.measure(np.ascontiguousarray(placed[:, :3, :3]),
+                         np.ascontiguousarray(placed[:, :3, 3]), a[keep], b[keep], scene)
+        return [Near(float(h.distance[p]), int(h.a[p]), int(h.b[p]), h.point_a[p],
+                     h.point_b[p], h.normal[p])
+                for p in range(len(h.a)) if h.distance[p] < within]
 
     def rate_row(self, pair: Near, origins: Array, axes: Array, prismatic: Array) -> Array:
         """Return g (n,): d' = g q' for the pair (n the rate along the normal, a to b)."""

@@ -12,9 +12,9 @@ from typing import Any, NamedTuple
 from lxml import etree
 import numpy as np
 
-from fikm_ros.collision import damper, matrix
-from fikm_ros.collision.distances import Measure, Near, frame_poses
-from fikm_ros.collision.scene import Scene
+from fikm_ros.collision import broad, damper, matrix
+from fikm_ros.collision.distances import Hits, Measure, Near, frame_poses, rate_rows
+from fikm_ros.collision.scene import Scene, SceneObject
 from fikm_ros.collision.shapes import Shape, load_shapes
 from fikm_ros.errors import ConfigError
 from fikm_ros.kinematics.chain import Chain
@@ -89,14 +89,15 @@ class Guard:
         self.frames = Frames(chain)
         self._arrays = Kinematics(chain).arrays
         self._prismatic = self._arrays[4]
-        #: The nearest pairs of the last cycle (for the view).
-        self.last: list[Near] = []
+        self._scene_cache: tuple[Any, ...] = (-1,)
+        #: The pairs measured in the last cycle (for the view).
+        self.last: Hits | None = None
 
     def name(self, index: int) -> str:
         """Return the name of a shape (its link) or of a scene object (index past shapes)."""
         if index < len(self.shapes):
             return self.shapes[index].link
-        return self.scene.bodies()[index - len(self.shapes)].name
+        return self._scene_arrays()[0][index - len(self.shapes)].name
 
     def frame_pose(self, q: Array) -> Any:
         """Return a lookup frame name -> pose (4, 4) in the base at q (n,) (None: unknown)."""
@@ -121,6 +122,44 @@ class Guard:
         near = self.measure.near(placed, self.scene.bodies(), self.config.detection_distance)
         return near, origins, axes
 
+    def _scene_arrays(self) -> tuple[list[SceneObject], Array, Array, Array]:
+        """Return the scene's objects and their arrays for the broad phase.
+
+        Their transforms (o, 4, 4), half sides (o, 3; -1: not a box) and radii (o,),
+        rebuilt when the scene changes.
+        """
+        if self._scene_cache[0] != self.scene.version:
+            bodies = self.scene.bodies()
+            o = len(bodies)
+            self._scene_cache = (self.scene.version, bodies,
+                                 np.array([b.transform for b in bodies]).reshape(o, 4, 4),
+                                 np.array([b.half if b.half is not None else [-1.0] * 3
+                                           for b in bodies]).reshape(o, 3),
+                                 np.array([b.radius for b in bodies]).reshape(o))
+        return self._scene_cache[1:]  # type: ignore[return-value]
+
+    def _candidates(self, q: Array, step: Array,
+                    dt: float) -> tuple[Hits | None, Array, Array, Array]:
+        """Return the pairs measured exactly at q for step, origins, axes and minima (P,).
+
+        The broad phase (:func:`fikm_ros.collision.broad.candidates`) keeps the pairs a step
+        could bring within their bound, or (``scale``) those inside their threshold, and the
+        pair of least bound (the status names it).
+        """
+        cfg, m = self.config, self.measure
+        rot, trans, centers, origins, axes = broad.placement(q, *self._arrays, m._k,
+                                                             m._offset, m._center)
+        bodies, scene_t, scene_half, scene_radius = self._scene_arrays()
+        a, b, least = broad.candidates(
+            centers, m._radius, m._k, m.self_pairs, scene_t, scene_half, scene_radius,
+            origins, self._prismatic, np.ascontiguousarray(step, dtype=float),
+            cfg.detection_distance, cfg.self_min_distance, cfg.scene_min_distance,
+            damper.MARGIN, cfg.gain, cfg.deceleration, dt, cfg.mode == SCALE, rot, trans,
+            m._points, m._starts)
+        if not len(a):
+            return None, origins, axes, least
+        return m.measure(rot, trans, a, b, bodies), origins, axes, least
+
     def limit(self, q: Array, step: Array, jac: Array, vmax: Array,
               dt: float) -> tuple[Array, Report]:
         """Return the step (n,) from q (n,) that keeps clear, and the report.
@@ -129,37 +168,27 @@ class Guard:
         the joints' velocity limits, which the result still keeps.
         """
         cfg = self.config
-        near, origins, axes = self.distances(q)
-        self.last = near
-        if not near:
+        hits, origins, axes, least = self._candidates(q, step, dt)
+        self.last = hits
+        if hits is None:
             return step, FREE
-        count = len(self.shapes)
-        rows = np.array([self.measure.rate_row(p, origins, axes, self._prismatic)
-                         for p in near])
-        dist = np.array([p.distance for p in near])
-        least = np.where(np.array([p.b >= count for p in near]), cfg.scene_min_distance,
-                         cfg.self_min_distance)
+        dist = hits.distance
         nearest = int(np.argmin(dist - least))
-        pair = f'{self.name(near[nearest].a)} - {self.name(near[nearest].b)}'
-        wanted = rows @ step  # the change of each distance the step wants [m]
+        if dist[nearest] >= cfg.detection_distance:
+            return step, FREE
+        pair = f'{self.name(int(hits.a[nearest]))} - {self.name(int(hits.b[nearest]))}'
         if cfg.mode == SCALE:
             s = damper.scale_factor(dist, least)
-            out = step * s
-            return out, Report(float(dist[nearest]), pair, s < 1.0, s < 0.05, s == 0.0)
-        bounds = np.array([damper.allowed_approach(g, cfg.gain, cfg.deceleration, dt)
-                           for g in dist - least - damper.MARGIN])
-        if bool(np.all(wanted >= -bounds)):
-            return step, Report(float(dist[nearest]), pair, False, False, False)
-        out = np.empty_like(step)
-        dirs = np.linalg.solve(damper.task_metric(jac), rows.T).T
-        damper.project(step, rows, dirs, bounds, out)
-        out = damper.within_velocity(out, vmax, dt)
-        size = float(np.linalg.norm(step))
-        blocked = float(np.linalg.norm(out)) < 0.05 * size
-        brake = np.array([damper.stopping_speed(max(g, 0.0), cfg.deceleration, dt) * dt
-                          for g in dist - least])
-        stopping = bool(np.any(-wanted > brake + 1e-12))
-        return out, Report(float(dist[nearest]), pair, True, blocked, stopping)
+            return step * s, Report(float(dist[nearest]), pair, s < 1.0, s < 0.05, s == 0.0)
+        k = self.measure._k
+        kb = np.where(hits.b < len(k), k[np.minimum(hits.b, len(k) - 1)], -1)
+        rows = rate_rows(hits.point_a, hits.point_b, hits.normal, k[hits.a], kb, origins, axes,
+                         self._prismatic)
+        out, limited, blocked, stopping = damper.approach_step(
+            np.ascontiguousarray(step, dtype=float), rows, dist - least - damper.MARGIN,
+            np.ascontiguousarray(jac), vmax, dt, cfg.gain, cfg.deceleration,
+            damper.JOINT_WEIGHT)
+        return out, Report(float(dist[nearest]), pair, limited, blocked, stopping)
 
 
 def adjacent_links(root: etree._Element, with_shapes: set[str]) -> set[matrix.Pair]:

@@ -41,6 +41,7 @@ class SceneObject(NamedTuple):
     points: Array  # (p, 3) in its frame
     radius: float  # every point within this of its origin [m]
     half: Array | None  # a box's half sides (3,), else None
+    coal: coal.Transform3s  # transform, as coal takes it
 
 
 def quaternion_matrix(x: float, y: float, z: float, w: float) -> Array:
@@ -105,7 +106,8 @@ def make_object(marker: dict[str, Any],
     geometry, points = primitive(name, size)
     half = np.array([sx, sy, sz]) / 2 if kind == CUBE else None
     return SceneObject(key(marker), name, size, transform, geometry, points,
-                       float(np.linalg.norm(points, axis=1).max()), half)
+                       float(np.linalg.norm(points, axis=1).max()), half,
+                       coal.Transform3s(transform[:3, :3], transform[:3, 3]))
 
 
 def key(marker: dict[str, Any]) -> str:

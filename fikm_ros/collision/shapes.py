@@ -36,7 +36,8 @@ class Shape:
         geometry: coal's shape.
         points: (p, 3) points whose convex hull is the shape (in its frame) [m]: a mesh's
             hull vertices, a box's corners; a sphere, cylinder or capsule is sampled.
-        radius: Every point of the shape is within this of its frame's origin [m].
+        center: (3,) the middle of the points' bounding box, in the shape's frame [m].
+        radius: Every point of the shape is within this of ``center`` [m].
         kind: ``box``, ``sphere``, ``cylinder``, ``capsule`` or ``mesh``.
         mesh: The mesh a ``mesh`` shape is the hull of (its frame), else None.
 
@@ -47,9 +48,16 @@ class Shape:
     offset: Array
     geometry: coal.CollisionGeometry
     points: Array
+    center: Array
     radius: float
     kind: str
     mesh: trimesh.Trimesh | None = None
+
+
+def bounding(points: Array) -> tuple[Array, float]:
+    """Return a sphere (center (3,), radius) around points (p, 3)."""
+    center = (points.min(axis=0) + points.max(axis=0)) / 2
+    return center, float(np.linalg.norm(points - center, axis=1).max())
 
 
 def _origin(element: etree._Element) -> Array:
@@ -185,8 +193,8 @@ def load_shapes(urdf_text: str, chain: Chain, base_dir: Path | None = None,
             if g is None:
                 continue
             kind, geometry, points, mesh = _geometry(name, g, base_dir, where)
-            radius = float(np.linalg.norm(points, axis=1).max())
-            shapes.append(Shape(name, k, t @ _origin(c), geometry, points, radius, kind, mesh))
+            shapes.append(Shape(name, k, t @ _origin(c), geometry, points, *bounding(points),
+                                kind, mesh))
     return shapes
 
 
@@ -212,8 +220,7 @@ def dh_capsules(segments: list[tuple[int, Array, Array]], radius: float) -> list
             t[:3, :3] = np.column_stack([x, np.cross(z, x), z])
             geometry, points = primitive('capsule', (radius, length))
             kind = 'capsule'
-        shapes.append(Shape(f'link{i + 1}', k, t, geometry, points,
-                            float(np.linalg.norm(points, axis=1).max()), kind))
+        shapes.append(Shape(f'link{i + 1}', k, t, geometry, points, *bounding(points), kind))
     return shapes
 
 

@@ -192,3 +192,23 @@ def fold_study(arm: str, lag: bool = False) -> dict[str, float]:
         series = reach(run, target, 4.0)
         out[name] = float(series['self_arm'].min())
     return out
+
+
+def study(progress: Any = None) -> list[dict[str, Any]]:
+    """Return one row per arm, mode and arm dynamics: the table figures, and the folds'.
+
+    The folds are run in the ``approach`` mode (the default) only.
+    """
+    rows = []
+    for arm in ARMS:
+        for lag in (False, True):
+            for mode in ('approach', 'scale'):
+                if progress:
+                    progress(f'{arm} {mode} {"lagging" if lag else "ideal"} arm')
+                row: dict[str, Any] = {'arm': arm, 'mode': mode,
+                                       'dynamics': 'lag' if lag else 'ideal',
+                                       **table_study(arm, mode, lag)}
+                if mode == 'approach':
+                    row.update({f'fold {k}': v for k, v in fold_study(arm, lag).items()})
+                rows.append(row)
+    return rows
