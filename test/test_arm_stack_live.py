@@ -98,7 +98,8 @@ def test_robot_from_robot_description_topic():
         with Processes(env) as procs:
             empty = {'robot': "''", 'base_link': 'base_link', 'tip_link': 'tool0'}
             procs.start('sim_arm_node', ['sim_arm_node', *ros_args(empty)])
-            procs.start('fikm_node', ['fikm_node', *ros_args(empty)])
+            # (its collision meshes are not installed here: collision: false)
+            procs.start('fikm_node', ['fikm_node', *ros_args({**empty, 'collision': 'false'})])
             assert monitor.spin_until(lambda: monitor.last_state() == 'NO_ROBOT_DESCRIPTION',
                                       30.0), procs.log('fikm_node')
             assert 'waiting for a URDF on /robot_description' in monitor.status[-1][2]['detail']

@@ -136,7 +136,7 @@ class Guard:
                                  np.array([b.half if b.half is not None else [-1.0] * 3
                                            for b in bodies]).reshape(o, 3),
                                  np.array([b.radius for b in bodies]).reshape(o))
-        return self._scene_cache[1:]  # type: ignore[return-value]
+        return self._scene_cache[1:]
 
     def _candidates(self, q: Array, step: Array,
                     dt: float) -> tuple[Hits | None, Array, Array, Array]:

@@ -17,9 +17,10 @@ from typing import Any
 
 import numpy as np
 
+from fikm_ros.collision.distances import frame_poses
 from fikm_ros.collision.guard import Guard
 from fikm_ros.collision.load import collision_guard
-from fikm_ros.kinematics.transforms import Array
+from fikm_ros.kinematics.transforms import Array, matrix_to_quat
 from fikm_ros.kinematics.urdf import load_urdf
 from fikm_ros.sim.arm import SimArm
 from fikm_ros.sim.singularity import EXAMPLE_ROBOTS
@@ -39,7 +40,7 @@ ARMS = {
             (0.2, -1.2, 1.4, -1.6, -1.5, 0.3),
             {'base': (0.05, 0.1, 0.05), 'upper arm': (-0.2, 0.12, 0.35)}),
 }
-LAG = {'dynamics': 'lag', 'tau_s': 0.15, 'latency_s': 0.05}
+LAG_TAU_S, LAG_LATENCY_S = 0.15, 0.05  #: the lagging arm [s]
 
 
 @dataclass
@@ -63,7 +64,8 @@ def setup(arm: str, mode: str = 'approach', lag: bool = False, **params: Any) ->
     guard = collision_guard(p, chain)
     assert guard is not None, f'{arm}: no collision shapes'
     teleop = Teleop(chain, teleop_config(p, chain), None, guard)
-    sim = SimArm(chain, np.array(q0), **(LAG if lag else {}))
+    sim = SimArm(chain, np.array(q0), 'lag', LAG_TAU_S, LAG_LATENCY_S) if lag else \
+        SimArm(chain, np.array(q0))
     return Run(teleop, guard, sim, tool)
 
 
@@ -84,7 +86,7 @@ def add_table(run: Run) -> None:
 
 
 def _frames(g: Guard, q: Array) -> tuple[Array, Array]:
-    from fikm_ros.collision.distances import frame_poses
+    """Return the frames' rotations and positions at q."""
     rots, ps, _, _ = frame_poses(np.asarray(q, dtype=float), *g._arrays)
     return rots, ps
 
@@ -132,7 +134,6 @@ def reach(run: Run, position: tuple[float, float, float], seconds: float) -> dic
     """Send a pose target (the start's orientation) for seconds; time series as :func:`jog`."""
     tp, names = run.teleop, tuple(run.teleop.chain.joint_names)
     rotation = tp.kinematics.fk(run.arm.q).rotation
-    from fikm_ros.kinematics.transforms import matrix_to_quat
     quat = tuple(float(v) for v in matrix_to_quat(rotation))
     out: dict[str, list[Any]] = {k: [] for k in ('tip', 'scene_arm', 'scene_command',
                                                   'self_arm', 'states')}
