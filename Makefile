@@ -62,7 +62,8 @@ clean:
 	rm -rf $(VENV) build install log *.egg-info .pytest_cache .mypy_cache .ruff_cache
 
 # The golden runs in bags/: three paper scenarios from the simulator, one live joystick session,
-# one live run on a lagging, late arm (tau 0.15 s, latency 0.05 s each way).
+# one live run on a lagging, late arm (tau 0.15 s, latency 0.05 s each way), one live jog onto a
+# table that the collision stage stops (arm_7dof with capsules, markers on collision_objects).
 GOLDEN_SIM := planar2_step planar4_curve arm7_line_5s
 bags: setup
 	for s in $(GOLDEN_SIM); do $(BIN)/fikm sim --scenario $$s --record bags/$$s.mcap; done
@@ -71,3 +72,4 @@ bags: setup
 	$(BIN)/fikm report bags/arm7_line_5s.mcap -o bags/arm7_line_5s_report.png
 	$(BIN)/fikm singularity --plot bags/singularity.png > /dev/null
 	FIKM_SCREENSHOTS=bags $(BIN)/python -m pytest -q test/test_view_live.py -k dragging
+	FIKM_GOLDEN=bags $(BIN)/python -m pytest -q -m live test/test_collision_live.py -k golden

@@ -18,6 +18,23 @@ from fikm_ros.kinematics.fk import _mul3
 from fikm_ros.kinematics.transforms import Array
 
 
+def _prime() -> None:
+    """Make one fixed query, so that every process starts coal from the same state.
+
+    coal 3.0.3's GJK answers the same query differently in the last bits (1e-13 m) after a
+    first query of another kind: some state is set by the first call of a process. Without
+    this, a replay in a process that measured something else first (a test, a judge) would
+    not reproduce a live run bit for bit; with it, every process's first query is this one.
+    """
+    box = coal.Box(0.1, 0.1, 0.1)
+    coal.distance(box, coal.Transform3s(), box,
+                  coal.Transform3s(np.eye(3), np.array([0.3, 0.0, 0.0])),
+                  coal.DistanceRequest(), coal.DistanceResult())
+
+
+_prime()
+
+
 @kernel
 def frame_poses(q: Array, pos: Array, rot: Array, axis: Array, z_axis: Array, prismatic: Array,
                 tip_pos: Array, tip_rot: Array) -> tuple[Array, Array, Array, Array]:
@@ -140,7 +157,6 @@ class Measure:
             np.zeros((0, 3))
         self._starts = np.cumsum([0] + [len(s.points) for s in shapes])
         self._request = coal.DistanceRequest()
-        self._result = coal.DistanceResult()
 
     def place(self, rots: Array, ps: Array) -> Array:
         """Return each shape's transform (s, 4, 4) in the base frame from the frames' poses."""
@@ -152,8 +168,7 @@ class Measure:
              geom_b: coal.CollisionGeometry,
              tb: coal.Transform3s | Array) -> tuple[float, Array, Array, Array]:
         """Return coal's signed distance, the witness points and the normal (a toward b)."""
-        res = self._result
-        res.clear()
+        res = coal.DistanceResult()
         if isinstance(ta, np.ndarray):
             ta = transform3s(ta)
         if isinstance(tb, np.ndarray):
@@ -222,7 +237,7 @@ class Measure:
         for s in {i for i, _ in pairs} | {j for _, j in pairs if j < count}:
             tfs[s].setRotation(rot[s])
             tfs[s].setTranslation(trans[s])
-        res, request, distance = self._result, self._request, coal.distance
+        request, distance, result = self._request, coal.distance, coal.DistanceResult
         d, pa, pb, normal = hits.distance, hits.point_a, hits.point_b, hits.normal
         for p, (i, j) in enumerate(pairs):
             if j < count:
@@ -230,7 +245,7 @@ class Measure:
             else:
                 body = scene[j - count]
                 geom_b, tb = body.geometry, body.coal
-            res.clear()
+            res = result()  # a fresh one: coal keeps a support guess in it across calls
             d[p] = distance(geometry[i], tfs[i], geom_b, tb, request, res)
             pa[p], pb[p], normal[p] = res.getNearestPoint1(), res.getNearestPoint2(), res.normal
         bad = (normal * normal).sum(axis=1) < 0.25

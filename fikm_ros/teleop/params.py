@@ -139,6 +139,8 @@ def command_order(names: list[str], chain: Chain) -> tuple[int, ...]:
 
 #: List parameters whose items are strings (an empty list default says no type).
 STRING_LISTS = {'command_joint_names', 'collision_allow'}
+#: String parameters that also take a bool (``collision:=true`` reads as one): 'true'/'false'.
+SWITCHES = {'collision'}
 
 
 def coerce(values: dict[str, Any], defaults: dict[str, Any]) -> dict[str, Any]:
@@ -149,6 +151,8 @@ def coerce(values: dict[str, Any], defaults: dict[str, Any]) -> dict[str, Any]:
     out = {}
     for name, default in defaults.items():
         value = values.get(name, default)
+        if name in SWITCHES and isinstance(value, bool):
+            value = str(value).lower()
         kind = type(default)
         ok = isinstance(value, kind) and not (kind is int and isinstance(value, bool))
         if kind is float and isinstance(value, int) and not isinstance(value, bool):
