@@ -302,3 +302,29 @@ def test_an_object_that_appears_in_the_band_stops_the_arm():
     assert 'OBSTACLE' in set(series['states'])
     speed = np.linalg.norm(np.diff(series['tip'], axis=0), axis=1)[-10:] / obstacles.DT
     assert speed.max() < 0.005
+
+
+def test_the_view_draws_the_scene_and_marks_the_nearest_object():
+    """fikm_view's obstacles: the node's markers drawn, the nearest pair's object red."""
+    import viser
+
+    from fikm_ros.kinematics.frames import Frames
+    from fikm_ros.view.obstacles import NEAREST, OBJECT, Obstacles
+    server = viser.ViserServer(port=0, verbose=False)
+    try:
+        view = Obstacles(server, Frames(load_robot('arm_7dof')))
+        refused = view.apply([box('table', (0.2, -0.6, 0.25), (0.4, 0.4, 0.1)),
+                              box('ball', (0, 0, 1), (0.1, 0.1, 0.1), kind=2),
+                              box('bad', (0, 0, 0), (1, 1, 1), frame='nowhere')], None)
+        assert len(refused) == 1 and 'nowhere' in refused[0]
+        assert sorted(view._handles) == ['ball/0', 'table/0']
+        assert tuple(view._handles['table/0'].color) == OBJECT
+        view.nearest('link7 - table/0', 0.021)
+        assert tuple(view._handles['table/0'].color) == NEAREST
+        assert view.label.visible and view.label.text == 'link7 - table/0: 2.1 cm'
+        view.apply([{'ns': 'table', 'id': 0, 'action': 2}], None)
+        assert sorted(view._handles) == ['ball/0']
+        view.nearest('', float('nan'))
+        assert not view.label.visible
+    finally:
+        server.stop()

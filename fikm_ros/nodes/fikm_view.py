@@ -19,16 +19,18 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
 import viser
+from visualization_msgs.msg import MarkerArray
 
 from fikm_ros.errors import ConfigError
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Pose
 from fikm_ros.kinematics.transforms import quat_to_matrix
 from fikm_ros.msgs import convert
-from fikm_ros.nodes.description import RobotDescription
+from fikm_ros.nodes.description import LATCHED, RobotDescription
 from fikm_ros.nodes.parameters import declare_parameters
 from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
 from fikm_ros.teleop.params import coerce, default_parameters, load_chain
+from fikm_ros.view.obstacles import Obstacles
 from fikm_ros.view.panel import Panel
 from fikm_ros.view.scene import RobotScene, camera
 from fikm_ros.view.visuals import Visuals, load_visuals
@@ -73,6 +75,9 @@ class FikmView(Node):
         self.create_subscription(JointState, 'joint_states', self._on_joints, 10)
         self.create_subscription(PoseStamped, f'{node}/target', self._on_target, 10)
         self.create_subscription(DiagnosticStatus, f'{node}/status', self._on_status, 10)
+        self.obstacles: Obstacles | None = None
+        self._markers: list[Any] = []  # the scene's markers, kept until the robot is known
+        self.create_subscription(MarkerArray, 'collision_objects', self._on_markers, LATCHED)
         self.description = RobotDescription(self, p, self._start)
         if self.description.topic is None:
             self._start(load_chain(p))
@@ -96,6 +101,8 @@ class FikmView(Node):
         scene.gizmo.on_drag_end(lambda _: self._set_dragging(False))
         scene.place_gizmo(scene.update(chain.home))
         self._set_camera(scene)
+        self.obstacles = Obstacles(self.server, scene.frames)
+        self._take_markers()
         how = 'meshes' if scene.meshes else 'link shapes'
         self.get_logger().info(f'{chain.name}: {chain.n} joints, drawn with {how}')
         self.scene = scene
@@ -129,8 +136,33 @@ class FikmView(Node):
             rotation = quat_to_matrix(np.array([o.x, o.y, o.z, o.w]))
             self.scene.place_gizmo(Pose(position, rotation))
 
+    def _on_markers(self, msg: MarkerArray) -> None:
+        self._markers.extend(convert.collision_objects_in(msg, 0).markers)
+        self._take_markers()
+
+    def _take_markers(self) -> None:
+        """Draw the markers received (once the robot is known), at the newest joints."""
+        if self.obstacles is None or not self._markers:
+            return
+        with self._lock:
+            q = np.array([self._q[n] for n in self.chain.joint_names]) if all(
+                n in self._q for n in self.chain.joint_names) else None
+        markers, self._markers = self._markers, []
+        for why in self.obstacles.apply(markers, q):
+            self.get_logger().warning(f'collision_objects: {why}')
+
     def _on_status(self, msg: DiagnosticStatus) -> None:
         values = convert.status_values(msg)
+        if self.obstacles is not None:
+            try:
+                nearest = float(values.get('nearest_m') or 'nan')
+            except ValueError:
+                nearest = math.nan
+            with self._lock:
+                q = np.array([self._q[n] for n in self.chain.joint_names]) if all(
+                    n in self._q for n in self.chain.joint_names) else None
+            self.obstacles.nearest(values.get('nearest_pair', '') if math.isfinite(nearest)
+                                   else '', nearest, q)
 
         def number(key: str) -> float:
             try:
