@@ -319,6 +319,8 @@ class Controller:
         instead of in its first cycle.
         """
         home = self.chain.home
+        if self.guard is not None:
+            self.guard.warm_up()
         self.step(home, Target(self.kinematics.fk(home).position + 0.01))
         self.brake(home)
         self.reset()

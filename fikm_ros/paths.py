@@ -26,3 +26,29 @@ def share_dir() -> Path:
 def config_dir() -> Path:
     """Return the ``config/`` directory."""
     return share_dir() / 'config'
+
+
+def resolve(uri: str, base_dir: Path | None) -> Path | None:
+    """Return the file a mesh URI names, or None where none exists.
+
+    ``package://pkg/path`` is looked up as ``<prefix>/share/pkg/path`` for each prefix of
+    ``AMENT_PREFIX_PATH`` (ROS 2), then as ``<dir>/pkg/path`` and ``<dir>/path`` (a ``dir``
+    that is the package itself) for each directory of ``ROS_PACKAGE_PATH`` (ROS 1 style),
+    then in the folder of that name above the URDF (a package used from where it lies).
+    ``file://`` and plain paths are taken as they are, relative ones from base_dir (the
+    URDF's directory).
+    """
+    if uri.startswith('package://'):
+        pkg, _, rest = uri[len('package://'):].partition('/')
+        candidates = [Path(p) / 'share' / pkg / rest
+                      for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
+        for d in (d for d in os.environ.get('ROS_PACKAGE_PATH', '').split(os.pathsep) if d):
+            candidates += [Path(d) / pkg / rest, Path(d) / rest] if Path(d).name == pkg else \
+                [Path(d) / pkg / rest]
+        for up in [base_dir, *base_dir.parents] if base_dir is not None else []:
+            candidates += [up / rest] if up.name == pkg else []  # the URDF's own package
+        return next((c for c in candidates if c.is_file()), None)
+    path = Path(uri[len('file://'):] if uri.startswith('file://') else uri)
+    if not path.is_absolute() and base_dir is not None:
+        path = base_dir / path
+    return path if path.is_file() else None

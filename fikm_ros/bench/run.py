@@ -80,6 +80,9 @@ def run_bench(quick: bool, live: bool = True) -> dict[str, Any]:
     out['rules'] = bench_rules()
     say('replay ...')
     out['replay'] = bench_replay()
+    from fikm_ros.bench.collisions import bench_live_collisions, bench_stage, bench_startup
+    say('collision stage: the Panda jogging onto a table, beside a wall and a bin ...')
+    out['collisions'] = {'stage': bench_stage(), 'startup': bench_startup()}
     out['live'] = []
     if live:
         from fikm_ros.bench.live import bench_live
@@ -87,6 +90,8 @@ def run_bench(quick: bool, live: bool = True) -> dict[str, Any]:
         for rate in (50.0, 500.0):
             say(f'live loop at {rate:g} Hz over DDS ...')
             out['live'].append(bench_live(rate, 3.0 if quick else 10.0, domain))
+        say('fikm_node on the Panda with three boxes, live at 50 Hz ...')
+        out['collisions']['live'] = bench_live_collisions(3.0 if quick else 10.0, domain)
         from fikm_ros.bench.view import bench_view
         say('fikm_view with a browser watching ...')
         out['view'] = bench_view(4.0 if quick else 10.0, domain)
@@ -129,6 +134,17 @@ def targets(out: dict[str, Any]) -> list[dict[str, Any]]:
             checks.append(('50 Hz: timer jitter p99 [ms]', live['jitter_p99_ms'], '<=', 2.0))
             checks.append(('50 Hz: fikm_node CPU [% of a core]', live['cpu_pct_of_core'],
                            '<=', 10.0))
+    col = out.get('collisions') or {}
+    if col:
+        checks += [('Panda collision stage, self pairs + 3 boxes, median [µs]',
+                    col['stage']['median_us'], '<=', 100.0),
+                   ('Panda collision stage, self pairs + 3 boxes, p99 [µs]',
+                    col['stage']['p99_us'], '<=', 300.0),
+                   ('Panda fikm_node start-up, matrix cached [s]',
+                    col['startup']['node_s'], '<=', 3.0)]
+    if 'live' in col:
+        checks += [('Panda + 3 boxes, 50 Hz: fikm_node CPU [% of a core]',
+                    col['live']['cpu_pct_of_core'], '<=', 12.0)]
     view = out.get('view') or {}
     if 'view_cpu_pct_of_core' in view:
         checks.append(('fikm_view watched, 50 Hz joint states: CPU [% of a core]',

@@ -166,3 +166,24 @@ def candidates(centers: Array, radius: Array, k: Array, pairs: Array, scene_t: A
             a_out[count], b_out[count], least_out[count] = best_a, best_b, best_least
             count += 1
     return a_out[:count], b_out[:count], least_out[:count]
+
+
+@kernel
+def stage(q: Array, pos: Array, rot: Array, axis: Array, z_axis: Array, prismatic: Array,
+          tip_pos: Array, tip_rot: Array, k: Array, offset: Array, center: Array,
+          radius: Array, pairs: Array, scene_t: Array, scene_half: Array, scene_radius: Array,
+          step: Array, limits: Array, scale: bool, points: Array,
+          starts: Array) -> tuple[Array, Array, Array, Array, Array, Array, Array]:
+    """Return :func:`placement` and :func:`candidates` in one call (the stage's broad phase).
+
+    limits (7,): within, least_self, least_scene, margin, gain, deceleration, dt. Returns
+    the shapes' rotations and positions, the joints' origins and axes, and the pairs a, b
+    and minima to measure.
+    """
+    rot_s, trans, centers, origins, axes = placement(q, pos, rot, axis, z_axis, prismatic,
+                                                     tip_pos, tip_rot, k, offset, center)
+    a, b, least = candidates(centers, radius, k, pairs, scene_t, scene_half, scene_radius,
+                             origins, prismatic, step, limits[0], limits[1], limits[2],
+                             limits[3], limits[4], limits[5], limits[6], scale, rot_s, trans,
+                             points, starts)
+    return rot_s, trans, origins, axes, a, b, least

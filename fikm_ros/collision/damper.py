@@ -32,6 +32,7 @@ import math
 
 import numpy as np
 
+from fikm_ros.collision.distances import rate_rows
 from fikm_ros.compiled import kernel
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.smoother import stopping_speed
@@ -119,6 +120,8 @@ def approach_step(step: Array, rows: Array, gaps: Array, jac: Array, vmax: Array
     is left; ``stopping``: a pair approached faster than a braking from it allows.
     """
     p, n = rows.shape
+    if p == 0:
+        return step.copy(), False, False, False
     bounds, brake = approach_bounds(gaps, gain, deceleration, dt)
     wanted = rows @ step
     free, stopping = True, False
@@ -140,6 +143,36 @@ def approach_step(step: Array, rows: Array, gaps: Array, jac: Array, vmax: Array
         out /= over
     blocked = math.sqrt(float(out @ out)) < 0.05 * math.sqrt(float(step @ step))
     return out, True, blocked, stopping
+
+
+@kernel
+def law(step: Array, a: Array, b: Array, distance: Array, least: Array, point_a: Array,
+        point_b: Array, normal: Array, k: Array, origins: Array, axes: Array,
+        prismatic: Array, jac: Array, vmax: Array, dt: float, gain: float,
+        deceleration: float) -> tuple[Array, int, bool, bool, bool]:
+    """Return the approach law's step for measured pairs, the nearest one's index and flags.
+
+    a, b (P,): the pairs (b >= len(k): a scene object); distance, least (P,) [m]; the
+    witness points and normals (P, 3); k (s,) the shapes' frames. See
+    :func:`approach_step` for the flags (limited, blocked, stopping).
+    """
+    count = k.shape[0]
+    p = a.shape[0]
+    nearest, best = 0, np.inf
+    ka = np.empty(p, dtype=np.int64)
+    kb = np.empty(p, dtype=np.int64)
+    gaps = np.empty(p)
+    for i in range(p):
+        if distance[i] - least[i] < best:
+            nearest, best = i, distance[i] - least[i]
+        ka[i] = k[a[i]]
+        kb[i] = k[b[i]] if b[i] < count else -1
+        gaps[i] = distance[i] - least[i] - MARGIN
+    rows = rate_rows(point_a, point_b, normal, ka, kb, origins, axes,  # type: ignore[arg-type]
+                     prismatic)
+    out, limited, blocked, stopping = approach_step(step, rows, gaps, jac, vmax, dt, gain,
+                                                    deceleration, JOINT_WEIGHT)
+    return out, nearest, limited, blocked, stopping
 
 
 def scale_factor(distances: Array, thresholds: Array) -> float:

@@ -153,6 +153,7 @@ class Measure:
         self._radius = np.array([s.radius for s in shapes])
         self._geometry = [s.geometry for s in shapes]
         self._tfs = [coal.Transform3s() for _ in shapes]
+        self._result = coal.DistanceResult()
         self._points = np.concatenate([s.points for s in shapes]) if shapes else \
             np.zeros((0, 3))
         self._starts = np.cumsum([0] + [len(s.points) for s in shapes])
@@ -230,22 +231,23 @@ class Measure:
         rot (s, 3, 3), trans (s, 3): the shapes' placement in the base frame (C order).
         """
         count, total = len(self.shapes), len(a)
-        hits = Hits(a, b, np.empty(total), np.empty((total, 3)), np.empty((total, 3)),
-                    np.empty((total, 3)))
+        block = np.empty((total, 10))
+        hits = Hits(a, b, block[:, 0], block[:, 1:4], block[:, 4:7], block[:, 7:])
         geometry, tfs = self._geometry, self._tfs
-        pairs = list(zip(a.tolist(), b.tolist()))
-        for s in {i for i, _ in pairs} | {j for _, j in pairs if j < count}:
+        a_list, b_list = a.tolist(), b.tolist()
+        for s in set(a_list).union(j for j in b_list if j < count):
             tfs[s].setRotation(rot[s])
             tfs[s].setTranslation(trans[s])
-        request, distance, result = self._request, coal.distance, coal.DistanceResult
+        request, distance, res = self._request, coal.distance, self._result
         d, pa, pb, normal = hits.distance, hits.point_a, hits.point_b, hits.normal
-        for p, (i, j) in enumerate(pairs):
+        for p in range(total):
+            i, j = a_list[p], b_list[p]
             if j < count:
                 geom_b, tb = geometry[j], tfs[j]
             else:
                 body = scene[j - count]
                 geom_b, tb = body.geometry, body.coal
-            res = result()  # a fresh one: coal keeps a support guess in it across calls
+            res.clear()
             d[p] = distance(geometry[i], tfs[i], geom_b, tb, request, res)
             pa[p], pb[p], normal[p] = res.getNearestPoint1(), res.getNearestPoint2(), res.normal
         bad = (normal * normal).sum(axis=1) < 0.25

@@ -13,7 +13,7 @@ from lxml import etree
 import numpy as np
 
 from fikm_ros.collision import broad, damper, matrix
-from fikm_ros.collision.distances import Hits, Measure, Near, frame_poses, rate_rows
+from fikm_ros.collision.distances import Hits, Measure, Near, frame_poses
 from fikm_ros.collision.scene import Scene, SceneObject
 from fikm_ros.collision.shapes import Shape, load_shapes
 from fikm_ros.errors import ConfigError
@@ -90,8 +90,30 @@ class Guard:
         self._arrays = Kinematics(chain).arrays
         self._prismatic = self._arrays[4]
         self._scene_cache: tuple[Any, ...] = (-1,)
+        #: The broad phase's numbers: within, least self, least scene, margin, gain,
+        #: deceleration and dt (set each call).
+        self._limits = np.array([config.detection_distance, config.self_min_distance,
+                                 config.scene_min_distance, damper.MARGIN, config.gain,
+                                 config.deceleration, 0.02])
         #: The pairs measured in the last cycle (for the view).
         self.last: Hits | None = None
+
+    def warm_up(self) -> None:
+        """Run the stage once on a box at the tip and forget it: its kernels are loaded.
+
+        Their first call loads them from numba's cache (about 0.1 s each); a node does it at
+        start, not in the first cycle near an obstacle.
+        """
+        q, objects = self.chain.home, dict(self.scene.objects)
+        tip = self.frames.pose(self.chain.tip_frame, q).position
+        self.scene.apply([{'ns': '_warm_up', 'id': 0, 'type': 1, 'action': 0, 'frame_id': '',
+                           'position': tuple(tip), 'orientation': (0, 0, 0, 1),
+                           'scale': (0.05, 0.05, 0.05)}], self.frame_pose(q))
+        jac = Kinematics(self.chain).jacobian(q, 'pose')[1]
+        self.limit(q, np.full(self.chain.n, 1e-3), jac, self.chain.velocity, 0.02)
+        self.scene.objects = objects
+        self.scene.version += 1
+        self.last = None
 
     def name(self, index: int) -> str:
         """Return the name of a shape (its link) or of a scene object (index past shapes)."""
@@ -147,15 +169,12 @@ class Guard:
         pair of least bound (the status names it).
         """
         cfg, m = self.config, self.measure
-        rot, trans, centers, origins, axes = broad.placement(q, *self._arrays, m._k,
-                                                             m._offset, m._center)
         bodies, scene_t, scene_half, scene_radius = self._scene_arrays()
-        a, b, least = broad.candidates(
-            centers, m._radius, m._k, m.self_pairs, scene_t, scene_half, scene_radius,
-            origins, self._prismatic, np.ascontiguousarray(step, dtype=float),
-            cfg.detection_distance, cfg.self_min_distance, cfg.scene_min_distance,
-            damper.MARGIN, cfg.gain, cfg.deceleration, dt, cfg.mode == SCALE, rot, trans,
-            m._points, m._starts)
+        self._limits[6] = dt
+        rot, trans, origins, axes, a, b, least = broad.stage(
+            q, *self._arrays, m._k, m._offset, m._center, m._radius, m.self_pairs, scene_t,
+            scene_half, scene_radius, step, self._limits, cfg.mode == SCALE, m._points,
+            m._starts)
         if not len(a):
             return None, origins, axes, least
         return m.measure(rot, trans, a, b, bodies), origins, axes, least
@@ -168,27 +187,31 @@ class Guard:
         the joints' velocity limits, which the result still keeps.
         """
         cfg = self.config
+        step = np.ascontiguousarray(step, dtype=float)
         hits, origins, axes, least = self._candidates(q, step, dt)
         self.last = hits
         if hits is None:
             return step, FREE
         dist = hits.distance
-        nearest = int(np.argmin(dist - least))
+        if cfg.mode == SCALE:
+            nearest = int(np.argmin(dist - least))
+            if dist[nearest] >= cfg.detection_distance:
+                return step, FREE
+            s = damper.scale_factor(dist, least)
+            return step * s, Report(float(dist[nearest]), self._pair(hits, nearest), s < 1.0,
+                                    s < 0.05, s == 0.0)
+        out, nearest, limited, blocked, stopping = damper.law(
+            step, hits.a, hits.b, dist, least, hits.point_a, hits.point_b, hits.normal,
+            self.measure._k, origins, axes, self._prismatic, np.ascontiguousarray(jac), vmax,
+            dt, cfg.gain, cfg.deceleration)
         if dist[nearest] >= cfg.detection_distance:
             return step, FREE
-        pair = f'{self.name(int(hits.a[nearest]))} - {self.name(int(hits.b[nearest]))}'
-        if cfg.mode == SCALE:
-            s = damper.scale_factor(dist, least)
-            return step * s, Report(float(dist[nearest]), pair, s < 1.0, s < 0.05, s == 0.0)
-        k = self.measure._k
-        kb = np.where(hits.b < len(k), k[np.minimum(hits.b, len(k) - 1)], -1)
-        rows = rate_rows(hits.point_a, hits.point_b, hits.normal, k[hits.a], kb, origins, axes,
-                         self._prismatic)
-        out, limited, blocked, stopping = damper.approach_step(
-            np.ascontiguousarray(step, dtype=float), rows, dist - least - damper.MARGIN,
-            np.ascontiguousarray(jac), vmax, dt, cfg.gain, cfg.deceleration,
-            damper.JOINT_WEIGHT)
-        return out, Report(float(dist[nearest]), pair, limited, blocked, stopping)
+        return out, Report(float(dist[nearest]), self._pair(hits, nearest), limited, blocked,
+                           stopping)
+
+    def _pair(self, hits: Hits, i: int) -> str:
+        """Return the name of measured pair i: 'link - link' or 'link - ns/id'."""
+        return f'{self.name(int(hits.a[i]))} - {self.name(int(hits.b[i]))}'
 
 
 def adjacent_links(root: etree._Element, with_shapes: set[str]) -> set[matrix.Pair]:

@@ -6,23 +6,25 @@ base), offset by T (4, 4). Links on the chain, links fixed to one of them (a han
 mount) and links off the chain below them (a gripper's fingers, taken at joint position 0)
 are all covered.
 
-Boxes, spheres and cylinders are coal's primitives. A mesh (STL, DAE, OBJ; ``package://``
-resolved as :func:`fikm_ros.view.visuals.resolve` does) is replaced by its convex hull, which
-is what the GJK distance of coal works on; :func:`hull_gap` measures how far the hull is from
-the mesh (``fikm collisions`` prints it).
+Boxes, spheres and cylinders are coal's primitives. A mesh (STL, DAE, OBJ, read by coal's
+assimp loader, as RViz reads it; ``package://`` resolved as
+:func:`fikm_ros.paths.resolve` does) is replaced by its convex hull, which is what the
+GJK distance of coal works on; :func:`hull_gap` measures how far the hull is from the mesh
+(``fikm collisions`` prints it).
 """
 from dataclasses import dataclass
+import math
 from pathlib import Path
+from typing import Any
 
 import coal
 from lxml import etree
 import numpy as np
-import trimesh
 
 from fikm_ros.errors import RobotFileError
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.transforms import Array, xyz_rpy
-from fikm_ros.view.visuals import resolve
+from fikm_ros.paths import resolve
 
 
 @dataclass
@@ -39,7 +41,7 @@ class Shape:
         center: (3,) the middle of the points' bounding box, in the shape's frame [m].
         radius: Every point of the shape is within this of ``center`` [m].
         kind: ``box``, ``sphere``, ``cylinder``, ``capsule`` or ``mesh``.
-        mesh: The mesh a ``mesh`` shape is the hull of (its frame), else None.
+        mesh: The file and scale (3,) a ``mesh`` shape is the hull of, else None.
 
     """
 
@@ -51,7 +53,7 @@ class Shape:
     center: Array
     radius: float
     kind: str
-    mesh: trimesh.Trimesh | None = None
+    mesh: tuple[Path, Array] | None = None
 
 
 def bounding(points: Array) -> tuple[Array, float]:
@@ -86,9 +88,7 @@ def primitive(kind: str, size: tuple[float, ...]) -> tuple[coal.CollisionGeometr
         corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
         return coal.Box(*size), corners * np.asarray(size) / 2
     if kind == 'sphere':
-        r = size[0]
-        ico = trimesh.creation.icosphere(1, r).vertices
-        return coal.Sphere(r), np.asarray(ico)
+        return coal.Sphere(size[0]), size[0] * sphere_points()
     r, length = size
     if kind == 'cylinder':
         return coal.Cylinder(r, length), np.vstack([_circle(r, -length / 2),
@@ -100,6 +100,15 @@ def primitive(kind: str, size: tuple[float, ...]) -> tuple[coal.CollisionGeometr
     raise ValueError(f'unknown primitive {kind!r}')
 
 
+def sphere_points(count: int = 42) -> Array:
+    """Return count points (count, 3) spread over the unit sphere (a Fibonacci lattice)."""
+    i = np.arange(count) + 0.5
+    z = 1 - 2 * i / count
+    a = math.pi * (1 + 5 ** 0.5) * i
+    r = np.sqrt(1 - z * z)
+    return np.column_stack([r * np.cos(a), r * np.sin(a), z])
+
+
 def convex(points: Array) -> coal.Convex:
     """Return coal's convex hull of points (p, 3)."""
     vec = coal.StdVec_Vec3s()
@@ -109,7 +118,7 @@ def convex(points: Array) -> coal.Convex:
 
 
 def _geometry(link: str, g: etree._Element, base_dir: Path | None,
-              where: str) -> tuple[str, coal.CollisionGeometry, Array, trimesh.Trimesh | None]:
+              where: str) -> tuple[str, coal.CollisionGeometry, Array, Any]:
     """Return the kind, coal shape, points and mesh of a ``<geometry>``.
 
     Raises RobotFileError naming the link and the file of a mesh that is missing or empty.
@@ -137,17 +146,21 @@ def _geometry(link: str, g: etree._Element, base_dir: Path | None,
     if path is None:
         raise RobotFileError(f'{where}: link {link!r}: collision mesh {uri} not found '
                              '(or set collision: false)')
+    scale = np.array([float(v) for v in (e.get('scale') or '1 1 1').split()], dtype=float)
     try:
-        mesh = trimesh.load(str(path), force='mesh')
-    except Exception as exc:  # noqa: BLE001 - trimesh raises many kinds; report which
+        mesh = coal.MeshLoader().load(str(path), scale)
+    except Exception as exc:  # noqa: BLE001 - assimp raises many kinds; report which
         raise RobotFileError(f'{where}: link {link!r}: collision mesh {uri} does not load '
                              f'({type(exc).__name__}: {exc})') from None
-    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.vertices) < 4:
+    if mesh.num_vertices < 4:
         raise RobotFileError(f'{where}: link {link!r}: collision mesh {uri} has no volume')
-    if e.get('scale'):
-        mesh.apply_scale([float(v) for v in e.get('scale', '1 1 1').split()])
-    hull = np.asarray(mesh.convex_hull.vertices, dtype=float)
-    return 'mesh', convex(hull), hull, mesh
+    try:
+        mesh.buildConvexHull(False, 'Qt')
+    except Exception as exc:  # noqa: BLE001 - qhull refuses a flat mesh
+        raise RobotFileError(f'{where}: link {link!r}: collision mesh {uri} has no volume '
+                             f'({type(exc).__name__}: {exc})') from None
+    hull = np.array(mesh.convex.points(), dtype=float)
+    return 'mesh', convex(hull), hull, (path, scale)
 
 
 def attachments(root: etree._Element, chain: Chain) -> dict[str, tuple[int, Array]]:
@@ -227,11 +240,15 @@ def dh_capsules(segments: list[tuple[int, Array, Array]], radius: float) -> list
 def hull_gap(shape: Shape, samples: int = 2000) -> float:
     """Return how far the hull of a mesh shape reaches beyond its mesh [m] (0: not a mesh).
 
-    The largest distance from points sampled on the hull's surface to the mesh's surface.
+    The largest distance from points sampled on the hull's surface to the mesh's surface
+    (with trimesh: ``fikm collisions`` only, not a node).
     """
     if shape.mesh is None:
         return 0.0
-    hull = shape.mesh.convex_hull
-    points, _ = trimesh.sample.sample_surface(hull, samples, seed=0)
-    _, distance, _ = trimesh.proximity.closest_point(shape.mesh, points)
+    import trimesh
+    path, scale = shape.mesh
+    mesh: Any = trimesh.load(str(path), force='mesh')
+    mesh.apply_scale(scale)
+    points, _ = trimesh.sample.sample_surface(mesh.convex_hull, samples, seed=0)
+    _, distance, _ = trimesh.proximity.closest_point(mesh, points)
     return float(np.max(distance))

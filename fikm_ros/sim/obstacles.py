@@ -110,12 +110,14 @@ def self_distance(g: Guard, q: Array) -> float:
                                placed[b])[0] for a, b in g.pairs), default=math.inf)
 
 
-def jog(run: Run, linear: tuple[float, float, float], seconds: float) -> dict[str, Array]:
+def jog(run: Run, linear: tuple[float, float, float], seconds: float,
+        judge: bool = True) -> dict[str, Array]:
     """Jog the run by a base-frame twist for seconds; return time series per cycle.
 
     ``tip`` (k, 3) at the measured joints, ``scene_arm`` and ``scene_command`` the least
     scene distance of the arm and of the command [m], ``self_arm`` the self pairs' [m],
-    ``states``.
+    ``states``. Without ``judge`` the distances are not measured (inf), as for the
+    benchmark, which times the loop alone.
     """
     tp, names = run.teleop, tuple(run.teleop.chain.joint_names)
     base = tp.chain.base_frame
@@ -126,7 +128,7 @@ def jog(run: Run, linear: tuple[float, float, float], seconds: float) -> dict[st
         q = run.arm.advance(run.t)
         tp.handle(JointStateIn(run.t, names, tuple(q)))
         tp.handle(TwistIn(run.t, run.t, base, linear, (0.0, 0.0, 0.0)))
-        _step(run, out, q)
+        _step(run, out, q, judge)
     return {k: np.array(v) for k, v in out.items()}
 
 
@@ -146,19 +148,20 @@ def reach(run: Run, position: tuple[float, float, float], seconds: float) -> dic
     return {k: np.array(v) for k, v in out.items()}
 
 
-def _step(run: Run, out: dict[str, list[Any]], q: Array) -> None:
-    """Run one cycle, send its command to the arm and measure."""
+def _step(run: Run, out: dict[str, list[Any]], q: Array, judge: bool = True) -> None:
+    """Run one cycle, send its command to the arm and measure (``judge``)."""
     tp, g = run.teleop, run.guard
     result = tp.cycle(run.t)
+    judge_scene = judge and bool(g.scene.objects)
     if result.command is not None:
         run.arm.command(run.t, list(tp.chain.joint_names), list(result.command))
-        out['scene_command'].append(scene_distance(g, result.command) if g.scene.objects
+        out['scene_command'].append(scene_distance(g, result.command) if judge_scene
                                     else math.inf)
     else:
         out['scene_command'].append(math.inf)
     out['tip'].append(tp.kinematics.fk(q).position)
-    out['scene_arm'].append(scene_distance(g, q) if g.scene.objects else math.inf)
-    out['self_arm'].append(self_distance(g, q))
+    out['scene_arm'].append(scene_distance(g, q) if judge_scene else math.inf)
+    out['self_arm'].append(self_distance(g, q) if judge else math.inf)
     out['states'].append(str(result.state))
 
 
