@@ -328,3 +328,16 @@ def test_the_view_draws_the_scene_and_marks_the_nearest_object():
         assert not view.label.visible
     finally:
         server.stop()
+
+
+def test_the_bundled_scene_file_loads_for_the_panda():
+    from fikm_ros.paths import config_dir
+    chain = load_urdf(PANDA, 'panda_link0', 'panda_hand')
+    p = {**default_parameters('fikm_node'), 'robot': str(PANDA), 'base_link': 'panda_link0',
+         'tip_link': 'panda_hand',
+         'collision_scene_file': str(config_dir() / 'scenes' / 'panda_bench.yaml')}
+    guard = collision_guard(p, chain)
+    assert sorted(guard.scene.objects) == ['bench/0', 'bin/0', 'wall/0']
+    assert guard.scene.objects['bin/0'].kind == 'cylinder'
+    with pytest.raises(ConfigError, match='cannot read'):
+        collision_guard({**p, 'collision_scene_file': '/nonexistent.yaml'}, chain)
