@@ -22,6 +22,8 @@
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-lxml</exec_depend>
+  <!-- collision distances (fikm_ros/collision): ros-jazzy-coal -->
+  <exec_depend>coal</exec_depend>
   <!-- pip-only dependencies (no rosdep key in Debian): install with pip -->
   <exec_depend>python3-yourdfpy-pip</exec_depend>
   <exec_depend>python3-mcap-pip</exec_depend>
