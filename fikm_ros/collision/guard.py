@@ -13,7 +13,7 @@ from lxml import etree
 import numpy as np
 
 from fikm_ros.collision import broad, damper, matrix
-from fikm_ros.collision.distances import Hits, Measure, Near, frame_poses
+from fikm_ros.collision.distances import Hits, Measure
 from fikm_ros.collision.scene import Scene, SceneObject
 from fikm_ros.collision.shapes import Shape, load_shapes
 from fikm_ros.errors import ConfigError
@@ -136,13 +136,6 @@ class Guard:
     def apply_markers(self, markers: list[dict[str, Any]], q: Array) -> list[str]:
         """Take markers (plain dicts) into the scene at the arm's joints q; return refusals."""
         return self.scene.apply(markers, self.frame_pose(q))
-
-    def distances(self, q: Array) -> tuple[list[Near], Array, Array]:
-        """Return the pairs within the detection distance at q (n,), joint origins and axes."""
-        rots, ps, origins, axes = frame_poses(np.asarray(q, dtype=float), *self._arrays)
-        placed = self.measure.place(rots, ps)
-        near = self.measure.near(placed, self.scene.bodies(), self.config.detection_distance)
-        return near, origins, axes
 
     def _scene_arrays(self) -> tuple[list[SceneObject], Array, Array, Array]:
         """Return the scene's objects and their arrays for the broad phase.
