@@ -7,7 +7,7 @@ SCENARIO ?= arm7_line_10s
 
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
-.PHONY: setup demo test test-unit lint typecheck pytest clean bags bench soak
+.PHONY: setup demo test test-unit lint typecheck pytest clean bags bench soak docs
 
 setup: $(STAMP)
 
@@ -31,6 +31,11 @@ demo: setup
 	$(BIN)/fikm demo --scenario $(SCENARIO) $(if $(VIEW),--view)
 
 test: setup lint typecheck pytest
+
+# The manual in doc/ (Sphinx and MyST, as rosdoc2), warnings as errors, into build/doc.
+docs: setup
+	$(BIN)/python -m fikm_ros.nodes.param_doc --check
+	$(BIN)/sphinx-build -q -W -b html doc build/doc
 
 # The benchmark (issue 5): Pinocchio is a benchmark-only dependency, installed here only.
 bench: setup

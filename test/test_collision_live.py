@@ -191,3 +191,21 @@ def test_bad_markers_refused_the_rest_taken_and_the_golden_bag(ros, tmp_path):
     if os.environ.get('FIKM_GOLDEN'):
         shutil.copy(bag, Path(os.environ['FIKM_GOLDEN']) / 'arm7_table_jog.mcap')
     assert BAGS.is_dir()
+
+
+def test_a_missing_collision_mesh_stops_the_node_naming_link_and_file(tmp_path):
+    """One line naming the link and the file, exit 1; with collision: false it runs."""
+    import subprocess
+    import sys
+    text = (EXAMPLE_ROBOTS / 'panda_description/urdf/panda.urdf').read_text()
+    path = tmp_path / 'panda.urdf'
+    path.write_text(text.replace('collision/link3.stl', 'collision/nope.stl'))
+    env = {**private_env(DOMAIN_ID), 'ROS_PACKAGE_PATH': str(EXAMPLE_ROBOTS.parent)}
+    done = subprocess.run(
+        [sys.executable, '-m', 'fikm_ros.nodes.fikm_node',
+         *ros_args({'robot': str(path), 'base_link': 'panda_link0', 'tip_link': 'panda_hand'})],
+        env=env, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 1, done.stderr
+    lines = [line for line in done.stderr.splitlines() if 'nope.stl' in line]
+    assert len(lines) == 1 and "link 'panda_link3'" in lines[0], done.stderr
+    assert 'Traceback' not in done.stderr

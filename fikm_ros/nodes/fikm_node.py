@@ -11,36 +11,31 @@ import time
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from geometry_msgs.msg import PoseStamped
 from rclpy.logging import get_logger
 from rclpy.node import Node
-from rclpy.publisher import Publisher
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rclpy.subscription import Subscription
-from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool, Empty, Float64, Float64MultiArray
+from std_msgs.msg import Bool, Empty, Float64
 from std_srvs.srv import SetBool, Trigger
-from trajectory_msgs.msg import JointTrajectory
 
 from fikm_ros.collision.load import collision_guard
 from fikm_ros.errors import FikmError
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.mapping import rulebases_for
 from fikm_ros.msgs import convert, plain
-from fikm_ros.msgs.convert import OutputContext
 from fikm_ros.msgs.roles import (
     BY_PARAMETER,
     ROLES,
     TOPIC_INPUTS,
     Direction,
-    cycle_messages,
     event,
 )
 from fikm_ros.nodes.description import RobotDescription
 from fikm_ros.nodes.diagnostics import Diagnostics
 from fikm_ros.nodes.events import PolledInputs, output_events
 from fikm_ros.nodes.faults import FaultLog
+from fikm_ros.nodes.outputs import CycleOutputs
 from fikm_ros.nodes.parameters import RuntimeParameters, declare_parameters
 from fikm_ros.nodes.recording import RunRecording
 from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
@@ -87,7 +82,7 @@ class FikmNode(Node):
         self.rec = RunRecording(self.get_logger(), float(self.params['record_split_mb']),
                                 float(self.params['record_split_s']))
         self.faults = FaultLog(self.get_logger())
-        self._last_state = ''
+        self._waiting_logged = ''
         self._last_rejection = 0.0
         self._quiet = output_events()
         self.pub_status = self.create_publisher(DiagnosticStatus, '~/status', QOS_DEPTH,
@@ -119,27 +114,8 @@ class FikmNode(Node):
                 f'{time.perf_counter() - started:.2f} s')
         teleop = Teleop(self.chain, self.config, rulebases, guard)
         teleop.controller.warm_up()
+        self.outputs = CycleOutputs(self, self.params, self._quiet, self.pub_status)
         quiet = self._quiet
-        self.pub_commands = self.create_publisher(JointState, 'joint_commands', QOS_DEPTH,
-                                                  event_callbacks=quiet)
-        self.pub_array: Publisher | None = None
-        if self.params['commands_topic']:
-            self.pub_array = self.create_publisher(
-                Float64MultiArray, self.params['commands_topic'], QOS_DEPTH,
-                event_callbacks=quiet)
-        self.pub_ee = self.create_publisher(PoseStamped, '~/ee_pose', QOS_DEPTH,
-                                            event_callbacks=quiet)
-        self.pub_target = self.create_publisher(PoseStamped, '~/target', QOS_DEPTH,
-                                                event_callbacks=quiet)
-        self.pub_trajectory: Publisher | None = None
-        if self.params['trajectory_topic']:
-            self.pub_trajectory = self.create_publisher(
-                JointTrajectory, self.params['trajectory_topic'], QOS_DEPTH,
-                event_callbacks=quiet)
-        self.publishers_by_role = {'joint_commands': self.pub_commands, 'ee_pose': self.pub_ee,
-                                   'target': self.pub_target, 'commands_topic': self.pub_array,
-                                   'trajectory': self.pub_trajectory}
-        self._enabled = [r for r, p in self.publishers_by_role.items() if p is not None]
         self._dt_ns = int(round(1e9 / self.config.controller.rate_hz))
         self._input_ns: dict[str, int] = {}  # the receive time of each input role's last
         self.diagnostics = Diagnostics(self.chain.name)
@@ -266,7 +242,9 @@ class FikmNode(Node):
             out = self.description.waiting(ns)
             self.pub_status.publish(convert.status(out, self.get_fully_qualified_name(), '',
                                                    0.0, {'recording': self.rec.recording}))
-            self._log_state(out)
+            if self._waiting_logged != out.state:
+                self._waiting_logged = out.state
+                self.get_logger().warning(f'{out.state}: {out.detail}')
             return
         ns = self._now_ns()
         started = time.perf_counter()
@@ -290,40 +268,8 @@ class FikmNode(Node):
         self.pub_diagnostics.publish(self.diagnostics.array(self._now_ns(), self._input_ns))
 
     def _publish(self, out: CycleOutput, ns: int, cycle_us: float) -> None:
-        """Publish one cycle's command (if any), end-effector pose, target and status.
-
-        The command always goes out. ~/ee_pose, ~/target and ~/status are built and published
-        only while something subscribes to them or the run is recorded: a publication costs
-        about 0.1 ms here, as much as the control step.
-        """
-        recording = self.rec.active
-        heard = {'ee_pose': self.pub_ee.get_subscription_count() > 0,
-                 'target': self.pub_target.get_subscription_count() > 0}
-        ctx = OutputContext(self.chain.joint_names, self.chain.base_frame, ns, convert.ROS,
-                            self._order, self._dt_ns)
-        msgs = cycle_messages(out, ctx, self._enabled, views=recording or any(heard.values()))
-        if out.command is not None and 'joint_commands' not in msgs:
-            self.get_logger().error('non-finite command withheld')  # the core never does this
-        for role, msg in msgs.items():
-            publisher = self.publishers_by_role[role]
-            if publisher is not None and heard.get(role, True):  # commands always go out
-                publisher.publish(msg)
-            self.rec.record(role, msg, ns)
-        if recording or self.pub_status.get_subscription_count() > 0:
-            status = convert.status(out, self.get_fully_qualified_name(), self.chain.name,
-                                    cycle_us, {'recording': self.rec.recording})
-            self.pub_status.publish(status)
-            self.rec.record('status', status, ns)
-        self._log_state(out)
-
-    def _log_state(self, out: CycleOutput) -> None:
-        """Log a change of state, with why."""
-        if out.state != self._last_state:
-            if out.level == 0:
-                self.get_logger().info(f'{out.state}: {out.detail}')
-            else:
-                self.get_logger().warning(f'{out.state}: {out.detail}')
-            self._last_state = out.state
+        """Publish one cycle's outputs (:class:`fikm_ros.nodes.outputs.CycleOutputs`)."""
+        self.outputs.publish(out, ns, cycle_us, self.chain, self._order, self._dt_ns, self.rec)
 
     def close(self) -> None:
         """Finish the recording (safe to call twice)."""

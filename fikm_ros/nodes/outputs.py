@@ -1,0 +1,82 @@
+"""fikm_node's cycle outputs: its publishers, what a cycle publishes, and the state it logs.
+
+The command always goes out. ``~/ee_pose``, ``~/target`` and ``~/status`` are built and
+published only while something subscribes to them or the run is recorded: a publication
+costs about 0.1 ms, as much as the control step.
+"""
+from typing import Any
+
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import PoseStamped
+from rclpy.node import Node
+from rclpy.publisher import Publisher
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from trajectory_msgs.msg import JointTrajectory
+
+from fikm_ros.kinematics.chain import Chain
+from fikm_ros.msgs import convert
+from fikm_ros.msgs.convert import OutputContext
+from fikm_ros.msgs.roles import cycle_messages
+from fikm_ros.nodes.recording import RunRecording
+from fikm_ros.teleop.output import CycleOutput
+
+QOS_DEPTH = 10
+
+
+class CycleOutputs:
+    """The publishers of a cycle's outcome, by role, and the last state logged."""
+
+    def __init__(self, node: Node, params: dict[str, Any], quiet: Any,
+                 status: Publisher) -> None:
+        """Create the publishers params ask for (quiet: their event callbacks)."""
+        self.node, self.status = node, status
+        self.last_state = ''
+
+        def publisher(kind: Any, topic: str) -> Publisher:
+            return node.create_publisher(kind, topic, QOS_DEPTH, event_callbacks=quiet)
+        self.commands = publisher(JointState, 'joint_commands')
+        self.ee = publisher(PoseStamped, '~/ee_pose')
+        self.target = publisher(PoseStamped, '~/target')
+        array = publisher(Float64MultiArray, params['commands_topic']) \
+            if params['commands_topic'] else None
+        trajectory = publisher(JointTrajectory, params['trajectory_topic']) \
+            if params['trajectory_topic'] else None
+        self.by_role = {'joint_commands': self.commands, 'ee_pose': self.ee,
+                        'target': self.target, 'commands_topic': array,
+                        'trajectory': trajectory}
+        self.enabled = [r for r, p in self.by_role.items() if p is not None]
+
+    def publish(self, out: CycleOutput, ns: int, cycle_us: float, chain: Chain,
+                order: tuple[int, ...], dt_ns: int, rec: RunRecording) -> None:
+        """Publish one cycle's command (if any), end-effector pose, target and status."""
+        recording = rec.active
+        heard = {'ee_pose': self.ee.get_subscription_count() > 0,
+                 'target': self.target.get_subscription_count() > 0}
+        ctx = OutputContext(chain.joint_names, chain.base_frame, ns, convert.ROS, order, dt_ns)
+        msgs = cycle_messages(out, ctx, self.enabled, views=recording or any(heard.values()))
+        logger = self.node.get_logger()
+        if out.command is not None and 'joint_commands' not in msgs:
+            logger.error('non-finite command withheld')  # the core never does this
+        for role, msg in msgs.items():
+            publisher = self.by_role[role]
+            if publisher is not None and heard.get(role, True):  # commands always go out
+                publisher.publish(msg)
+            rec.record(role, msg, ns)
+        if recording or self.status.get_subscription_count() > 0:
+            status: DiagnosticStatus = convert.status(
+                out, self.node.get_fully_qualified_name(), chain.name, cycle_us,
+                {'recording': rec.recording})
+            self.status.publish(status)
+            rec.record('status', status, ns)
+        self.log_state(out)
+
+    def log_state(self, out: CycleOutput) -> None:
+        """Log a change of state, with why."""
+        if out.state != self.last_state:
+            logger = self.node.get_logger()
+            if out.level == 0:
+                logger.info(f'{out.state}: {out.detail}')
+            else:
+                logger.warning(f'{out.state}: {out.detail}')
+            self.last_state = out.state
