@@ -25,6 +25,7 @@ fikm_node:
     anticipate_s: 0.0           # with feedforward: aim this far ahead along the target's velocity [s]; about the arm's tau + 2 latency (0: off)
     # Beyond the paper, for arms that lag and answer late (README "Real arms").
     loop: commanded             # commanded: step from the last command, re-synced to the arm | measured: from the measured joints (the paper's)
+    settle_gain: 2.0            # commanded: once converged and the arm at rest, its measured tip's error shifts the goal at this rate [1/s], so an arm that sags (a physics arm without gravity compensation) settles on the target (0: off)
     max_lead_s: 0.5             # commanded: the command leads the measured joints by at most this at each joint's velocity limit [s] (0: no bound)
     acceleration_limits: [10.0] # [rad/s^2] one for all joints or one per joint; a robot file's limit wins; [] or [0.0]: off
     position_limits: true       # keep commands inside the joint limits less limit_margin

@@ -8,7 +8,10 @@ sim_arm_node:
     tip_link: tool0             # the chain's tip link
     rate_hz: 100.0              # joint_states rate [Hz]
     initial_positions: []       # [rad | m] per joint; empty: the robot's home
-    dynamics: ideal             # ideal (follows the command) | lag (first order)
+    dynamics: ideal             # ideal (follows the command) | lag (first order) | physics (the URDF in MuJoCo under position servos; collision_objects become static bodies)
     tau_s: 0.05                 # time constant of the lag [s]
     latency_s: 0.0              # transport delay [s] on the commands received and on the joint_states published
     markers: true               # publish ~/markers (visualization_msgs/MarkerArray)
+    servo_kp: []                # physics: position gain [N m/rad] one for all joints or one per joint; empty: effort / 0.05 rad
+    servo_kd: []                # physics: damping [N m s/rad]; empty: critical for each joint's inertia at the start
+    gravity_compensation: true  # physics: the servos' controller holds the links' weight (as Franka's and UR's do)

@@ -17,8 +17,9 @@ from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Kinematics, Pose, task_error, task_rows
 from fikm_ros.kinematics.transforms import Array, axis_angle_matrix
 from fikm_ros.limits import limit_step
-from fikm_ros.loop import CommandState, max_lead
+from fikm_ros.loop import COMMANDED, CommandState, max_lead
 from fikm_ros.mapping import ZERO, make_mapping, method_spec
+from fikm_ros.settle import Settle
 from fikm_ros.stages import (
     cap_error,
     fikm_cycle,
@@ -95,6 +96,7 @@ class Controller:
         #: position_error's outputs: tip position, rotation, J and error, reused every cycle.
         self._work = (np.empty(3), np.empty((3, 3)), np.empty((self._m, chain.n)),
                       np.empty(self._m))
+        self.settle = Settle(config.settle_gain if config.loop == COMMANDED else 0.0, self.dt)
         self.stall = None if config.stall_cycles is None else StallDetector(
             config.stall_cycles, config.stall_progress, 10 * config.converged_tolerance)
 
@@ -221,6 +223,7 @@ class Controller:
         self.brake(home)
         self.reset()
         self.command.forget()
+        self.settle.forget()
 
     def step(self, q_measured: Array, target: Target) -> StepResult:
         """Run one cycle: given the measured joints (n,), toward target.
@@ -232,6 +235,9 @@ class Controller:
         """
         cfg, m = self.config, self._m
         q = self.command.start(np.asarray(q_measured, dtype=float))
+        aim = target.position
+        if self.settle.gain:  # the goal shifted by the measured offset at rest (settle.py)
+            target = target._replace(position=np.asarray(aim, dtype=float) + self.settle.shift)
         if cfg.task == 'pose':
             pose, jac = self.kinematics.jacobian(q, cfg.task)
             error = task_error(pose, target.position, target.rotation, cfg.task)
@@ -305,5 +311,10 @@ class Controller:
             state = JOINT_LIMIT
         elif error_norm > 10 * cfg.converged_tolerance and moved < 1e-3 * error_norm:
             state = UNREACHABLE
+        if self.settle.gain:
+            measured = np.asarray(q_measured, dtype=float)
+            self.settle.update(measured, self.kinematics.fk(measured).position,
+                               np.asarray(aim, dtype=float), state == CONVERGED,
+                               cfg.converged_tolerance)
         return StepResult(command, velocity, step, error, error_norm, k, osc, state, pose, q,
                           report)

@@ -56,6 +56,10 @@ class ControllerConfig:
             command sent follows the loop's with its velocity changed by at most a·dt per
             cycle, holds brake, and a joint brakes in time before its position limit
             (:mod:`fikm_ros.smoother`).
+        settle_gain: Beyond the paper (0: off): ``commanded``, once the loop has converged
+            and the arm is at rest, its measured tip's error is integrated into the goal at
+            this rate [1/s], so an arm that sags or sticks short of its command settles on
+            the target (:mod:`fikm_ros.settle`).
 
     """
 
@@ -78,6 +82,7 @@ class ControllerConfig:
     acceleration: tuple[float, ...] | None = None
     fused: bool = True
     iterations: int = 1
+    settle_gain: float = 0.0
 
     def validate(self) -> None:
         """Raise ConfigError naming the first bad value."""
@@ -97,6 +102,8 @@ class ControllerConfig:
             raise ConfigError(f'loop {self.loop!r}: use one of {", ".join(LOOPS)}')
         if not 0 <= self.anticipate_s < math.inf:
             raise ConfigError(f'anticipate_s = {self.anticipate_s!r} must be >= 0 (0: off)')
+        if not 0 <= self.settle_gain < math.inf:
+            raise ConfigError(f'settle_gain = {self.settle_gain!r} must be >= 0 (0: off)')
         if not self.max_lead_s >= 0:
             raise ConfigError(f'max_lead_s = {self.max_lead_s!r} must be >= 0 (0: no bound)')
         if self.acceleration is not None and not (

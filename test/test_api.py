@@ -8,7 +8,7 @@ import sys
 
 import fikm_ros
 
-README = Path(__file__).parent.parent / 'README.md'
+README = Path(__file__).parent.parent / 'doc' / 'running.md'
 
 
 def test_exports_resolve():
@@ -25,7 +25,7 @@ def test_exports_resolve():
 def test_readme_example_runs():
     """The README's 'use the core from Python' example converges to its target."""
     text = README.read_text()
-    section = text[text.index('### Use the core from Python'):]
+    section = text[text.index('## Use the core from Python'):]
     code = re.search(r'```python\n(.*?)```', section, re.S).group(1)
     out = io.StringIO()
     with contextlib.redirect_stdout(out):

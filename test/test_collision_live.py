@@ -9,18 +9,20 @@ from pathlib import Path
 import shutil
 
 from conftest import BAGS
+from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from live_helpers import DOMAIN_ID
 import numpy as np
 import pytest
 import rclpy
+from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
 from fikm_ros.kinematics.transforms import matrix_to_quat
 from fikm_ros.live.monitor import Monitor
 from fikm_ros.live.processes import Processes, private_env
 from fikm_ros.live.session import ros_args
-from fikm_ros.msgs.convert import to_stamp
+from fikm_ros.msgs.convert import status_values, to_stamp
 from fikm_ros.nodes.fikm_node import LATCHED
 from fikm_ros.record.bag import read_bag
 from fikm_ros.record.replay import replay
@@ -84,10 +86,10 @@ def judge(run, rows):
 
 
 ARM_PARAMS = {'panda': {}, 'panda-lag': {'dynamics': 'lag', 'tau_s': 0.15, 'latency_s': 0.05},
-              'ur5': {}}
+              'ur5': {}, 'panda-physics': {'dynamics': 'physics'}}
 
 
-@pytest.mark.parametrize('case', ['panda-lag', 'ur5'])
+@pytest.mark.parametrize('case', ['panda-lag', 'ur5', 'panda-physics'])
 def test_jog_into_along_and_off_a_table(ros, case, tmp_path):
     """Down onto the table at 5 cm/s: stops 2-2.5 cm from it, the arm and the commands never
     inside; along it and up from it at 90 % of the speed; the status names the pair; the
@@ -100,6 +102,12 @@ def test_jog_into_along_and_off_a_table(ros, case, tmp_path):
               'initial_positions': '[' + ', '.join(map(str, q0)) + ']',
               'record_path': str(tmp_path / 'run.mcap')}
     start(procs, monitor, params, ARM_PARAMS[case])
+    arm_status: list[dict] = []  # sim_arm_node's: on physics, MuJoCo's contacts
+    monitor.create_subscription(DiagnosticStatus, 'sim_arm_node/status',
+                                lambda m: arm_status.append(status_values(m)), 10)
+    efforts = []
+    monitor.create_subscription(JointState, 'joint_states',
+                                lambda m: efforts.append(list(m.effort)), 10)
     scene = monitor.create_publisher(MarkerArray, 'collision_objects', LATCHED)
     scene.publish(MarkerArray(markers=[table_marker(run)]))
     pub = monitor.publisher(TwistStamped, 'target_twist')
@@ -124,6 +132,9 @@ def test_jog_into_along_and_off_a_table(ros, case, tmp_path):
         moved = np.linalg.norm(series[-1] - series[-51]) if len(series) > 51 else 0.0
         assert moved >= 0.9 * 0.05, (case, moved)
     assert any('table/0' in d for d in details)
+    if case.endswith('physics'):  # MuJoCo, the independent judge: the arm never touched it
+        assert arm_status and all(v['scene_contacts'] == '0' for v in arm_status)
+        assert efforts and all(len(e) == 7 for e in efforts[-10:])
     r = replay(read_bag(tmp_path / 'run.mcap'))
     assert r.matches and r.cycles > 300, r.first_mismatch
 

@@ -49,6 +49,7 @@ RANGES: dict[str, tuple[float, float, str]] = {
     'joint_state_timeout_s': (1e-6, 3600.0, 'must be > 0'),
     'twist_max_lead_m': (1e-6, 10.0, 'must be > 0'),
     'max_lead_s': (0.0, 60.0, 'must be in [0, 60] (0: no bound)'),
+    'settle_gain': (0.0, 1000.0, 'must be in [0, 1000] (0: off)'),
     'anticipate_s': (0.0, 10.0, 'must be in [0, 10] (0: off)'),
     'diagnostics_period_s': (0.0, 3600.0, 'must be >= 0 (0: off)'),
     'tau_s': (1e-6, 60.0, 'must be > 0'),

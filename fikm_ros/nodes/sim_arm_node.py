@@ -3,22 +3,38 @@ import sys
 import time
 from typing import Any
 
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, PoseStamped
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
-from fikm_ros.errors import FikmError
+from fikm_ros.collision.load import urdf_source
+from fikm_ros.collision.scene import Scene
+from fikm_ros.errors import ConfigError, FikmError
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Kinematics
+from fikm_ros.kinematics.frames import Frames
 from fikm_ros.msgs import convert
-from fikm_ros.nodes.description import RobotDescription
+from fikm_ros.nodes.description import LATCHED, RobotDescription
 from fikm_ros.nodes.events import input_events, output_events
 from fikm_ros.nodes.parameters import declare_parameters
 from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
 from fikm_ros.sim.arm import SimArm
 from fikm_ros.teleop.params import coerce, default_parameters, load_chain
+
+
+def physics_arm(p: dict[str, Any], chain: Chain, q0: Any, offered: str | None) -> Any:
+    """Return the MuJoCo arm of the parameters' URDF (ConfigError for a DH robot)."""
+    from fikm_ros.sim.physics import PhysicsArm  # MuJoCo only where it is asked for
+    source = urdf_source({**p, 'robot_description': offered or p['robot_description']})
+    if source is None:
+        raise ConfigError('dynamics physics needs a URDF (robot: a .urdf, robot_description '
+                          'or the topic); a DH robot has no masses to simulate')
+    text, folder, where = source
+    return PhysicsArm(chain, text, folder, q0, tuple(p['servo_kp']), tuple(p['servo_kd']),
+                      bool(p['gravity_compensation']), where)
 
 
 class SimArmNode(Node):
@@ -36,6 +52,7 @@ class SimArmNode(Node):
         self.dt = 1.0 / p['rate_hz']
         self.target: PoseStamped | None = None
         self._last_tick: float | None = None
+        self._ticks = 0
         self.arm: SimArm | None = None
         self.description = RobotDescription(self, {**p, 'task': ''}, self._start)
         if self.description.topic is None:
@@ -46,7 +63,18 @@ class SimArmNode(Node):
         p = self.p
         self.chain = chain
         q0 = np.array(p['initial_positions']) if p['initial_positions'] else self.chain.home
-        arm = SimArm(self.chain, q0, p['dynamics'], p['tau_s'], p['latency_s'])
+        physics = None
+        if p['dynamics'] == 'physics':
+            physics = physics_arm(p, chain, q0, self.description.offered)
+        arm = SimArm(self.chain, q0, p['dynamics'], p['tau_s'], p['latency_s'], physics)
+        self.scene = Scene()
+        self.frames = Frames(chain)
+        self.pub_status = self.create_publisher(DiagnosticStatus, '~/status', 10,
+                                                event_callbacks=output_events())
+        if physics is not None:
+            self.create_subscription(MarkerArray, 'collision_objects', self._on_scene, LATCHED)
+            self.get_logger().info('physics: servo bandwidth '
+                                   f'{[round(float(v), 1) for v in physics.bandwidth_hz()]} Hz')
         self.kinematics = Kinematics(self.chain)
         self.kinematics.frames(q0)  # load the compiled chain pass now, not in the first tick
         quiet = output_events()  # see fikm_ros.nodes.events
@@ -81,6 +109,24 @@ class SimArmNode(Node):
     def _on_target(self, msg: PoseStamped) -> None:
         self.target = msg
 
+    def _on_scene(self, msg: MarkerArray) -> None:
+        """Make the markers static bodies of the physics arm's world."""
+        if self.arm is None or self.arm.physics is None:
+            return
+        q = self.arm.q
+
+        def pose(name: str) -> Any:
+            name = name or self.chain.base_frame
+            if name not in self.frames:
+                return None
+            f = self.frames.pose(name, q)
+            t = np.eye(4)
+            t[:3, :3], t[:3, 3] = f.rotation, f.position
+            return t
+        for why in self.scene.apply(list(convert.collision_objects_in(msg, 0).markers), pose):
+            self.get_logger().warning(f'collision_objects: {why}')
+        self.arm.physics.set_scene(self.scene.bodies())
+
     def _on_timer(self) -> None:
         if self.arm is None:
             return
@@ -92,9 +138,29 @@ class SimArmNode(Node):
         ns = int(self.get_clock().now().nanoseconds)
         q = self.arm.advance(ns * 1e-9)  # as measured latency_s ago
         stamp = ns - int(round(self.arm.latency_s * 1e9))
-        self.pub_states.publish(convert.joint_state(self.chain.joint_names, q, None, stamp))
+        velocity, effort = self.arm.published
+        states = convert.joint_state(self.chain.joint_names, q,
+                                     velocity if self.arm.physics is not None else None, stamp)
+        if self.arm.physics is not None:
+            states.effort = [float(v) for v in effort]
+        self.pub_states.publish(states)
+        self._ticks += 1
+        if self._ticks % 10 == 0 and self.pub_status.get_subscription_count() > 0:
+            self.pub_status.publish(self._status())
         if self.pub_markers is not None:
             self.pub_markers.publish(self._markers(self.arm.q, ns))
+
+    def _status(self) -> DiagnosticStatus:
+        """Return the arm's status: its dynamics and, on physics, its contacts now."""
+        values = {'dynamics': self.p['dynamics']}
+        if self.arm is not None and self.arm.physics is not None:
+            scene, scene_depth, own, own_depth = self.arm.physics.contacts()
+            values.update(scene_contacts=str(scene), scene_penetration_m=f'{scene_depth:.6g}',
+                          self_contacts=str(own), self_penetration_m=f'{own_depth:.6g}')
+        msg = DiagnosticStatus(name=self.get_fully_qualified_name(), message='OK',
+                               hardware_id=self.chain.name)
+        msg.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+        return msg
 
     def _markers(self, q: Any, ns: int) -> MarkerArray:
         """Return the arm as a line strip through its joint frames, and the target sphere."""

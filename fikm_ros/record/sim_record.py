@@ -36,7 +36,7 @@ def sim_parameters(prep: Prepared, config: ControllerConfig) -> dict[str, object
             'stall_cycles': config.stall_cycles or 0, 'loop': config.loop,
             'max_lead_s': config.max_lead_s,
             'acceleration_limits': list(config.acceleration or []),
-            'iterations': config.iterations}
+            'iterations': config.iterations, 'settle_gain': config.settle_gain}
 
 
 def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path,

@@ -3,11 +3,13 @@
 One model for both, so that offline and live agree. Commands reach the joints ``latency_s``
 after they are received, and the joint states a tick publishes are those of ``latency_s``
 before it (transport delay both ways, as an arm driver adds). The joints follow the command
-at once (``ideal``, the paper's Sec. IV-B) or through a first-order lag of time constant
-``tau_s`` under each joint's velocity limit (``lag``).
+at once (``ideal``, the paper's Sec. IV-B), through a first-order lag of time constant
+``tau_s`` under each joint's velocity limit (``lag``), or as a MuJoCo model of the URDF under
+position servos (``physics``, :mod:`fikm_ros.sim.physics`).
 """
 from collections import deque
 import math
+from typing import Any
 
 import numpy as np
 
@@ -15,7 +17,7 @@ from fikm_ros.errors import ConfigError, InputError
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.transforms import Array
 
-DYNAMICS = ('ideal', 'lag')
+DYNAMICS = ('ideal', 'lag', 'physics')
 EPS_S = 1e-9  #: times this close count as simultaneous [s]
 
 
@@ -29,10 +31,15 @@ class SimArm:
     """
 
     def __init__(self, chain: Chain, q0: Array, dynamics: str = 'ideal', tau_s: float = 0.05,
-                 latency_s: float = 0.0) -> None:
-        """Start at rest at q0 (n,); raises ConfigError for a bad option."""
+                 latency_s: float = 0.0, physics: Any = None) -> None:
+        """Start at rest at q0 (n,); raises ConfigError for a bad option.
+
+        physics: the :class:`~fikm_ros.sim.physics.PhysicsArm` of ``dynamics: physics``.
+        """
         if dynamics not in DYNAMICS:
             raise ConfigError(f'dynamics {dynamics!r}: use one of {", ".join(DYNAMICS)}')
+        if (dynamics == 'physics') != (physics is not None):
+            raise ConfigError('dynamics physics needs the physics arm (a URDF), and only it')
         if not tau_s > 0:
             raise ConfigError(f'tau_s = {tau_s!r} must be > 0')
         if not 0 <= latency_s < math.inf:
@@ -46,9 +53,15 @@ class SimArm:
         self.latency_s = latency_s
         self.q = np.clip(q0, chain.lower, chain.upper)
         self.target = self.q.copy()
+        self.physics = physics
+        #: Velocities and efforts of the joints now (n,): the physics arm's (zeros otherwise).
+        self.qd, self.effort = np.zeros(chain.n), np.zeros(chain.n)
+        #: The joints' (velocities, efforts) as last published (latency_s ago).
+        self.published = (self.qd, self.effort)
         self._index = {name: k for k, name in enumerate(chain.joint_names)}
         self._pending: deque[tuple[float, Array]] = deque()  # (when it acts [s], target)
-        self._history: deque[tuple[float, Array]] = deque([(-math.inf, self.q.copy())])
+        self._history: deque[tuple[float, Array, Array, Array]] = deque(
+            [(-math.inf, self.q.copy(), self.qd, self.effort)])
         self._t: float | None = None  # time of the last tick [s]
 
     def command(self, t: float, names: list[str], positions: list[float]) -> None:
@@ -84,9 +97,10 @@ class SimArm:
             self._act(when)
         self._move(t - last)
         self._t = t
-        self._history.append((t, self.q.copy()))
+        self._history.append((t, self.q.copy(), self.qd.copy(), self.effort.copy()))
         while len(self._history) > 1 and self._history[1][0] <= t - self.latency_s + EPS_S:
             self._history.popleft()
+        self.published = (self._history[0][2], self._history[0][3])
         return self._history[0][1].copy()
 
     def _act(self, t: float) -> None:
@@ -95,10 +109,18 @@ class SimArm:
             self.target = self._pending.popleft()[1]
         if self.dynamics == 'ideal':
             self.q = self.target.copy()
+        elif self.physics is not None:
+            self.physics.set_target(self.target)
 
     def _move(self, dt: float) -> None:
-        """Follow the target over dt [s]: a first-order lag under the velocity limits."""
-        if self.dynamics != 'lag' or dt <= 0:
+        """Follow the target over dt [s]: the lag under the velocity limits, or the servos."""
+        if dt <= 0:
+            return
+        if self.physics is not None:
+            self.physics.step(dt)
+            self.q, self.qd, self.effort = self.physics.q, self.physics.qd, self.physics.effort
+            return
+        if self.dynamics != 'lag':
             return
         step = (self.target - self.q) * (1.0 - math.exp(-dt / self.tau_s))
         peak = float(np.max(np.abs(step) / (self.chain.velocity * dt)))

@@ -54,8 +54,12 @@ class Run:
     t: float = 1.0
 
 
-def setup(arm: str, mode: str = 'approach', lag: bool = False, **params: Any) -> Run:
-    """Return a run of arm at its start, collision_mode mode, on the ideal or lagging arm."""
+def setup(arm: str, mode: str = 'approach', lag: bool = False, physics: bool = False,
+          **params: Any) -> Run:
+    """Return a run of arm at its start, collision_mode mode, on the ideal or lagging arm.
+
+    ``physics``: on the MuJoCo arm (:mod:`fikm_ros.sim.physics`), late too with ``lag``.
+    """
     path, base, tool, q0, _ = ARMS[arm]
     urdf = str(EXAMPLE_ROBOTS / path)
     chain = load_urdf(urdf, base, tool)
@@ -64,8 +68,15 @@ def setup(arm: str, mode: str = 'approach', lag: bool = False, **params: Any) ->
     guard = collision_guard(p, chain)
     assert guard is not None, f'{arm}: no collision shapes'
     teleop = Teleop(chain, teleop_config(p, chain), None, guard)
-    sim = SimArm(chain, np.array(q0), 'lag', LAG_TAU_S, LAG_LATENCY_S) if lag else \
-        SimArm(chain, np.array(q0))
+    if physics:
+        from fikm_ros.sim.physics import PhysicsArm
+        file = EXAMPLE_ROBOTS / path
+        body = PhysicsArm(chain, file.read_text(), file.parent, np.array(q0))
+        sim = SimArm(chain, np.array(q0), 'physics', 0.05, LAG_LATENCY_S if lag else 0.0, body)
+    elif lag:
+        sim = SimArm(chain, np.array(q0), 'lag', LAG_TAU_S, LAG_LATENCY_S)
+    else:
+        sim = SimArm(chain, np.array(q0))
     return Run(teleop, guard, sim, tool)
 
 

@@ -44,7 +44,8 @@ PRESETS: dict[str, dict[str, Any]] = {
     'paper': {'mode': 'indirect', 'iterations': 1, 'adaptive_gain': True,
               'oscillation_suppression': True, 'filters': True, 'gain_reading': 'average',
               'loop': 'measured', 'feedforward': False, 'anticipate_s': 0.0,
-              'acceleration_limits': [], 'max_error_m': 0.0, 'stall_cycles': 0},
+              'acceleration_limits': [], 'max_error_m': 0.0, 'stall_cycles': 0,
+              'settle_gain': 0.0},
 }
 
 
@@ -90,7 +91,7 @@ def teleop_config(p: dict[str, Any], chain: Chain) -> TeleopConfig:
         max_error=float(p['max_error_m']) or None, stall_cycles=int(p['stall_cycles']) or None,
         loop=str(p['loop']), max_lead_s=float(p['max_lead_s']),
         acceleration=acceleration_limits(p['acceleration_limits'], chain.n),
-        iterations=int(p['iterations']))
+        iterations=int(p['iterations']), settle_gain=float(p['settle_gain']))
     joy = JoyConfig(
         axis_linear=tuple(int(p[f'joy.axis_linear.{a}']) for a in LINEAR),  # type: ignore
         axis_angular=tuple(int(p[f'joy.axis_angular.{a}']) for a in ANGULAR),  # type: ignore

@@ -1,0 +1,132 @@
+"""The physics arm: the URDF in MuJoCo, its servos, gravity, torque limits and contacts."""
+import math
+
+import numpy as np
+import pytest
+
+from fikm_ros.errors import ConfigError, RobotFileError
+from fikm_ros.kinematics.fk import Kinematics
+from fikm_ros.kinematics.urdf import load_urdf
+from fikm_ros.nodes.sim_arm_node import physics_arm
+from fikm_ros.robots import load_robot
+from fikm_ros.sim import obstacles
+from fikm_ros.sim.arm import SimArm
+from fikm_ros.sim.physics import SATURATION_RAD, PhysicsArm
+from fikm_ros.sim.singularity import EXAMPLE_ROBOTS
+from fikm_ros.teleop.inputs import JointStateIn, PoseIn
+from fikm_ros.teleop.params import default_parameters, teleop_config
+from fikm_ros.teleop.session import Teleop
+
+
+def arm(name, **kw):
+    path, base, tool, q0, _ = obstacles.ARMS[name]
+    file = EXAMPLE_ROBOTS / path
+    chain = load_urdf(file, base, tool)
+    return chain, PhysicsArm(chain, file.read_text(), file.parent, np.array(q0), **kw), \
+        np.array(q0)
+
+
+@pytest.mark.parametrize('name', ['panda', 'ur5'])
+def test_servos_hold_and_step(name):
+    chain, body, q0 = arm(name)
+    efforts = body._efforts()
+    assert np.allclose(body.kp, efforts / SATURATION_RAD)
+    assert np.all(body.bandwidth_hz() > 3.0) and np.all(body.kd > 0)
+    body.step(1.0)
+    assert np.abs(body.q - q0).max() < 1e-6  # gravity compensated: it holds
+    target = q0 + 0.05
+    body.set_target(target)
+    body.step(1.0)
+    assert np.abs(body.q - target).max() < 0.01
+    assert np.all(np.abs(body.effort) <= efforts + 1e-9)  # torque limited by <limit effort>
+
+
+def test_without_gravity_compensation_the_servos_sag():
+    _, body, q0 = arm('panda', gravity_compensation=False)
+    body.step(2.0)
+    assert 0.002 < np.abs(body.q - q0).max() < 0.1
+
+
+def test_the_loop_settles_on_the_measured_pose_despite_the_sag():
+    """gravity_compensation false: a held pose target settles within 1 mm (settle_gain)."""
+    chain, body, q0 = arm('panda', gravity_compensation=False)
+    sim = SimArm(chain, q0, 'physics', physics=body)
+    p = {**default_parameters('fikm_node'), 'collision': 'false'}
+    teleop = Teleop(chain, teleop_config(p, chain))
+    goal = Kinematics(chain).fk(q0)
+    goal_pos = goal.position + [0.05, 0.0, -0.05]
+    from fikm_ros.kinematics.transforms import matrix_to_quat
+    quat = tuple(float(v) for v in matrix_to_quat(goal.rotation))
+    names = tuple(chain.joint_names)
+    t = 1.0
+    for _ in range(400):  # 8 s
+        t += 0.02
+        q = sim.advance(t)
+        teleop.handle(JointStateIn(t, names, tuple(q)))
+        teleop.handle(PoseIn(t, t, chain.base_frame, tuple(goal_pos), quat))
+        out = teleop.cycle(t)
+        if out.command is not None:
+            sim.command(t, list(names), list(out.command))
+    tip = Kinematics(chain).fk(sim.q).position
+    assert np.linalg.norm(tip - goal_pos) < 1e-3
+
+
+def test_the_table_is_physical_and_the_collision_stage_never_touches_it():
+    """Driven into a static box the arm stops on it (contacts); jogged onto it by fikm_node
+    it stops 2 cm above, with no contact: MuJoCo as the independent judge."""
+    chain, body, q0 = arm('panda')
+    run = obstacles.setup('panda')
+    obstacles.add_table(run)
+    body.set_scene(run.guard.scene.bodies())
+    target = q0.copy()
+    target[1] += 0.6
+    target[3] += 0.3
+    body.set_target(target)
+    body.step(2.0)
+    scene, depth, _, _ = body.contacts()
+    assert scene > 0 and depth < 0.01  # on the table (MuJoCo's soft contact), not through it
+    for name in ('panda', 'ur5'):
+        run = obstacles.setup(name, physics=True)
+        obstacles.add_table(run)
+        run.arm.physics.set_scene(run.guard.scene.bodies())
+        touches = []
+        advance = run.arm.advance
+
+        def watched(t, advance=advance, run=run, touches=touches):
+            q = advance(t)
+            touches.append(run.arm.physics.contacts()[0])
+            return q
+        run.arm.advance = watched
+        down = obstacles.jog(run, (0.0, 0.0, -obstacles.SPEED), 4.0)
+        along = obstacles.jog(run, (obstacles.SPEED, 0.0, 0.0), 2.0)
+        assert max(touches) == 0, name
+        assert down['scene_arm'].min() >= 0.02
+        moved = np.linalg.norm(along['tip'][-1] - along['tip'][-51])
+        assert moved >= 0.9 * obstacles.SPEED
+
+
+def test_physics_is_faster_than_real_time():
+    import time
+    _, body, q0 = arm('panda')
+    body.set_target(q0 + 0.1)
+    started = time.perf_counter()
+    body.step(2.0)
+    assert 2.0 / (time.perf_counter() - started) > 20
+
+
+def test_a_dh_robot_or_a_missing_mesh_is_refused(tmp_path, monkeypatch):
+    monkeypatch.setenv('ROS_PACKAGE_PATH', str(EXAMPLE_ROBOTS.parent))
+    p = {**default_parameters('sim_arm_node'), 'robot': 'arm_7dof', 'dynamics': 'physics'}
+    chain = load_robot('arm_7dof')
+    with pytest.raises(ConfigError, match='dynamics physics needs a URDF'):
+        physics_arm(p, chain, chain.home, None)
+    text = (EXAMPLE_ROBOTS / 'ur_description/urdf/ur5_robot.urdf').read_text()
+    bad = tmp_path / 'ur5.urdf'
+    bad.write_text(text.replace('upperarm.stl', 'nope.stl'))
+    chain = load_urdf(bad, 'base_link', 'tool0')
+    with pytest.raises(RobotFileError, match='nope.stl not found'):
+        PhysicsArm(chain, bad.read_text(), tmp_path, chain.home)
+    with pytest.raises(ConfigError, match='servo_kp'):
+        PhysicsArm(chain, text, (EXAMPLE_ROBOTS / 'ur_description/urdf'), chain.home,
+                   kp=(1.0, 2.0))
+    assert math.isfinite(SATURATION_RAD)
