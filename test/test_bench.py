@@ -28,3 +28,9 @@ def test_bench_quick_reports_every_part(capsys):
     view = out['view']  # chromium is a test dependency (make setup): never skipped here
     assert view['view_cpu_pct_of_core'] > 0 and view['page_fps'] > 0, view
     assert 'fikm_view watched, 50 Hz joint states: CPU [% of a core]' in names
+    col = out['collisions']
+    assert col['stage']['median_us'] > 0 and col['stage']['scene_objects'] == 3
+    assert col['startup']['node_s'] > 0 and col['live']['cpu_pct_of_core'] > 0
+    assert col['live']['least_m'] >= 0.02  # the node kept the Panda off the table, live
+    assert 'Panda collision stage, self pairs + 3 boxes, median [µs]' in names
+    assert all(r['real_time_factor'] > 0 for r in out['physics'])

@@ -105,15 +105,6 @@ def test_the_table_is_physical_and_the_collision_stage_never_touches_it():
         assert moved >= 0.9 * obstacles.SPEED
 
 
-def test_physics_is_faster_than_real_time():
-    import time
-    _, body, q0 = arm('panda')
-    body.set_target(q0 + 0.1)
-    started = time.perf_counter()
-    body.step(2.0)
-    assert 2.0 / (time.perf_counter() - started) > 20
-
-
 def test_a_dh_robot_or_a_missing_mesh_is_refused(tmp_path, monkeypatch):
     monkeypatch.setenv('ROS_PACKAGE_PATH', str(EXAMPLE_ROBOTS.parent))
     p = {**default_parameters('sim_arm_node'), 'robot': 'arm_7dof', 'dynamics': 'physics'}

@@ -68,11 +68,11 @@ def bench_stage() -> dict[str, Any]:
             'max_us': float(t.max())}
 
 
-def bench_startup() -> dict[str, Any]:
+def bench_startup(runs: int = 3) -> dict[str, Any]:
     """Return the Panda's start-up with the matrix cached [s].
 
     The collision stage's build (best of 3), and fikm_node's process start to the node built
-    and warmed up (median of 3, with collision and without: ``fikm_ros.bench.startup``).
+    and warmed up (median of ``runs``, with collision and without: ``fikm_ros.bench.startup``).
     """
     import statistics
     import subprocess
@@ -97,10 +97,10 @@ def bench_startup() -> dict[str, Any]:
     for on in (True, False):
         args = ros_args({'robot': urdf, 'base_link': base, 'tip_link': tool,
                          'collision': str(on).lower()})
-        runs = [float(subprocess.run([sys.executable, '-m', 'fikm_ros.bench.startup', *args],
-                                     capture_output=True, text=True, check=True,
-                                     timeout=120).stdout.split()[-1]) for _ in range(3)]
-        out['node_s' if on else 'node_without_collision_s'] = statistics.median(runs)
+        times = [float(subprocess.run([sys.executable, '-m', 'fikm_ros.bench.startup', *args],
+                                      capture_output=True, text=True, check=True,
+                                      timeout=120).stdout.split()[-1]) for _ in range(runs)]
+        out['node_s' if on else 'node_without_collision_s'] = statistics.median(times)
     return out
 
 

@@ -82,7 +82,10 @@ def run_bench(quick: bool, live: bool = True) -> dict[str, Any]:
     out['replay'] = bench_replay()
     from fikm_ros.bench.collisions import bench_live_collisions, bench_stage, bench_startup
     say('collision stage: the Panda jogging onto a table, beside a wall and a bin ...')
-    out['collisions'] = {'stage': bench_stage(), 'startup': bench_startup()}
+    out['collisions'] = {'stage': bench_stage(), 'startup': bench_startup(1 if quick else 3)}
+    from fikm_ros.bench.physics import bench_physics
+    say('the physics arm ...')
+    out['physics'] = bench_physics()
     out['live'] = []
     if live:
         from fikm_ros.bench.live import bench_live
@@ -142,6 +145,9 @@ def targets(out: dict[str, Any]) -> list[dict[str, Any]]:
                     col['stage']['p99_us'], '<=', 300.0),
                    ('Panda fikm_node start-up, matrix cached [s]',
                     col['startup']['node_s'], '<=', 3.0)]
+    for row in out.get('physics', []):
+        checks.append((f'{row["robot"]} physics arm, 1 ms steps: x real time',
+                       row['real_time_factor'], '>=', 20.0))
     if 'live' in col:
         checks += [('Panda + 3 boxes, 50 Hz: fikm_node CPU [% of a core]',
                     col['live']['cpu_pct_of_core'], '<=', 12.0)]
