@@ -187,28 +187,10 @@ class Controller:
         before = None if cs.command is None else cs.command.copy()
         command, velocity = cs.brake(cs.start(np.asarray(q, dtype=float)))
         if before is not None and self.guard is not None:
-            command, velocity, _ = self._keep_clear(before, command, velocity, None)
-        return command, velocity
-
-    def _keep_clear(self, before: Array, command: Array, velocity: Array,
-                    jac: Array | None) -> tuple[Array, Array, Report]:
-        """Return the command sent (n,) and its velocity, kept clear from the last one (n,).
-
-        The guard limits the loop's step; the command sent follows the loop's joints under
-        the acceleration limits (:mod:`fikm_ros.smoother`), and where it lags it takes
-        another path, or brakes along one: so that path is limited too.
-        """
-        if jac is None:
             jac = self.kinematics.jacobian(before, self.config.task)[1]
-        moved, report = self.guard.limit(before, command - before, jac,  # type: ignore
-                                         self._limits[2], self.dt)
-        if report.limited:
-            cs = self.command
-            command = before + moved
-            velocity = moved / self.dt
-            cs.command, cs.velocity = command.copy(), velocity.copy()
-            cs.virtual = command.copy() if cs.virtual is None else cs.virtual
-        return command, velocity, report
+            command, velocity, _ = self.guard.keep_clear(cs, before, command, velocity, jac,
+                                                         self._limits[2], self.dt)
+        return command, velocity
 
     def warm_up(self) -> None:
         """Run one step at home and forget it, so the compiled kernels are ready.
@@ -300,7 +282,8 @@ class Controller:
         else:
             command, velocity = sent
         if self.guard is not None and not np.array_equal(command, q + step):
-            command, velocity, sent_report = self._keep_clear(before, command, velocity, jac)
+            command, velocity, sent_report = self.guard.keep_clear(
+                self.command, before, command, velocity, jac, lim[2], self.dt)
             report = report if not sent_report.limited else sent_report
         state = TRACKING
         if error_norm < cfg.converged_tolerance:

@@ -202,6 +202,23 @@ class Guard:
         return out, Report(float(dist[nearest]), self._pair(hits, nearest), limited, blocked,
                            stopping)
 
+    def keep_clear(self, cs: Any, before: Array, command: Array, velocity: Array, jac: Array,
+                   vmax: Array, dt: float) -> tuple[Array, Array, Report]:
+        """Return the command sent (n,) and its velocity, kept clear from the last one (n,).
+
+        The stage limits the loop's step; the command sent follows the loop's joints under
+        the acceleration limits (:mod:`fikm_ros.smoother`), and where it lags it takes
+        another path, or brakes along one: so that path is limited too. cs: the
+        controller's :class:`fikm_ros.loop.CommandState`, updated when limited.
+        """
+        moved, report = self.limit(before, command - before, jac, vmax, dt)
+        if report.limited:
+            command = before + moved
+            velocity = moved / dt
+            cs.command, cs.velocity = command.copy(), velocity.copy()
+            cs.virtual = command.copy() if cs.virtual is None else cs.virtual
+        return command, velocity, report
+
     def _pair(self, hits: Hits, i: int) -> str:
         """Return the name of measured pair i: 'link - link' or 'link - ns/id'."""
         return f'{self.name(int(hits.a[i]))} - {self.name(int(hits.b[i]))}'
