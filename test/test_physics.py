@@ -105,12 +105,16 @@ def test_the_table_is_physical_and_the_collision_stage_never_touches_it():
         assert moved >= 0.9 * obstacles.SPEED
 
 
-def test_a_dh_robot_or_a_missing_mesh_is_refused(tmp_path, monkeypatch):
+def test_a_dh_robot_loads_and_a_missing_mesh_is_refused(tmp_path, monkeypatch):
+    """A DH robot: cylinders of water along its links (4 cm), not touching each other."""
     monkeypatch.setenv('ROS_PACKAGE_PATH', str(EXAMPLE_ROBOTS.parent))
     p = {**default_parameters('sim_arm_node'), 'robot': 'arm_7dof', 'dynamics': 'physics'}
     chain = load_robot('arm_7dof')
-    with pytest.raises(ConfigError, match='dynamics physics needs a URDF'):
-        physics_arm(p, chain, chain.home, None)
+    body = physics_arm(p, chain, chain.home, None)
+    masses = [body.model.body(f'{j}_link').mass[0] for j in chain.joint_names]
+    assert min(masses) > 0.1  # a ball where two joints meet, a cylinder along a link
+    body.step(0.5)
+    assert body.contacts()[2] == 0 and np.abs(body.q - chain.home).max() < 1e-6
     text = (EXAMPLE_ROBOTS / 'ur_description/urdf/ur5_robot.urdf').read_text()
     bad = tmp_path / 'ur5.urdf'
     bad.write_text(text.replace('upperarm.stl', 'nope.stl'))
@@ -121,3 +125,23 @@ def test_a_dh_robot_or_a_missing_mesh_is_refused(tmp_path, monkeypatch):
         PhysicsArm(chain, text, (EXAMPLE_ROBOTS / 'ur_description/urdf'), chain.home,
                    kp=(1.0, 2.0))
     assert math.isfinite(SATURATION_RAD)
+
+
+def test_a_dh_robot_on_physics_meets_the_lag_targets():
+    """fikm lag --arm physics: the DH robots with bodies from their links, each cell judged
+    with the arm's lag fitted from a step response."""
+    from fikm_ros.sim.lag import matrix, physics_lag
+    from fikm_ros.sim.simulate import prepare
+    cells = matrix(('arm7_line_2s', 'planar2_step'), physics=True)
+    assert len(cells) == 6
+    assert all(all(c.ok.values()) for c in cells), [c for c in cells if not all(c.ok.values())]
+    assert 0.03 < physics_lag(prepare('arm7_line_2s')) < 0.2
+
+
+def test_fikm_sim_on_physics(capsys):
+    from fikm_ros.cli.main import main
+    assert main(['sim', '--scenario', 'arm7_line_5s', '--arm', 'physics', '--loop',
+                 'commanded', '--iterations', '50', '--json']) == 0
+    row = __import__('json').loads(capsys.readouterr().out)
+    row = row[0] if isinstance(row, list) else row
+    assert row['e_avg_cm'] < 1.5 and row['e_ss_cm'] < 0.1, row  # it tracks, and settles

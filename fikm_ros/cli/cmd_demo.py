@@ -29,6 +29,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="sim_arm_node's first-order lag [s] (default 0: the ideal arm)")
     d.add_argument('--arm-latency', type=float, default=0.0, metavar='S',
                    help="sim_arm_node's delay of the commands and of the joint states [s]")
+    d.add_argument('--arm', choices=('model', 'physics'), default='model',
+                   help="model: sim_arm_node's ideal or lagging arm (default); physics: the "
+                        'robot in MuJoCo under position servos')
     d.add_argument('--loop', choices=LOOPS, help="fikm_node's loop (default: the node's, "
                    'commanded)')
     d.add_argument('--view', action='store_true',

@@ -25,6 +25,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="fikm_node's feedforward (from the pose stream's motion)")
     p.add_argument('--anticipate', action='store_true',
                    help="with --feedforward: anticipate_s = each arm's tau + 2 latency")
+    p.add_argument('--arm', choices=('lag', 'physics'), default='lag',
+                   help='lag: the first-order arms (default); physics: the robot in MuJoCo '
+                        'under position servos at each latency, tau its effective lag from a '
+                        'step response')
     p.add_argument('--json', action='store_true', help='print JSON')
     p.set_defaults(run=run_lag)
 
@@ -42,7 +46,8 @@ def run_lag(args: argparse.Namespace) -> int:
     options: dict[str, object] = {'loop': args.loop} if args.loop else {}
     if args.feedforward:
         options['feedforward'] = True
-    cells = matrix(tuple(args.scenario or SCENARIOS), args.anticipate, **options)
+    cells = matrix(tuple(args.scenario or SCENARIOS), args.anticipate, args.arm == 'physics',
+                   **options)
     if args.json:
         print(dumps([dict(c._asdict(), ok=c.ok) for c in cells]))
     else:

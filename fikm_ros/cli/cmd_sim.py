@@ -24,6 +24,10 @@ def add_arm_options(p: argparse.ArgumentParser) -> None:
                         '[s] (default 0: the ideal arm of the paper)')
     p.add_argument('--arm-latency', type=float, default=0.0, metavar='S',
                    help='transport delay of the commands and of the joint states [s]')
+    p.add_argument('--arm', choices=('model', 'physics'), default='model',
+                   help='model: the ideal or lagging arm of --arm-tau (default); physics: '
+                        'the robot in MuJoCo under position servos, its links solid '
+                        'cylinders of 4 cm radius of water')
     p.add_argument('--loop', choices=LOOPS, default=MEASURED,
                    help="step from the measured joints (the paper's, default) or from the "
                         'last command (for an arm that lags)')
@@ -46,7 +50,8 @@ def arm_model(args: argparse.Namespace) -> ArmModel:
     if not (args.arm_tau >= 0 and args.arm_latency >= 0):
         raise ConfigError(f'--arm-tau {args.arm_tau:g} and --arm-latency '
                           f'{args.arm_latency:g} must be >= 0')
-    return ArmModel(args.arm_tau, args.arm_latency)
+    return ArmModel(args.arm_tau, args.arm_latency, physics=getattr(args, 'arm', '') ==
+                    'physics')
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> None:
@@ -151,7 +156,8 @@ def run_paper(args: argparse.Namespace) -> int:
         print(dumps(rows))
     else:
         if not arm.ideal:
-            print(f'arm: lag tau {arm.tau_s:g} s, latency {arm.latency_s:g} s each way; loop '
+            kind = 'physics (MuJoCo)' if arm.physics else f'lag tau {arm.tau_s:g} s'
+            print(f'arm: {kind}, latency {arm.latency_s:g} s each way; loop '
                   f'{args.loop}; acceleration {args.acceleration:g} (0: off)')
         print(table(HEADERS, [_line(r) for r in rows]))
         print('(errors in cm; "paper" columns from Eq. 33-41 and Table III; - where none)')

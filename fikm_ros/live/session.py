@@ -50,7 +50,10 @@ class LiveRun:
         self.procs = Processes(env, self.log_dir)
         robot = self.prep.scenario.robot
         q0 = '[' + ', '.join(repr(float(v)) for v in self.prep.q0) + ']'
-        arm = {'dynamics': 'lag', 'tau_s': self.arm.tau_s} if self.arm.tau_s > 0 else {}
+        arm: dict[str, object] = {'dynamics': 'lag', 'tau_s': self.arm.tau_s} \
+            if self.arm.tau_s > 0 else {}
+        if self.arm.physics:
+            arm = {'dynamics': 'physics'}
         self.procs.start('sim_arm_node', ['sim_arm_node', *ros_args(
             {'robot': robot, 'initial_positions': q0, 'latency_s': self.arm.latency_s,
              'rate_hz': self.arm.rate_hz, **arm})])

@@ -12,7 +12,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from fikm_ros.collision.load import urdf_source
 from fikm_ros.collision.scene import Scene
-from fikm_ros.errors import ConfigError, FikmError
+from fikm_ros.errors import FikmError
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Kinematics
 from fikm_ros.kinematics.frames import Frames
@@ -26,15 +26,18 @@ from fikm_ros.teleop.params import coerce, default_parameters, load_chain
 
 
 def physics_arm(p: dict[str, Any], chain: Chain, q0: Any, offered: str | None) -> Any:
-    """Return the MuJoCo arm of the parameters' URDF (ConfigError for a DH robot)."""
+    """Return the MuJoCo arm of the parameters' URDF, or of a DH robot with link bodies."""
     from fikm_ros.sim.physics import PhysicsArm  # MuJoCo only where it is asked for
     source = urdf_source({**p, 'robot_description': offered or p['robot_description']})
-    if source is None:
-        raise ConfigError('dynamics physics needs a URDF (robot: a .urdf, robot_description '
-                          'or the topic); a DH robot has no masses to simulate')
+    if source is None:  # a DH robot: solid cylinders along its links, as fikm sim --arm physics
+        from fikm_ros.kinematics.urdf_export import chain_to_urdf
+        from fikm_ros.sim.simulate import PHYSICS_RADIUS
+        source = (chain_to_urdf(chain, PHYSICS_RADIUS), None,
+                  f'{chain.name} (from its DH parameters)')
     text, folder, where = source
     return PhysicsArm(chain, text, folder, q0, tuple(p['servo_kp']), tuple(p['servo_kd']),
-                      bool(p['gravity_compensation']), where)
+                      bool(p['gravity_compensation']), where, self_collision=folder is not None
+                      or bool(p['robot_description'] or offered))
 
 
 class SimArmNode(Node):

@@ -56,7 +56,8 @@ def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path,
     rotation = Kinematics(chain).fk(prep.q0).rotation
     dt_ns = int(round(1e9 / sc.rate_hz))
     cycles = int(round((sc.duration + arm.settle_s(sc)) * sc.rate_hz)) + 1
-    source = 'fikm sim' if arm.ideal else (f'fikm sim (arm: lag tau {arm.tau_s:g} s, '
+    kind = 'physics' if arm.physics else f'lag tau {arm.tau_s:g} s'
+    source = 'fikm sim' if arm.ideal else (f'fikm sim (arm: {kind}, '
                                            f'latency {arm.latency_s:g} s)')
     meta = run_metadata(chain.name, sim_parameters(prep, config), source, TOPICS, chain.task)
     model = arm.build(chain, prep.q0.astype(float))

@@ -59,14 +59,21 @@ def node_config(prep: Prepared, **options: object) -> ControllerConfig:
     return teleop_config(params, prep.chain).controller
 
 
+def physics_lag(prep: Prepared) -> float:
+    """Return the physics arm's effective lag [s] for prep's robot (a step response)."""
+    from fikm_ros.sim.physics import effective_lag
+    return effective_lag(ArmModel(physics=True).build(prep.chain, prep.q0).arm.physics)
+
+
 def cells(name: str, taus: tuple[float, ...] = TAUS,
           latencies: tuple[float, ...] = LATENCIES, anticipate: bool = False,
-          **options: object) -> list[Cell]:
+          physics: bool = False, **options: object) -> list[Cell]:
     """Return the cells of scenario name: the ideal arm first, then each lagging arm.
 
     ``options`` are fikm_node parameters that differ from its defaults; ``anticipate``
     sets ``anticipate_s`` to each arm's tau + 2 latency. The targets are judged against the
-    node's defaults on the ideal arm.
+    node's defaults on the ideal arm. ``physics``: the arms are the MuJoCo arm at each
+    latency, and tau is its effective lag fitted from a step response (:func:`physics_lag`).
     """
     prep = prepare(name)
     sc = prep.scenario
@@ -76,7 +83,9 @@ def cells(name: str, taus: tuple[float, ...] = TAUS,
     speed = sc.length / sc.duration if sc.kind == 'track' else 0.0
     ideal = simulate(prep, base, rbs, IDEAL).metrics
     out = []
-    for arm in [IDEAL] + [ArmModel(t, lat) for t in taus for lat in latencies]:
+    arms = [ArmModel(physics_lag(prep), lat, physics=True) for lat in latencies] if physics \
+        else [ArmModel(t, lat) for t in taus for lat in latencies]
+    for arm in [IDEAL] + arms:
         delay = arm.tau_s + 2 * arm.latency_s
         config = node_config(prep, **options, **({'anticipate_s': delay} if anticipate else {}))
         run = simulate(prep, config, rbs, arm)
@@ -90,7 +99,7 @@ def cells(name: str, taus: tuple[float, ...] = TAUS,
 
 
 def matrix(scenarios: tuple[str, ...] = SCENARIOS, anticipate: bool = False,
-           **options: object) -> list[Cell]:
+           physics: bool = False, **options: object) -> list[Cell]:
     """Return every scenario's cells (see :func:`cells`)."""
     return [c for name in scenarios
-            for c in cells(name, TAUS, LATENCIES, anticipate, **options)]
+            for c in cells(name, TAUS, LATENCIES, anticipate, physics, **options)]

@@ -63,10 +63,13 @@ class PhysicsArm:
 
     def __init__(self, chain: Chain, urdf_text: str, base_dir: Path | None, q0: Array,
                  kp: tuple[float, ...] = (), kd: tuple[float, ...] = (),
-                 gravity_compensation: bool = True, where: str = 'robot_description') -> None:
+                 gravity_compensation: bool = True, where: str = 'robot_description',
+                 self_collision: bool = True) -> None:
         """Load the URDF, add the servos and start at rest at q0 (n,).
 
         kp, kd: one value for all joints or one per joint (empty: the defaults above).
+        self_collision: False: the arm's links touch only the scene, not each other (the
+        bodies of a DH robot overlap at its joints).
         """
         try:
             self.spec = mujoco.MjSpec.from_string(mujoco_urdf(urdf_text, base_dir, where))
@@ -79,6 +82,9 @@ class PhysicsArm:
         self.spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
         for body in self.spec.bodies:
             body.gravcomp = 1.0 if gravity_compensation else 0.0
+        if not self_collision:  # arm geoms: type 1, affinity 2; the scene's: 2 and 1
+            for geom in self.spec.geoms:
+                geom.contype, geom.conaffinity = 1, 2
         names = {j.name for j in self.spec.joints}
         missing = [j for j in chain.joint_names if j not in names]
         if missing:
@@ -189,7 +195,8 @@ class PhysicsArm:
             mujoco.mju_mat2Quat(quat, np.ascontiguousarray(o.transform[:3, :3]).ravel())
             self._scene.append(self.spec.worldbody.add_geom(
                 name=f'scene:{o.name}', type=kinds[o.kind], size=size,
-                pos=o.transform[:3, 3].tolist(), quat=quat.tolist()))
+                pos=o.transform[:3, 3].tolist(), quat=quat.tolist(), contype=3,
+                conaffinity=3))
         ctrl = self.data.ctrl.copy()
         self.model, self.data = self.spec.recompile(self.model, self.data)
         self.data.ctrl[:] = ctrl
@@ -207,3 +214,20 @@ class PhysicsArm:
                 m.geom(c.geom2).name.startswith('scene:')
             (scene if with_scene else own).append(max(0.0, -float(c.dist)))
         return len(scene), max(scene, default=0.0), len(own), max(own, default=0.0)
+
+
+def effective_lag(body: PhysicsArm, step: float = 0.02, seconds: float = 1.0) -> float:
+    """Return the slowest joint's lag [s]: the time to 63 % of a step of ``step`` on all joints.
+
+    A first-order lag reaches 63 % of a step in its time constant; the servos are of second
+    order, and this is the time constant of the first-order lag that best stands for them in
+    the bound of the lag matrix. The arm is left where the step took it.
+    """
+    start = body.q
+    body.set_target(start + step)
+    times = np.full(body.chain.n, math.nan)
+    for k in range(int(round(seconds / TIMESTEP))):
+        body.step(TIMESTEP)
+        reached = np.isnan(times) & (np.abs(body.q - start) >= 0.632 * step)
+        times[reached] = (k + 1) * TIMESTEP
+    return float(np.nanmax(times)) if np.any(np.isfinite(times)) else math.inf

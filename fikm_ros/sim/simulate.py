@@ -25,26 +25,38 @@ LAG_SETTLE_S = 2.0
 
 @dataclass(frozen=True)
 class ArmModel:
-    """The simulated arm: ideal (tau_s 0, as the paper's), or lagging and late.
+    """The simulated arm: ideal (tau_s 0, as the paper's), lagging and late, or physical.
 
     Attributes:
         tau_s: Time constant of the first-order lag [s]; 0: the ideal arm.
         latency_s: Transport delay of the commands and, again, of the joint states [s].
         rate_hz: The arm's tick and joint_states rate [Hz] (sim_arm_node's default).
+        physics: The MuJoCo arm of :mod:`fikm_ros.sim.physics` instead (tau_s unused): a DH
+            robot with bodies from its link segments
+            (:func:`fikm_ros.kinematics.urdf_export.chain_to_urdf`, ``PHYSICS_RADIUS``).
 
     """
 
     tau_s: float = 0.0
     latency_s: float = 0.0
     rate_hz: float = 100.0
+    physics: bool = False
 
     @property
     def ideal(self) -> bool:
         """Whether this is the paper's arm, at its command by the next cycle."""
-        return self.tau_s == 0.0 and self.latency_s == 0.0
+        return self.tau_s == 0.0 and self.latency_s == 0.0 and not self.physics
 
     def build(self, chain: Chain, q0: Array) -> Ticked:
         """Return the arm model at rest at q0 (n,), ticking at rate_hz."""
+        if self.physics:
+            from fikm_ros.kinematics.urdf_export import chain_to_urdf
+            from fikm_ros.sim.physics import PhysicsArm
+            body = PhysicsArm(chain, chain_to_urdf(chain, PHYSICS_RADIUS), None, q0,
+                              where=f'{chain.name} (from its DH parameters)',
+                              self_collision=False)
+            return Ticked(SimArm(chain, q0, 'physics', 0.05, self.latency_s, body),
+                          self.rate_hz)
         dynamics = 'lag' if self.tau_s > 0 else 'ideal'
         return Ticked(SimArm(chain, q0, dynamics, self.tau_s or 0.05, self.latency_s),
                       self.rate_hz)
@@ -57,6 +69,7 @@ class ArmModel:
 
 
 IDEAL = ArmModel()
+PHYSICS_RADIUS = 0.04  #: [m] the links' cylinders of a DH robot on physics
 
 
 class Run(NamedTuple):
