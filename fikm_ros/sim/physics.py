@@ -82,7 +82,7 @@ class PhysicsArm:
         self.spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
         for body in self.spec.bodies:
             body.gravcomp = 1.0 if gravity_compensation else 0.0
-        if not self_collision:  # arm geoms: type 1, affinity 2; the scene's: 2 and 1
+        if not self_collision:  # arm geoms (1, 2) touch no arm geom; the scene's (3, 3) do
             for geom in self.spec.geoms:
                 geom.contype, geom.conaffinity = 1, 2
         names = {j.name for j in self.spec.joints}
