@@ -68,12 +68,14 @@ clean:
 
 # The golden runs in bags/: three paper scenarios from the simulator, one live joystick session,
 # one live run on a lagging, late arm (tau 0.15 s, latency 0.05 s each way), one live jog onto a
-# table that the collision stage stops (arm_7dof with capsules, markers on collision_objects).
+# table that the collision stage stops (arm_7dof with capsules, markers on collision_objects),
+# one live run on the physics arm (MuJoCo).
 GOLDEN_SIM := planar2_step planar4_curve arm7_line_5s
 bags: setup
 	for s in $(GOLDEN_SIM); do $(BIN)/fikm sim --scenario $$s --record bags/$$s.mcap; done
 	$(BIN)/fikm demo --scenario arm7_curve --input joy --record bags/arm7_joy_session.mcap
 	$(BIN)/fikm demo --scenario arm7_line_5s --arm-tau 0.15 --arm-latency 0.05 --record bags/arm7_line_5s_lag.mcap
+	$(BIN)/fikm demo --scenario arm7_line_5s --arm physics --record bags/arm7_line_5s_physics.mcap
 	$(BIN)/fikm report bags/arm7_line_5s.mcap -o bags/arm7_line_5s_report.png
 	$(BIN)/fikm singularity --plot bags/singularity.png > /dev/null
 	FIKM_SCREENSHOTS=bags $(BIN)/python -m pytest -q test/test_view_live.py -k dragging

@@ -69,7 +69,8 @@ def run_demo(args: argparse.Namespace) -> int:
     if args.loop:
         params['loop'] = args.loop
     if not arm.ideal:
-        print(f'sim_arm_node: lag tau {arm.tau_s:g} s, latency {arm.latency_s:g} s each way; '
+        kind = 'physics (MuJoCo)' if arm.physics else f'lag tau {arm.tau_s:g} s'
+        print(f'sim_arm_node: {kind}, latency {arm.latency_s:g} s each way; '
               f'fikm_node loop {config.loop}', flush=True)
     view = args.view_port if args.view else None
     with LiveRun(prep, domain, params, arm=arm, view_port=view) as live:
