@@ -34,3 +34,4 @@ def test_bench_quick_reports_every_part(capsys):
     assert col['live']['least_m'] >= 0.02  # the node kept the Panda off the table, live
     assert 'Panda collision stage, self pairs + 3 boxes, median [µs]' in names
     assert all(r['real_time_factor'] > 0 for r in out['physics'])
+    assert out['physics_node']['rate_hz'] > 50

@@ -93,6 +93,9 @@ def run_bench(quick: bool, live: bool = True) -> dict[str, Any]:
         for rate in (50.0, 500.0):
             say(f'live loop at {rate:g} Hz over DDS ...')
             out['live'].append(bench_live(rate, 3.0 if quick else 10.0, domain))
+        from fikm_ros.bench.physics import bench_physics_node
+        say('sim_arm_node on the physics Panda ...')
+        out['physics_node'] = bench_physics_node(3.0 if quick else 10.0, domain)
         say('fikm_node on the Panda with three boxes, live at 50 Hz ...')
         out['collisions']['live'] = bench_live_collisions(3.0 if quick else 10.0, domain)
         from fikm_ros.bench.view import bench_view
@@ -148,6 +151,9 @@ def targets(out: dict[str, Any]) -> list[dict[str, Any]]:
     for row in out.get('physics', []):
         checks.append((f'{row["robot"]} physics arm, 1 ms steps: x real time',
                        row['real_time_factor'], '>=', 20.0))
+    if 'physics_node' in out:
+        checks.append(('sim_arm_node on physics (Panda): |joint_states rate error| [%]',
+                       abs(out['physics_node']['rate_error_pct']), '<=', 1.0))
     if 'live' in col:
         checks += [('Panda + 3 boxes, 50 Hz: fikm_node CPU [% of a core]',
                     col['live']['cpu_pct_of_core'], '<=', 12.0)]
