@@ -63,9 +63,11 @@ def test_link_down_holds_then_resumes(hosts):
                      stderr=subprocess.DEVNULL),
              in_host(ROBOT, [executable('fikm_node')], stdout=subprocess.DEVNULL,
                      stderr=subprocess.DEVNULL)]
-    observer = in_host(ROBOT, [sys.executable, str(HERE / 'two_hosts_observer.py'), '14'],
+    # The operator streams 10 s past the link's return: under a 2-core load, rediscovery
+    # after the link came up took over the 3 s it had before, and no resume was seen.
+    observer = in_host(ROBOT, [sys.executable, str(HERE / 'two_hosts_observer.py'), '22'],
                        stdout=subprocess.PIPE, text=True)
-    operator = in_host(OPERATOR, [sys.executable, str(HERE / 'two_hosts_operator.py'), '11'])
+    operator = in_host(OPERATOR, [sys.executable, str(HERE / 'two_hosts_operator.py'), '18'])
     try:
         time.sleep(6.0)  # discovery, then a few seconds of tracking
         ip('-n', OPERATOR, 'link', 'set', f'o{TAG}', 'down')
