@@ -295,8 +295,8 @@ class Controller:
         elif error_norm > 10 * cfg.converged_tolerance and moved < 1e-3 * error_norm:
             state = UNREACHABLE
         if self.settle.gain:
-            measured = np.asarray(q_measured, dtype=float)
-            self.settle.update(measured, self.kinematics.fk(measured).position,
+            self.settle.update(np.asarray(q_measured, dtype=float),
+                               lambda qm: self.kinematics.fk(qm).position,
                                np.asarray(aim, dtype=float), state == CONVERGED,
                                cfg.converged_tolerance)
         return StepResult(command, velocity, step, error, error_norm, k, osc, state, pose, q,

@@ -9,6 +9,8 @@ tip then settles on the target. While the arm moves (it lags; the error is not a
 nothing is integrated, so tracking is unchanged; on an arm that is where it is commanded
 the measured error is the model's, and the shift stays zero.
 """
+from collections.abc import Callable
+
 import numpy as np
 
 from fikm_ros.kinematics.transforms import Array
@@ -27,20 +29,20 @@ class Settle:
         self.shift = np.zeros(3)
         self._last: Array | None = None
 
-    def update(self, q_measured: Array, tip_measured: Array | None, goal: Array,
+    def update(self, q_measured: Array, tip_of: Callable[[Array], Array], goal: Array,
                converged: bool, dead_band: float) -> None:
         """Integrate the measured tip's error to goal (3,) when converged and at rest.
 
-        tip_measured (3,): the tip at the measured joints q_measured (n,) (None: not known).
-        An error within dead_band [m] is not integrated: an arm that is where it is
-        commanded is never shifted.
+        tip_of(q) (3,): the tip at joints q, here at the measured q_measured (n,), taken only
+        when the arm is at rest. An error within dead_band [m] is not integrated: an arm
+        that is where it is commanded is never shifted.
         """
         last, self._last = self._last, q_measured.copy()
-        if not self.gain or tip_measured is None or last is None or not converged:
+        if not self.gain or last is None or not converged:
             return
         if float(np.max(np.abs(q_measured - last))) > REST_RAD:
             return
-        error = goal - tip_measured
+        error = goal - tip_of(q_measured)
         if not dead_band < float(np.linalg.norm(error)) <= NEAR_M:
             return
         self.shift += self.gain * self.dt * error

@@ -76,61 +76,50 @@ def test_unknown_controller_joint_stops_the_node_naming_it():
 def test_robot_from_robot_description_topic():
     """With no robot named, both nodes wait for /robot_description, start within 2 s of it,
     track a target, refuse a different description, and describe every parameter."""
-    import os
     import time
 
     from geometry_msgs.msg import PoseStamped
     from rcl_interfaces.msg import ParameterType
     from rcl_interfaces.srv import DescribeParameters
-    import rclpy
     from std_msgs.msg import String
 
-    from fikm_ros.live.monitor import Monitor
-    from fikm_ros.live.processes import Processes
+    from fikm_ros.live.session import watching
     from fikm_ros.nodes.description import LATCHED
 
     urdf = (Path(__file__).parent / 'data' / 'ur_style_arm.urdf').read_text()
-    env = private_env(DOMAIN_ID)
-    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
-    rclpy.init()
-    monitor = Monitor()
-    try:
-        with Processes(env) as procs:
-            empty = {'robot': "''", 'base_link': 'base_link', 'tip_link': 'tool0'}
-            procs.start('sim_arm_node', ['sim_arm_node', *ros_args(empty)])
-            # (its collision meshes are not installed here: collision: false)
-            procs.start('fikm_node', ['fikm_node', *ros_args({**empty, 'collision': 'false'})])
-            assert monitor.spin_until(lambda: monitor.last_state() == 'NO_ROBOT_DESCRIPTION',
-                                      30.0), procs.log('fikm_node')
-            assert 'waiting for a URDF on /robot_description' in monitor.status[-1][2]['detail']
-            latched = monitor.create_publisher(String, 'robot_description', LATCHED)
-            sent = time.monotonic()
-            latched.publish(String(data=urdf))
-            started = monitor.spin_until(
-                lambda: monitor.last_state() not in ('', 'NO_ROBOT_DESCRIPTION'), 20.0)
-            startup = time.monotonic() - sent
-            assert started, procs.log('fikm_node')
-            # sim_arm_node waits for the same description; its joint states can take a few
-            # seconds more to be heard (DDS discovery), and tracking starts with them.
-            assert monitor.spin_until(lambda: monitor.last_state() not in (
-                'NO_ROBOT_DESCRIPTION', 'NO_JOINT_STATES'), 20.0), procs.log('sim_arm_node')
-            pub = monitor.publisher(PoseStamped, 'target_pose')
-            goal = (0.3, 0.2, 0.4)
-            stream(monitor, pub, lambda: pose_msg(monitor, goal), 3.0)
-            assert monitor.commands and monitor.last_state() in ('TRACKING', 'CONVERGED')
-            assert np.linalg.norm(monitor.ee[-1][1] - goal) < 0.01
-            latched.publish(String(data=urdf.replace('ur_style_arm', 'another_arm')))
-            monitor.spin_for(1.0)
-            assert 'refused a different robot description' in procs.log('fikm_node')
-            client = monitor.create_client(DescribeParameters, 'fikm_node/describe_parameters')
-            assert client.wait_for_service(timeout_sec=5.0)
-            future = client.call_async(DescribeParameters.Request(
-                names=['rate_hz', 'command_joint_names', 'joy.axis_linear.x']))
-            assert monitor.spin_until(future.done, 5.0)
-            rate, names, axis = future.result().descriptors
-    finally:
-        monitor.destroy_node()
-        rclpy.try_shutdown()
+    with watching(DOMAIN_ID) as (monitor, procs):
+        empty = {'robot': "''", 'base_link': 'base_link', 'tip_link': 'tool0'}
+        procs.start('sim_arm_node', ['sim_arm_node', *ros_args(empty)])
+        # (its collision meshes are not installed here: collision: false)
+        procs.start('fikm_node', ['fikm_node', *ros_args({**empty, 'collision': 'false'})])
+        assert monitor.spin_until(lambda: monitor.last_state() == 'NO_ROBOT_DESCRIPTION',
+                                  30.0), procs.log('fikm_node')
+        assert 'waiting for a URDF on /robot_description' in monitor.status[-1][2]['detail']
+        latched = monitor.create_publisher(String, 'robot_description', LATCHED)
+        sent = time.monotonic()
+        latched.publish(String(data=urdf))
+        started = monitor.spin_until(
+            lambda: monitor.last_state() not in ('', 'NO_ROBOT_DESCRIPTION'), 20.0)
+        startup = time.monotonic() - sent
+        assert started, procs.log('fikm_node')
+        # sim_arm_node waits for the same description; its joint states can take a few
+        # seconds more to be heard (DDS discovery), and tracking starts with them.
+        assert monitor.spin_until(lambda: monitor.last_state() not in (
+            'NO_ROBOT_DESCRIPTION', 'NO_JOINT_STATES'), 20.0), procs.log('sim_arm_node')
+        pub = monitor.publisher(PoseStamped, 'target_pose')
+        goal = (0.3, 0.2, 0.4)
+        stream(monitor, pub, lambda: pose_msg(monitor, goal), 3.0)
+        assert monitor.commands and monitor.last_state() in ('TRACKING', 'CONVERGED')
+        assert np.linalg.norm(monitor.ee[-1][1] - goal) < 0.01
+        latched.publish(String(data=urdf.replace('ur_style_arm', 'another_arm')))
+        monitor.spin_for(1.0)
+        assert 'refused a different robot description' in procs.log('fikm_node')
+        client = monitor.create_client(DescribeParameters, 'fikm_node/describe_parameters')
+        assert client.wait_for_service(timeout_sec=5.0)
+        future = client.call_async(DescribeParameters.Request(
+            names=['rate_hz', 'command_joint_names', 'joy.axis_linear.x']))
+        assert monitor.spin_until(future.done, 5.0)
+        rate, names, axis = future.result().descriptors
     print(f'start-up from /robot_description: {startup:.3f} s')
     assert startup <= 2.0 + 0.5, startup  # 0.5 s: the monitor's own discovery and spin
     assert rate.type == ParameterType.PARAMETER_DOUBLE and rate.read_only

@@ -105,7 +105,8 @@ def test_broad_phase_never_drops_a_pair_that_needs_measuring(panda):
     chain, guard, _ = panda
     rng = np.random.default_rng(5)
     guard.scene.apply([box('t', (0.4, 0.0, 0.1), (0.6, 0.8, 0.1)),
-                       box('w', (0.0, 0.5, 0.5), (1.0, 0.05, 1.0))], guard.frame_pose(chain.home))
+                       box('w', (0.0, 0.5, 0.5), (1.0, 0.05, 1.0))],
+                      guard.frames.lookup(chain.home))
     try:
         for _ in range(40):
             q = rng.uniform(chain.lower, chain.upper)
@@ -120,7 +121,7 @@ def test_broad_phase_never_drops_a_pair_that_needs_measuring(panda):
                     rows = guard.measure.rate_row(n, origins, axes, guard._prismatic)
                     assert rows @ step >= -allowed - 1e-12
     finally:
-        guard.scene.apply([{'action': 3}], guard.frame_pose(chain.home))
+        guard.scene.apply([{'action': 3}], guard.frames.lookup(chain.home))
 
 
 def test_matrix_reasons_and_cache(panda, tmp_path, monkeypatch):
@@ -200,7 +201,7 @@ def test_bad_markers_are_refused_and_the_rest_taken(marker, why):
 def test_markers_add_modify_delete(panda):
     chain, guard, _ = panda
     scene = Scene()
-    pose = guard.frame_pose(chain.home)
+    pose = guard.frames.lookup(chain.home)
     scene.apply([box('t', (0, 0, 0), (1, 1, 1)), box('s', (1, 0, 0), (0.2, 0.2, 0.2), kind=2),
                  box('c', (0, 1, 0), (0.2, 0.2, 0.5), kind=3)], pose)
     assert [o.kind for o in scene.bodies()] == ['cylinder', 'sphere', 'box']

@@ -14,14 +14,12 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from live_helpers import DOMAIN_ID
 import numpy as np
 import pytest
-import rclpy
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
 from fikm_ros.kinematics.transforms import matrix_to_quat
-from fikm_ros.live.monitor import Monitor
-from fikm_ros.live.processes import Processes, private_env
-from fikm_ros.live.session import ros_args
+from fikm_ros.live.processes import private_env
+from fikm_ros.live.session import ros_args, watching
 from fikm_ros.msgs.convert import status_values, to_stamp
 from fikm_ros.nodes.fikm_node import LATCHED
 from fikm_ros.record.bag import read_bag
@@ -34,16 +32,8 @@ pytestmark = pytest.mark.live
 
 @pytest.fixture
 def ros():
-    env = private_env(DOMAIN_ID)
-    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
-    rclpy.init()
-    monitor = Monitor()
-    try:
-        with Processes(env) as procs:
-            yield monitor, procs
-    finally:
-        monitor.destroy_node()
-        rclpy.shutdown()
+    with watching(DOMAIN_ID) as (monitor, procs):
+        yield monitor, procs
 
 
 def start(procs, monitor, params, arm_params=None):

@@ -113,17 +113,12 @@ def bench_live_collisions(seconds: float, domain_id: int,
     ~/status the monitor hears (DDS discovery included: 2 to 4 s) [s] and the least distance
     of the arm to the scene [m] (judged offline).
     """
-    import os
-
     from geometry_msgs.msg import TwistStamped
-    import rclpy
     from sensor_msgs.msg import JointState
     from visualization_msgs.msg import Marker, MarkerArray
 
     from fikm_ros.bench.live import cpu_seconds
-    from fikm_ros.live.monitor import Monitor
-    from fikm_ros.live.processes import Processes, private_env
-    from fikm_ros.live.session import ros_args
+    from fikm_ros.live.session import ros_args, watching
     from fikm_ros.msgs.convert import to_stamp
     from fikm_ros.nodes.fikm_node import LATCHED
     from fikm_ros.sim.singularity import EXAMPLE_ROBOTS
@@ -135,48 +130,41 @@ def bench_live_collisions(seconds: float, domain_id: int,
         'robot': str(EXAMPLE_ROBOTS / path), 'base_link': base, 'tip_link': tool,
         'initial_positions': '[' + ', '.join(map(str, q0)) + ']',
         'collision': str(collision).lower()}
-    env = private_env(domain_id)
-    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
-    rclpy.init()
-    monitor = Monitor()
-    try:
-        with Processes(env) as procs:
-            procs.start('sim_arm_node', ['sim_arm_node', *ros_args(params)])
-            started = time.monotonic()
-            procs.start('fikm_node', ['fikm_node', *ros_args(params)])
-            monitor.spin_until(lambda: bool(monitor.status), 60.0)
-            startup = time.monotonic() - started
-            monitor.spin_until(lambda: monitor.last_state() == 'NO_TARGET', 30.0)
-            array = MarkerArray()
-            for m in markers:
-                marker = Marker(ns=m['ns'], id=0, type=Marker.CUBE, action=Marker.ADD)
-                p, s = marker.pose.position, marker.scale
-                p.x, p.y, p.z = (float(v) for v in m['position'])
-                s.x, s.y, s.z = (float(v) for v in m['scale'])
-                marker.pose.orientation.w = 1.0
-                array.markers.append(marker)
-            monitor.create_publisher(MarkerArray, 'collision_objects', LATCHED).publish(array)
-            pub = monitor.publisher(TwistStamped, 'target_twist')
+    with watching(domain_id) as (monitor, procs):
+        procs.start('sim_arm_node', ['sim_arm_node', *ros_args(params)])
+        started = time.monotonic()
+        procs.start('fikm_node', ['fikm_node', *ros_args(params)])
+        monitor.spin_until(lambda: bool(monitor.status), 60.0)
+        startup = time.monotonic() - started
+        monitor.spin_until(lambda: monitor.last_state() == 'NO_TARGET', 30.0)
+        array = MarkerArray()
+        for m in markers:
+            marker = Marker(ns=m['ns'], id=0, type=Marker.CUBE, action=Marker.ADD)
+            p, s = marker.pose.position, marker.scale
+            p.x, p.y, p.z = (float(v) for v in m['position'])
+            s.x, s.y, s.z = (float(v) for v in m['scale'])
+            marker.pose.orientation.w = 1.0
+            array.markers.append(marker)
+        monitor.create_publisher(MarkerArray, 'collision_objects', LATCHED).publish(array)
+        pub = monitor.publisher(TwistStamped, 'target_twist')
 
-            def twist() -> TwistStamped:
-                msg = TwistStamped()
-                msg.header.stamp = to_stamp(int(monitor.get_clock().now().nanoseconds))
-                msg.header.frame_id = base
-                msg.twist.linear.z = -obstacles.SPEED
-                return msg
-            monitor.stream(pub, twist, 1.0)
-            monitor.only_commands()  # the node publishes no views nobody needs
-            states: list[Any] = []
-            def on_state(msg: Any) -> None:
-                states.append(np.array(msg.position))
-            monitor.create_subscription(JointState, 'joint_states', on_state, 100)
-            pid = procs.procs['fikm_node'].pid
-            cpu0, wall0 = cpu_seconds(pid), time.monotonic()
-            monitor.stream(pub, twist, seconds)
-            cpu = (cpu_seconds(pid) - cpu0) / (time.monotonic() - wall0)
-    finally:
-        monitor.destroy_node()
-        rclpy.shutdown()
+        def twist() -> TwistStamped:
+            msg = TwistStamped()
+            msg.header.stamp = to_stamp(int(monitor.get_clock().now().nanoseconds))
+            msg.header.frame_id = base
+            msg.twist.linear.z = -obstacles.SPEED
+            return msg
+        monitor.stream(pub, twist, 1.0)
+        monitor.only_commands()  # the node publishes no views nobody needs
+        states: list[Any] = []
+
+        def on_state(msg: Any) -> None:
+            states.append(np.array(msg.position))
+        monitor.create_subscription(JointState, 'joint_states', on_state, 100)
+        pid = procs.procs['fikm_node'].pid
+        cpu0, wall0 = cpu_seconds(pid), time.monotonic()
+        monitor.stream(pub, twist, seconds)
+        cpu = (cpu_seconds(pid) - cpu0) / (time.monotonic() - wall0)
     least = min(obstacles.scene_distance(run.guard, q) for q in states[::5]) if states \
         else math.nan
     return {'robot': 'panda', 'scene_objects': len(markers), 'cpu_pct_of_core': cpu * 100,

@@ -31,14 +31,9 @@ def bench_physics(seconds: float = 5.0) -> list[dict[str, Any]]:
 
 def bench_physics_node(seconds: float, domain_id: int) -> dict[str, Any]:
     """Return sim_arm_node's joint_states rate on physics (the Panda, 100 Hz asked) [Hz]."""
-    import os
-
-    import rclpy
     from sensor_msgs.msg import JointState
 
-    from fikm_ros.live.monitor import Monitor
-    from fikm_ros.live.processes import Processes, private_env
-    from fikm_ros.live.session import ros_args
+    from fikm_ros.live.session import ros_args, watching
     from fikm_ros.sim.obstacles import ARMS
     from fikm_ros.sim.singularity import EXAMPLE_ROBOTS
     path, base, tool, q0, _ = ARMS['panda']
@@ -46,23 +41,16 @@ def bench_physics_node(seconds: float, domain_id: int) -> dict[str, Any]:
         'robot': str(EXAMPLE_ROBOTS / path), 'base_link': base, 'tip_link': tool,
         'initial_positions': '[' + ', '.join(map(str, q0)) + ']',
         'dynamics': 'physics', 'markers': 'false'}
-    env = private_env(domain_id)
-    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
-    rclpy.init()
-    monitor = Monitor()
     stamps: list[int] = []
-    try:
-        with Processes(env) as procs:
-            procs.start('sim_arm_node', ['sim_arm_node', *ros_args(params)])
-            def on_state(msg: Any) -> None:
-                stamps.append(msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec)
-            monitor.create_subscription(JointState, 'joint_states', on_state, 100)
-            monitor.spin_until(lambda: len(stamps) > 50, 60.0)
-            stamps.clear()
-            monitor.spin_for(seconds)
-    finally:
-        monitor.destroy_node()
-        rclpy.shutdown()
+
+    def on_state(msg: Any) -> None:
+        stamps.append(msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec)
+    with watching(domain_id) as (monitor, procs):
+        procs.start('sim_arm_node', ['sim_arm_node', *ros_args(params)])
+        monitor.create_subscription(JointState, 'joint_states', on_state, 100)
+        monitor.spin_until(lambda: len(stamps) > 50, 60.0)
+        stamps.clear()
+        monitor.spin_for(seconds)
     period = np.diff(np.array(sorted(stamps), dtype=np.int64)) * 1e-9
     rate = 1.0 / float(np.mean(period)) if len(period) else 0.0
     return {'robot': 'panda', 'rate_hz': rate, 'rate_error_pct': (rate - 100.0) / 100.0 * 100}

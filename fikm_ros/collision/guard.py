@@ -108,7 +108,7 @@ class Guard:
         tip = self.frames.pose(self.chain.tip_frame, q).position
         self.scene.apply([{'ns': '_warm_up', 'id': 0, 'type': 1, 'action': 0, 'frame_id': '',
                            'position': tuple(tip), 'orientation': (0, 0, 0, 1),
-                           'scale': (0.05, 0.05, 0.05)}], self.frame_pose(q))
+                           'scale': (0.05, 0.05, 0.05)}], self.frames.lookup(q))
         jac = Kinematics(self.chain).jacobian(q, 'pose')[1]
         self.limit(q, np.full(self.chain.n, 1e-3), jac, self.chain.velocity, 0.02)
         self.scene.objects = objects
@@ -121,21 +121,9 @@ class Guard:
             return self.shapes[index].link
         return self._scene_arrays()[0][index - len(self.shapes)].name
 
-    def frame_pose(self, q: Array) -> Any:
-        """Return a lookup frame name -> pose (4, 4) in the base at q (n,) (None: unknown)."""
-        def pose(name: str) -> Array | None:
-            name = name or self.chain.base_frame
-            if name not in self.frames:
-                return None
-            p = self.frames.pose(name, q)
-            t = np.eye(4)
-            t[:3, :3], t[:3, 3] = p.rotation, p.position
-            return t
-        return pose
-
     def apply_markers(self, markers: list[dict[str, Any]], q: Array) -> list[str]:
         """Take markers (plain dicts) into the scene at the arm's joints q; return refusals."""
-        return self.scene.apply(markers, self.frame_pose(q))
+        return self.scene.apply(markers, self.frames.lookup(q))
 
     def _scene_arrays(self) -> tuple[list[SceneObject], Array, Array, Array]:
         """Return the scene's objects and their arrays for the broad phase.

@@ -23,7 +23,7 @@ import numpy as np
 
 from fikm_ros.errors import RobotFileError
 from fikm_ros.kinematics.chain import Chain
-from fikm_ros.kinematics.transforms import Array, xyz_rpy
+from fikm_ros.kinematics.transforms import Array, origin_matrix
 from fikm_ros.paths import resolve
 
 
@@ -60,16 +60,6 @@ def bounding(points: Array) -> tuple[Array, float]:
     """Return a sphere (center (3,), radius) around points (p, 3)."""
     center = (points.min(axis=0) + points.max(axis=0)) / 2
     return center, float(np.linalg.norm(points - center, axis=1).max())
-
-
-def _origin(element: etree._Element) -> Array:
-    """Return an element's ``<origin>`` as a 4x4 transform (identity without one)."""
-    o = element.find('origin')
-    if o is None:
-        return np.eye(4)
-    xyz = [float(v) for v in (o.get('xyz') or '0 0 0').split()]
-    rpy = [float(v) for v in (o.get('rpy') or '0 0 0').split()]
-    return xyz_rpy((xyz[0], xyz[1], xyz[2]), (rpy[0], rpy[1], rpy[2]))
 
 
 def _circle(radius: float, z: float, count: int = 16) -> Array:
@@ -171,7 +161,7 @@ def attachments(root: etree._Element, chain: Chain) -> dict[str, tuple[int, Arra
     """
     out = {chain.base_frame: (0, np.eye(4)), **dict(chain.frames)}
     out.setdefault(chain.tip_frame, (chain.n, chain.tip))
-    joints = [(j.find('parent').get('link'), j.find('child').get('link'), _origin(j))
+    joints = [(j.find('parent').get('link'), j.find('child').get('link'), origin_matrix(j))
               for j in root.iter('joint')
               if j.find('parent') is not None and j.find('child') is not None]
     grown = True
@@ -206,7 +196,7 @@ def load_shapes(urdf_text: str, chain: Chain, base_dir: Path | None = None,
             if g is None:
                 continue
             kind, geometry, points, mesh = _geometry(name, g, base_dir, where)
-            shapes.append(Shape(name, k, t @ _origin(c), geometry, points, *bounding(points),
+            shapes.append(Shape(name, k, t @ origin_matrix(c), geometry, points, *bounding(points),
                                 kind, mesh))
     return shapes
 

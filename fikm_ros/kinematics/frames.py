@@ -9,6 +9,8 @@ joints only (a ``world`` above the base, a flange or camera below the tip); from
 the base frame, ``link1`` .. ``linkN`` (the standard DH frame {i} at the end of link i) and
 the tip frame.
 """
+from collections.abc import Callable
+
 import numpy as np
 
 from fikm_ros.kinematics.chain import Chain
@@ -54,3 +56,19 @@ class Frames:
                                    c.home[:k], c.reach_bound, c.task))
             self._kinematics[name] = kin
         return kin.fk(np.asarray(q, dtype=float)[:k])
+
+    def lookup(self, q: Array) -> Callable[[str], Array | None]:
+        """Return name -> the frame's transform (4, 4) in the base frame at the joints q (n,).
+
+        An empty name is the base frame; an unknown one gives None (a marker's ``frame_id``,
+        :mod:`fikm_ros.collision.scene`).
+        """
+        def transform(name: str) -> Array | None:
+            name = name or self.chain.base_frame
+            if name not in self._named:
+                return None
+            p = self.pose(name, q)
+            t = np.eye(4)
+            t[:3, :3], t[:3, 3] = p.rotation, p.position
+            return t
+        return transform

@@ -1,5 +1,6 @@
 """Transforms and rotations: 4x4 matrices [m], angles [rad], quaternions (x, y, z, w)."""
 import math
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -102,3 +103,13 @@ def matrix_to_quat(r: Array) -> Array:
     norm = math.sqrt(sum(v * v for v in q))
     sign = 1.0 if q[3] >= 0 else -1.0
     return np.array([sign * v / norm for v in q])
+
+
+def origin_matrix(element: Any) -> Array:
+    """Return a URDF (lxml) element's ``<origin xyz rpy>`` as 4x4; identity without one."""
+    o = element.find('origin')
+    if o is None:
+        return np.eye(4)
+    xyz = [float(v) for v in (o.get('xyz') or '0 0 0').split()]
+    rpy = [float(v) for v in (o.get('rpy') or '0 0 0').split()]
+    return xyz_rpy((xyz[0], xyz[1], xyz[2]), (rpy[0], rpy[1], rpy[2]))

@@ -2,6 +2,8 @@
 
 Used by ``fikm demo`` and the integration tests. Imports rclpy.
 """
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 import os
 from pathlib import Path
@@ -19,6 +21,24 @@ from fikm_ros.sim.tracking import moved_cycles, window_metrics
 
 LEAD_IN_S = 1.0
 HOLD_S = 0.8
+
+
+@contextmanager
+def watching(domain_id: int) -> Iterator[tuple[Monitor, Processes]]:
+    """Yield a Monitor in this process and Processes to start, on a private domain.
+
+    rclpy is started for it and shut down after, and every process started is stopped.
+    """
+    env = private_env(domain_id)
+    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+    rclpy.init()
+    monitor = Monitor()
+    try:
+        with Processes(env) as procs:
+            yield monitor, procs
+    finally:
+        monitor.destroy_node()
+        rclpy.try_shutdown()
 
 
 def ros_args(params: dict[str, object]) -> list[str]:

@@ -104,7 +104,7 @@ class FikmNode(Node):
         if rulebases is not None:
             self.get_logger().info(f'rule bases ready in {time.perf_counter() - started:.2f} s')
         started = time.perf_counter()
-        offered = self.description.offered if hasattr(self, 'description') else None
+        offered = self.description.offered  # the topic's URDF, when it came from there
         guard = collision_guard({**self.params, 'robot_description': offered}
                                 if offered else self.params, self.chain)
         if guard is not None:

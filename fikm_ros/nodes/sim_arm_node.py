@@ -27,17 +27,13 @@ from fikm_ros.teleop.params import coerce, default_parameters, load_chain
 
 def physics_arm(p: dict[str, Any], chain: Chain, q0: Any, offered: str | None) -> Any:
     """Return the MuJoCo arm of the parameters' URDF, or of a DH robot with link bodies."""
-    from fikm_ros.sim.physics import PhysicsArm  # MuJoCo only where it is asked for
+    from fikm_ros.sim.physics import PhysicsArm, from_dh  # MuJoCo only where it is asked for
     source = urdf_source({**p, 'robot_description': offered or p['robot_description']})
-    if source is None:  # a DH robot: solid cylinders along its links, as fikm sim --arm physics
-        from fikm_ros.kinematics.urdf_export import chain_to_urdf
-        from fikm_ros.sim.simulate import PHYSICS_RADIUS
-        source = (chain_to_urdf(chain, PHYSICS_RADIUS), None,
-                  f'{chain.name} (from its DH parameters)')
+    kp, kd, gravity = tuple(p['servo_kp']), tuple(p['servo_kd']), bool(p['gravity_compensation'])
+    if source is None:  # a DH robot, as fikm sim --arm physics has it
+        return from_dh(chain, q0, kp, kd, gravity)
     text, folder, where = source
-    return PhysicsArm(chain, text, folder, q0, tuple(p['servo_kp']), tuple(p['servo_kd']),
-                      bool(p['gravity_compensation']), where, self_collision=folder is not None
-                      or bool(p['robot_description'] or offered))
+    return PhysicsArm(chain, text, folder, q0, kp, kd, gravity, where)
 
 
 class SimArmNode(Node):
@@ -116,17 +112,8 @@ class SimArmNode(Node):
         """Make the markers static bodies of the physics arm's world."""
         if self.arm is None or self.arm.physics is None:
             return
-        q = self.arm.q
-
-        def pose(name: str) -> Any:
-            name = name or self.chain.base_frame
-            if name not in self.frames:
-                return None
-            f = self.frames.pose(name, q)
-            t = np.eye(4)
-            t[:3, :3], t[:3, 3] = f.rotation, f.position
-            return t
-        for why in self.scene.apply(list(convert.collision_objects_in(msg, 0).markers), pose):
+        markers = list(convert.collision_objects_in(msg, 0).markers)
+        for why in self.scene.apply(markers, self.frames.lookup(self.arm.q)):
             self.get_logger().warning(f'collision_objects: {why}')
         self.arm.physics.set_scene(self.scene.bodies())
 

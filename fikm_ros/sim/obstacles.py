@@ -11,6 +11,7 @@ answers late (0.05 s). The figures (``fikm collisions --study``, ``make bench``,
 - ``fold``: pose targets into the arm's base and upper arm; the least distance of the pairs
   the matrix checks.
 """
+from collections.abc import Callable
 from dataclasses import dataclass
 import math
 from typing import Any
@@ -130,32 +131,31 @@ def jog(run: Run, linear: tuple[float, float, float], seconds: float,
     ``states``. Without ``judge`` the distances are not measured (inf), as for the
     benchmark, which times the loop alone.
     """
-    tp, names = run.teleop, tuple(run.teleop.chain.joint_names)
-    base = tp.chain.base_frame
-    out: dict[str, list[Any]] = {k: [] for k in ('tip', 'scene_arm', 'scene_command',
-                                                  'self_arm', 'states')}
-    for _ in range(int(round(seconds / DT))):
-        run.t += DT
-        q = run.arm.advance(run.t)
-        tp.handle(JointStateIn(run.t, names, tuple(q)))
-        tp.handle(TwistIn(run.t, run.t, base, linear, (0.0, 0.0, 0.0)))
-        _step(run, out, q, judge)
-    return {k: np.array(v) for k, v in out.items()}
+    base = run.teleop.chain.base_frame
+    return _drive(run, seconds, judge,
+                  lambda t: TwistIn(t, t, base, linear, (0.0, 0.0, 0.0)))
 
 
 def reach(run: Run, position: tuple[float, float, float], seconds: float) -> dict[str, Array]:
     """Send a pose target (the start's orientation) for seconds; time series as :func:`jog`."""
+    tp = run.teleop
+    quat = tuple(float(v) for v in matrix_to_quat(tp.kinematics.fk(run.arm.q).rotation))
+    return _drive(run, seconds, True,
+                  lambda t: PoseIn(t, t, tp.chain.base_frame, position, quat))  # type: ignore
+
+
+def _drive(run: Run, seconds: float, judge: bool,
+           target: Callable[[float], Any]) -> dict[str, Array]:
+    """Run the cycles of seconds, each with the arm's joint states and target(t)."""
     tp, names = run.teleop, tuple(run.teleop.chain.joint_names)
-    rotation = tp.kinematics.fk(run.arm.q).rotation
-    quat = tuple(float(v) for v in matrix_to_quat(rotation))
     out: dict[str, list[Any]] = {k: [] for k in ('tip', 'scene_arm', 'scene_command',
                                                   'self_arm', 'states')}
     for _ in range(int(round(seconds / DT))):
         run.t += DT
         q = run.arm.advance(run.t)
         tp.handle(JointStateIn(run.t, names, tuple(q)))
-        tp.handle(PoseIn(run.t, run.t, tp.chain.base_frame, position, quat))  # type: ignore
-        _step(run, out, q)
+        tp.handle(target(run.t))
+        _step(run, out, q, judge)
     return {k: np.array(v) for k, v in out.items()}
 
 

@@ -26,6 +26,7 @@ from fikm_ros.kinematics.transforms import Array
 from fikm_ros.paths import resolve
 
 TIMESTEP = 0.001  #: [s]
+DH_RADIUS = 0.04  #: [m] the links' cylinders of a DH robot (:func:`from_dh`)
 SATURATION_RAD = 0.05  #: the default kp saturates the servo at this error [rad]
 COMPILER = ('<mujoco><compiler strippath="false" discardvisual="true" fusestatic="false" '
             'balanceinertia="true" angle="radian"/></mujoco>')
@@ -214,6 +215,20 @@ class PhysicsArm:
                 m.geom(c.geom2).name.startswith('scene:')
             (scene if with_scene else own).append(max(0.0, -float(c.dist)))
         return len(scene), max(scene, default=0.0), len(own), max(own, default=0.0)
+
+
+def from_dh(chain: Chain, q0: Array, kp: tuple[float, ...] = (), kd: tuple[float, ...] = (),
+            gravity_compensation: bool = True) -> PhysicsArm:
+    """Return the physics arm of a chain without a URDF (a DH robot).
+
+    Its links are solid cylinders of DH_RADIUS along the segments the view draws
+    (:func:`fikm_ros.kinematics.urdf_export.chain_to_urdf`); they overlap at the joints, so
+    they touch only the scene.
+    """
+    from fikm_ros.kinematics.urdf_export import chain_to_urdf
+    return PhysicsArm(chain, chain_to_urdf(chain, DH_RADIUS), None, q0, kp, kd,
+                      gravity_compensation, f'{chain.name} (from its DH parameters)',
+                      self_collision=False)
 
 
 def effective_lag(body: PhysicsArm, step: float = 0.02, seconds: float = 1.0) -> float:

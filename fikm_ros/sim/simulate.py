@@ -32,8 +32,7 @@ class ArmModel:
         latency_s: Transport delay of the commands and, again, of the joint states [s].
         rate_hz: The arm's tick and joint_states rate [Hz] (sim_arm_node's default).
         physics: The MuJoCo arm of :mod:`fikm_ros.sim.physics` instead (tau_s unused): a DH
-            robot with bodies from its link segments
-            (:func:`fikm_ros.kinematics.urdf_export.chain_to_urdf`, ``PHYSICS_RADIUS``).
+            robot with bodies from its link segments (:func:`fikm_ros.sim.physics.from_dh`).
 
     """
 
@@ -50,11 +49,8 @@ class ArmModel:
     def build(self, chain: Chain, q0: Array) -> Ticked:
         """Return the arm model at rest at q0 (n,), ticking at rate_hz."""
         if self.physics:
-            from fikm_ros.kinematics.urdf_export import chain_to_urdf
-            from fikm_ros.sim.physics import PhysicsArm
-            body = PhysicsArm(chain, chain_to_urdf(chain, PHYSICS_RADIUS), None, q0,
-                              where=f'{chain.name} (from its DH parameters)',
-                              self_collision=False)
+            from fikm_ros.sim.physics import from_dh
+            body = from_dh(chain, q0)
             return Ticked(SimArm(chain, q0, 'physics', 0.05, self.latency_s, body),
                           self.rate_hz)
         dynamics = 'lag' if self.tau_s > 0 else 'ideal'
@@ -69,7 +65,6 @@ class ArmModel:
 
 
 IDEAL = ArmModel()
-PHYSICS_RADIUS = 0.04  #: [m] the links' cylinders of a DH robot on physics
 
 
 class Run(NamedTuple):

@@ -34,16 +34,7 @@ class Obstacles:
     def apply(self, markers: list[dict[str, Any]], q: Array | None) -> list[str]:
         """Take markers (plain dicts) at the arm's joints q (None: home); return refusals."""
         q = self.frames.chain.home if q is None else q
-
-        def pose(name: str) -> Array | None:
-            name = name or self.frames.chain.base_frame
-            if name not in self.frames:
-                return None
-            p = self.frames.pose(name, q)
-            t = np.eye(4)
-            t[:3, :3], t[:3, 3] = p.rotation, p.position
-            return t
-        refused = self.scene.apply(markers, pose)
+        refused = self.scene.apply(markers, self.frames.lookup(q))
         self._redraw()
         return refused
 

@@ -6,10 +6,9 @@ from pathlib import Path
 from typing import NamedTuple
 
 from lxml import etree
-import numpy as np
 import trimesh
 
-from fikm_ros.kinematics.transforms import Array, xyz_rpy
+from fikm_ros.kinematics.transforms import Array, origin_matrix
 from fikm_ros.paths import resolve
 
 GREY = (180, 180, 190)
@@ -29,16 +28,6 @@ class Visuals(NamedTuple):
 
     meshes: list[Visual]
     missing: list[str]  # 'link: uri (why)'
-
-
-def _origin(element: etree._Element) -> Array:
-    """Return an <origin>'s 4x4 transform (identity without one)."""
-    o = element.find('origin')
-    if o is None:
-        return np.eye(4)
-    xyz = [float(v) for v in (o.get('xyz') or '0 0 0').split()]
-    rpy = [float(v) for v in (o.get('rpy') or '0 0 0').split()]
-    return xyz_rpy((xyz[0], xyz[1], xyz[2]), (rpy[0], rpy[1], rpy[2]))
 
 
 def _color(visual: etree._Element, named: dict[str, tuple[int, int, int]]) -> tuple[int, int, int]:
@@ -99,5 +88,5 @@ def load_visuals(urdf_text: str, links: set[str], base_dir: Path | None = None) 
             if mesh is None:
                 missing.append(f'{name}: {why}')
                 continue
-            meshes.append(Visual(name, _origin(visual), mesh, _color(visual, named)))
+            meshes.append(Visual(name, origin_matrix(visual), mesh, _color(visual, named)))
     return Visuals(meshes, missing)
