@@ -16,6 +16,7 @@ from fikm_ros.gain import AdaptiveGain, GainConfig
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Kinematics, Pose, task_error, task_rows
 from fikm_ros.kinematics.transforms import Array, axis_angle_matrix
+from fikm_ros.lean import STATE_CODES, LeanStep
 from fikm_ros.limits import limit_step
 from fikm_ros.loop import COMMANDED, CommandState, max_lead
 from fikm_ros.mapping import ZERO, make_mapping, method_spec
@@ -33,6 +34,8 @@ from fikm_ros.states import State
 # States a step reports (the node adds the ones about its inputs).
 TRACKING, CONVERGED = State.TRACKING, State.CONVERGED
 UNREACHABLE, JOINT_LIMIT, OBSTACLE = State.UNREACHABLE, State.JOINT_LIMIT, State.OBSTACLE
+FLOAT = np.dtype(float)
+STATES = tuple(State(name) for name in STATE_CODES)  #: lean_step's state codes
 __all__ = ['CONVERGED', 'JOINT_LIMIT', 'OBSTACLE', 'TRACKING', 'UNREACHABLE', 'Controller',
            'ControllerConfig', 'StepResult', 'Target']  # ControllerConfig: controller_config.py
 
@@ -99,6 +102,18 @@ class Controller:
         self.settle = Settle(config.settle_gain if config.loop == COMMANDED else 0.0, self.dt)
         self.stall = None if config.stall_cycles is None else StallDetector(
             config.stall_cycles, config.stall_progress, 10 * config.converged_tolerance)
+        #: The whole step in one compiled call, where it is one mapping (fikm_ros.lean).
+        self._lean = None
+        if self._closed_form and not self._iterate and guard is None and \
+                not self.settle.gain and self.stall is None and self._m <= 3:
+            gc = self.gain.config
+            self._lean = LeanStep(
+                self.kinematics, self.gain, self.command, self._limits, self._amax, self._m,
+                self.dt, config.limit_margin, config.max_error or 0.0,
+                config.converged_tolerance, (gc.code, gc.oscillation, gc.filters,
+                                             config.position_limits, config.velocity_limits,
+                                             self._accel))
+            self._limits = self._lean.limits
 
     def _feedforward(self, dr_ff: Array, jac: Array) -> Array:
         """Return the joint step that realises the target's motion dr_ff (m,) over one cycle.
@@ -207,6 +222,24 @@ class Controller:
         self.command.forget()
         self.settle.forget()
 
+    def _lean_step(self, q_measured: Array, target: Target) -> StepResult:
+        """The step of :meth:`step` in one compiled call (:mod:`fikm_ros.lean`)."""
+        n, m = self.chain.n, self._m
+        assert self._lean is not None
+        q, goal = q_measured, target.position
+        if type(q) is not np.ndarray or q.dtype != FLOAT:  # as lean_step is compiled for
+            q = np.asarray(q, dtype=float)
+        if type(goal) is not np.ndarray or goal.dtype != FLOAT:
+            goal = np.asarray(goal, dtype=float)
+        out = self._lean.step(self.command, q, goal)
+        t = 4 * n + m + 12
+        norm, k, osc, _, _, _, resynced, code = out[t:].tolist()
+        self.command.resynced = bool(resynced)
+        return StepResult(out[:n], out[n:2 * n], out[2 * n:3 * n], out[4 * n:4 * n + m],
+                          norm, k, bool(osc), STATES[int(code)],
+                          Pose(out[4 * n + m:4 * n + m + 3], out[4 * n + m + 3:t].reshape(3, 3)),
+                          out[3 * n:4 * n])
+
     def step(self, q_measured: Array, target: Target) -> StepResult:
         """Run one cycle: given the measured joints (n,), toward target.
 
@@ -216,6 +249,8 @@ class Controller:
         for the closed-form FIKM everything after the error is one call, :func:`fikm_cycle`.
         """
         cfg, m = self.config, self._m
+        if self._lean is not None and (not cfg.feedforward or target.velocity is None):
+            return self._lean_step(q_measured, target)
         q = self.command.start(np.asarray(q_measured, dtype=float))
         aim = target.position
         if self.settle.gain:  # the goal shifted by the measured offset at rest (settle.py)

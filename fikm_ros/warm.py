@@ -21,6 +21,7 @@ def warm() -> None:
             for _ in range(2):
                 controller.step(chain.home + 0.3, Target(np.array([1.0, 0.5, 0.0]), None,
                                                          np.zeros(2)))
+            controller.step(chain.home + 0.3, Target(np.array([1.0, 0.5, 0.0])))  # fikm_ros.lean
             controller.brake(chain.home + 0.3)
     latency = LatencyEstimator(chain.n, 0.02)
     for k in range(3):

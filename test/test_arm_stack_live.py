@@ -60,6 +60,8 @@ def test_controller_outputs_and_diagnostics():
     assert 40.0 < float(values['rate_hz']) <= 50.5, values['rate_hz']
     assert float(values['joint_states_age_s']) < 0.1 and float(values['target_pose_age_s']) < 0.1
     assert float(values['cycle_time_p99_us']) > 0 and values['error_m'] and values['gain']
+    # The cycle clock's skipped deadlines (its own thread, fikm_ros.nodes.ticker): counted.
+    assert int(values['missed_deadlines']) >= int(values['missed_in_a_row']) >= 0, values
 
 
 def test_unknown_controller_joint_stops_the_node_naming_it():

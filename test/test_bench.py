@@ -4,10 +4,12 @@ import json
 from fikm_ros.cli.main import main
 
 
-def test_bench_quick_reports_every_part(capsys):
+def test_bench_quick_reports_every_part(capsys, tmp_path):
     """The quick benchmark covers compute, operations, rules, replay, live loop and targets."""
-    assert main(['bench', '--quick', '--json']) == 0
+    saved = tmp_path / 'bench.json'
+    assert main(['bench', '--quick', '--json', '--output', str(saved)]) == 0
     out = json.loads(capsys.readouterr().out)
+    assert json.loads(saved.read_text()) == out
     methods = {(r['robot'], r['method']) for r in out['compute']}
     assert ('arm_7dof', 'fikm') in methods and ('puma560', 'dls') in methods
     assert all(r['step_median_us'] > 0 for r in out['compute'])

@@ -30,13 +30,18 @@ class Pose(NamedTuple):
 
 
 @kernel
-def _mul3(a: Array, b: Array) -> Array:
-    """Return the 3x3 product a b."""
-    out = np.empty((3, 3))
+def _mul3_into(a: Array, b: Array, out: Array) -> Array:
+    """Write the 3x3 product a b into out (not a or b) and return out."""
     for i in range(3):
         for k in range(3):
             out[i, k] = a[i, 0] * b[0, k] + a[i, 1] * b[1, k] + a[i, 2] * b[2, k]
     return out
+
+
+@kernel
+def _mul3(a: Array, b: Array) -> Array:
+    """Return the 3x3 product a b."""
+    return _mul3_into(a, b, np.empty((3, 3)))
 
 
 @kernel
@@ -51,13 +56,15 @@ def chain_pass(q: Array, pos: Array, rot: Array, axis: Array, z_axis: Array, pri
     """
     n = q.shape[0]
     r = np.eye(3)
+    spare = np.empty((3, 3))  # R and spare swap at each product: no allocation per joint
+    turn = np.empty((3, 3))
     p = np.zeros(3)
     origins = np.empty((n, 3))
     axes = np.empty((n, 3))
     for j in range(n):
         for i in range(3):
             p[i] += r[i, 0] * pos[j, 0] + r[i, 1] * pos[j, 1] + r[i, 2] * pos[j, 2]
-        r = _mul3(r, rot[j])
+        r, spare = _mul3_into(r, rot[j], spare), r
         for i in range(3):
             origins[j, i] = p[i]
             if z_axis[j]:  # the world axis is R's third column
@@ -76,7 +83,6 @@ def chain_pass(q: Array, pos: Array, rot: Array, axis: Array, z_axis: Array, pri
         else:  # Rodrigues: I + s K + (1 - c) K^2 about the unit axis
             t = 1.0 - c
             ax, ay, az = axis[j, 0], axis[j, 1], axis[j, 2]
-            turn = np.empty((3, 3))
             turn[0, 0] = c + t * ax * ax
             turn[0, 1] = t * ax * ay - s * az
             turn[0, 2] = t * ax * az + s * ay
@@ -86,7 +92,7 @@ def chain_pass(q: Array, pos: Array, rot: Array, axis: Array, z_axis: Array, pri
             turn[2, 0] = t * ax * az - s * ay
             turn[2, 1] = t * ay * az + s * ax
             turn[2, 2] = c + t * az * az
-            r = _mul3(r, turn)
+            r, spare = _mul3_into(r, turn, spare), r
     for i in range(3):
         p[i] += r[i, 0] * tip_pos[0] + r[i, 1] * tip_pos[1] + r[i, 2] * tip_pos[2]
     return p, _mul3(r, tip_rot), origins, axes

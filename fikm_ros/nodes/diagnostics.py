@@ -1,8 +1,8 @@
 """fikm_node's /diagnostics: one DiagnosticStatus per period, for diagnostic_aggregator.
 
 The same level as ``~/status`` (OK, WARN, ERROR from the state), over the period: the
-achieved rate, the cycle time's 99th percentile, the age of each input, and the last
-cycle's error, gain and arm latency.
+achieved rate, the cycle time's 99th percentile, the deadlines the cycle missed, the age of
+each input, and the last cycle's error, gain and arm latency.
 """
 import math
 
@@ -38,10 +38,13 @@ class Diagnostics:
         self._last_ns = ns
         self._last = out
 
-    def array(self, ns: int, input_ns: dict[str, int]) -> DiagnosticArray:
+    def array(self, ns: int, input_ns: dict[str, int],
+              missed: tuple[int, int] | None = None) -> DiagnosticArray:
         """Return the period's DiagnosticArray at ns [ns] and start a new period.
 
-        input_ns: the receive time [ns] of the last message of each input role.
+        input_ns: the receive time [ns] of the last message of each input role. missed: the
+        cycle clock's deadlines skipped since start, and the longest run of them in a row
+        (:class:`fikm_ros.nodes.ticker.Ticker`; None under simulated time).
         """
         status = DiagnosticStatus(name=NAME, hardware_id=self.hardware_id)
         out, times = self._last, self._cycle_us
@@ -62,6 +65,9 @@ class Diagnostics:
             'nearest_m': _fmt(out.nearest_m) if out else '',  # the collision stage's
             'nearest_pair': out.nearest_pair if out else '',
         }
+        if missed is not None:
+            values['missed_deadlines'], values['missed_in_a_row'] = str(missed[0]), \
+                str(missed[1])
         for role, received in sorted(input_ns.items()):
             values[f'{role}_age_s'] = _fmt((ns - received) * 1e-9, 4)
         status.values = [KeyValue(key=k, value=v) for k, v in values.items()]

@@ -7,6 +7,7 @@ this file only translates messages.
 """
 import math
 import sys
+import threading
 import time
 from typing import Any
 
@@ -39,6 +40,7 @@ from fikm_ros.nodes.outputs import CycleOutputs
 from fikm_ros.nodes.parameters import RuntimeParameters, declare_parameters
 from fikm_ros.nodes.recording import RunRecording
 from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
+from fikm_ros.nodes.ticker import Ticker
 from fikm_ros.record.bag import message_type
 from fikm_ros.record.context import run_metadata
 from fikm_ros.teleop.inputs import Event, PauseIn, ResetIn, SpeedScaleIn
@@ -88,10 +90,19 @@ class FikmNode(Node):
         self.pub_status = self.create_publisher(DiagnosticStatus, '~/status', QOS_DEPTH,
                                                 event_callbacks=self._quiet)
         self.teleop: Teleop | None = None
+        #: Held by the cycle and by every callback that hands the loop something (the cycle
+        #: runs in the ticker's thread, the callbacks in the executor's).
+        self.lock = threading.Lock()
         self.description = RobotDescription(self, self.params, self._start)
         if self.description.topic is None:
             self._start(load_chain(self.params))
-        self.timer = self.create_timer(1.0 / self.params['rate_hz'], self._on_timer)
+        period = 1.0 / self.params['rate_hz']
+        self.ticker: Ticker | None = None
+        if self._sim_time:  # the cycle follows /clock: an rclpy timer
+            self.timer = self.create_timer(period, self._on_timer)
+        else:  # the system clock: the ticker's thread (fikm_ros.nodes.ticker)
+            self.ticker = Ticker(period, self._on_timer, self.faults.report)
+            self.ticker.start()
 
     def _start(self, chain: Chain) -> None:
         """Build the loop for chain and connect everything that depends on it."""
@@ -209,18 +220,20 @@ class FikmNode(Node):
             self._handle(event(role, msg, ns))
 
     def _on_pause(self, request: SetBool.Request, response: SetBool.Response) -> Any:
-        ns = self._now_ns()
-        self.rec.record('pause', Bool(data=bool(request.data)), ns)
-        self.loop.handle(PauseIn(ns * 1e-9, bool(request.data)))
+        with self.lock:
+            ns = self._now_ns()
+            self.rec.record('pause', Bool(data=bool(request.data)), ns)
+            self.loop.handle(PauseIn(ns * 1e-9, bool(request.data)))
         response.success = True
         response.message = 'paused: holding' if request.data else 'resumed'
         self.get_logger().info(response.message)
         return response
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Any:
-        ns = self._now_ns()
-        self.rec.record('reset', Empty(), ns)
-        self.loop.handle(ResetIn(ns * 1e-9))
+        with self.lock:
+            ns = self._now_ns()
+            self.rec.record('reset', Empty(), ns)
+            self.loop.handle(ResetIn(ns * 1e-9))
         response.success = True
         response.message = 'target set to the current pose; filters and gain history cleared'
         self.get_logger().info(response.message)
@@ -229,14 +242,20 @@ class FikmNode(Node):
     def _apply_parameter(self, name: str, value: Any) -> None:
         """Apply a validated run-time change (speed_scale) to the loop; record it for replay."""
         if name == 'speed_scale' and self.teleop is not None:
-            ns = self._now_ns()
-            self.rec.record('speed_scale', Float64(data=float(value)), ns)
-            self.loop.handle(SpeedScaleIn(ns * 1e-9, float(value)))
+            with self.lock:
+                ns = self._now_ns()
+                self.rec.record('speed_scale', Float64(data=float(value)), ns)
+                self.loop.handle(SpeedScaleIn(ns * 1e-9, float(value)))
             self.get_logger().info(f'speed_scale {value:g}')
 
     # -- the cycle -------------------------------------------------------------------------
 
     def _on_timer(self) -> None:
+        with self.lock:
+            self._cycle()
+
+    def _cycle(self) -> None:
+        """Run one cycle: take the inputs, step the loop, publish (or say why not)."""
         if self.teleop is None:  # waiting for the robot
             ns = self._now_ns()
             out = self.description.waiting(ns)
@@ -265,15 +284,22 @@ class FikmNode(Node):
         self.diagnostics.cycle(out, ns, cycle_us)
 
     def _on_diagnostics(self) -> None:
-        self.pub_diagnostics.publish(self.diagnostics.array(self._now_ns(), self._input_ns))
+        with self.lock:
+            ticker = self.ticker
+            missed = None if ticker is None else (ticker.missed, ticker.missed_in_a_row)
+            array = self.diagnostics.array(self._now_ns(), self._input_ns, missed)
+        self.pub_diagnostics.publish(array)
 
     def _publish(self, out: CycleOutput, ns: int, cycle_us: float) -> None:
         """Publish one cycle's outputs (:class:`fikm_ros.nodes.outputs.CycleOutputs`)."""
         self.outputs.publish(out, ns, cycle_us, self.chain, self._order, self._dt_ns, self.rec)
 
     def close(self) -> None:
-        """Finish the recording (safe to call twice)."""
-        self.rec.close(get_logger(self.get_name()))  # rosout is gone after a shutdown signal
+        """Stop the cycle, then finish the recording (safe to call twice)."""
+        if self.ticker is not None:
+            self.ticker.stop()
+        with self.lock:
+            self.rec.close(get_logger(self.get_name()))  # rosout is gone after a shutdown
 
 
 def main(argv: list[str] | None = None) -> int:

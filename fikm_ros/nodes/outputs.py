@@ -19,9 +19,12 @@ from fikm_ros.msgs import convert
 from fikm_ros.msgs.convert import OutputContext
 from fikm_ros.msgs.roles import cycle_messages
 from fikm_ros.nodes.recording import RunRecording
+from fikm_ros.states import State
 from fikm_ros.teleop.output import CycleOutput
 
 QOS_DEPTH = 10
+#: The states a working loop moves between every few cycles (logged as one).
+RUNNING = (State.TRACKING, State.CONVERGED)
 
 
 class CycleOutputs:
@@ -72,11 +75,17 @@ class CycleOutputs:
         self.log_state(out)
 
     def log_state(self, out: CycleOutput) -> None:
-        """Log a change of state, with why."""
-        if out.state != self.last_state:
+        """Log a change of state, with why.
+
+        TRACKING and CONVERGED are one state for the log (:data:`RUNNING`): a target that
+        moves slowly crosses the converged tolerance every few cycles, and a line each time
+        would bury the log (and cost about 1 ms each, rclpy's logger reads the caller's frame).
+        """
+        key = 'RUNNING' if out.state in RUNNING else out.state
+        if key != self.last_state:
             logger = self.node.get_logger()
             if out.level == 0:
                 logger.info(f'{out.state}: {out.detail}')
             else:
                 logger.warning(f'{out.state}: {out.detail}')
-            self.last_state = out.state
+            self.last_state = key

@@ -51,9 +51,10 @@ def make_executor() -> Executor:
     return SingleThreadedExecutor()
 
 
-#: Longest the spin waits before it looks at the stop flag again, for a node without a timer
-#: [s]. A node with one (both of ours) waits without a timeout: each timer callback ends a
-#: spin_once, and rclpy adds a timer of its own to every wait set of a spin_once with one.
+#: Longest the spin waits before it looks at the stop flag again [s]. A node with a timer at
+#: least this fast waits without a timeout: each timer callback ends a spin_once, and rclpy
+#: adds a timer of its own to every wait set of a spin_once with one. fikm_node's cycle has
+#: its own thread (fikm_ros.nodes.ticker): its executor waits in slices.
 SPIN_SLICE_S = 0.1
 
 
@@ -66,7 +67,8 @@ class StopFlag:
 def _spin(node: Node, executor: Executor) -> None:
     """Spin one callback at a time until a stop signal or a shutdown."""
     executor.add_node(node)
-    timeout = None if any(True for _ in node.timers) else SPIN_SLICE_S
+    fast = any(t.timer_period_ns <= SPIN_SLICE_S * 1e9 for t in node.timers)
+    timeout = None if fast else SPIN_SLICE_S
     while not StopFlag.requested and rclpy.ok():
         executor.spin_once(timeout_sec=timeout)
 

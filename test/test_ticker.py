@@ -1,0 +1,108 @@
+"""fikm_node's cycle clock (fikm_ros.nodes.ticker): fixed deadlines, skipped misses, a stop."""
+import threading
+import time
+
+import pytest
+
+from fikm_ros.nodes.ticker import Ticker
+
+
+def _run(period_s, tick, seconds, report=None):
+    errors = []
+    ticker = Ticker(period_s, tick, report or errors.append)
+    ticker.start()
+    time.sleep(seconds)
+    ticker.stop()
+    return ticker, errors
+
+
+def test_ticks_in_a_thread_at_the_rate():
+    """Over 1 s at 100 Hz, a real thread ticks about 100 times (90 or more on a loaded machine)."""
+    stamps = []
+    ticker, errors = _run(0.01, lambda: stamps.append(time.monotonic()), 1.0)
+    assert 90 <= len(stamps) <= 101, f'{len(stamps)} ticks in 1 s at 100 Hz'
+    assert ticker.ticks == len(stamps) and not errors
+
+
+class FakeClock:
+    """A monotonic clock that moves only when slept on or worked on."""
+
+    def __init__(self):
+        self.now = 100.0
+
+    def __call__(self):
+        return self.now
+
+    def sleep(self, seconds):
+        self.now += seconds
+
+
+def test_a_slow_tick_skips_the_deadlines_it_overran_and_counts_them():
+    """A tick of 35 ms at 100 Hz: the next runs at once, late; then the ticks are back on
+    their grid of deadlines, the 2 deadlines passed meanwhile skipped, not made up."""
+    clock, stamps = FakeClock(), []
+
+    def tick():
+        stamps.append(clock.now)
+        if len(stamps) == 5:
+            clock.sleep(0.035)  # the tick's own work
+        if len(stamps) == 9:
+            ticker.stop()
+    ticker = Ticker(0.01, tick, print, clock, clock.sleep)
+    ticker.run()
+    ms = [round((t - 100.0) * 1e3, 6) for t in stamps]
+    assert ms == [10, 20, 30, 40, 50, 85, 90, 100, 110], ms
+    assert ticker.missed_in_a_row == 2 and ticker.missed == 2, (ticker.missed,
+                                                                ticker.missed_in_a_row)
+
+
+def test_ticks_stay_on_their_deadlines_whatever_each_tick_takes():
+    """Ticks of 3 ms at 100 Hz come every 10 ms, not every 13 (no drift: absolute deadlines)."""
+    clock, stamps = FakeClock(), []
+
+    def tick():
+        stamps.append(clock.now)
+        clock.sleep(0.003)
+        if len(stamps) == 50:
+            ticker.stop()
+    ticker = Ticker(0.01, tick, print, clock, clock.sleep)
+    ticker.run()
+    assert abs(stamps[-1] - stamps[0] - 0.49) < 1e-9, stamps[-1] - stamps[0]
+    assert ticker.missed == 0
+
+
+def test_an_exception_is_reported_and_the_ticks_go_on():
+    """A tick that raises is reported; the next deadlines are kept."""
+    calls = []
+
+    def tick():
+        calls.append(1)
+        raise RuntimeError('boom')
+    reports = []
+    _run(0.01, tick, 0.2, reports.append)
+    assert len(calls) >= 15 and len(reports) == len(calls)
+    assert str(reports[0]) == 'boom'
+
+
+def test_stop_waits_for_the_tick_under_way():
+    """stop() returns after a tick in progress ends, and no tick starts after it."""
+    inside = threading.Event()
+    ended = []
+
+    def tick():
+        inside.set()
+        time.sleep(0.05)
+        ended.append(time.monotonic())
+    ticker = Ticker(0.001, tick, print)
+    ticker.start()
+    assert inside.wait(2.0)
+    ticker.stop()
+    stopped = time.monotonic()
+    n = len(ended)
+    time.sleep(0.05)
+    assert ended and ended[-1] <= stopped and len(ended) == n
+
+
+def test_a_period_that_is_not_positive_is_refused():
+    with pytest.raises(ValueError, match='period 0 must be > 0'):
+        Ticker(0, lambda: None, print)
