@@ -221,3 +221,20 @@ def test_moving_frame_needs_joint_states():
     why = teleop.handle(PoseIn(1.0, 1.0, 'tool0', (0.03, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)))
     assert why is not None and 'no joint states yet' in why
     assert teleop.handle(PoseIn(1.0, 1.0, 'world', (0.3, 0.2, 0.4), (0, 0, 0, 1.0))) is None
+
+
+@pytest.mark.parametrize('arm', ['panda', 'ur5', 'kinova'])
+def test_a_pose_in_a_frame_is_taken_to_the_base_as_the_frame_pose_composes(arm):
+    """Frames.to_base (one compiled call) is T_frame · T_pose, for every frame of the model."""
+    path, base, tip, q0 = ARMS[arm]
+    chain = load_urdf(str(path), base, tip)
+    frames = Frames(chain)
+    q = np.asarray(q0, dtype=float) + 0.1
+    rng = np.random.default_rng(3)
+    for name in frames.names:
+        p = rng.normal(0.0, 0.2, 3)
+        r, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        f = frames.pose(name, q if frames.moving(name) else None)
+        position, rotation = frames.to_base(name, q if frames.moving(name) else None, p, r)
+        assert np.allclose(position, f.rotation @ p + f.position, atol=1e-12), name
+        assert np.allclose(rotation, f.rotation @ r, atol=1e-12), name

@@ -39,11 +39,14 @@ def circling_target(monitor: Any, start: Array, radius: float,
 def bench_live(rate_hz: float, seconds: float, domain_id: int) -> dict[str, Any]:
     """Run fikm_node at rate_hz with the simulated arm, a moving target_pose at 50 Hz.
 
-    fikm_node runs with its default parameters (no recording). Its cycle times are the
+    fikm_node runs with its default parameters (no recording). The deadlines missed are read
+    from the gaps between commands; the cycle's p99 is the worst of fikm_node's
+    ``/diagnostics`` periods (the whole cycle, publishing included). Its cycle times are the
     stamps of the joint_commands it publishes (each is stamped with its cycle's time); the
     latency is from a target's publication (its stamp) to the next command's stamp. The
     monitor listens to joint_commands only, so as to load the machine as little as it can.
     """
+    from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PoseStamped
 
     from fikm_ros.live.session import LiveRun
@@ -51,10 +54,15 @@ def bench_live(rate_hz: float, seconds: float, domain_id: int) -> dict[str, Any]
     prep = prepare('arm7_line_10s')
     start = prep.scenario.points[0]
     sent: list[int] = []
+    diagnostics: list[dict[str, str]] = []
     with LiveRun(prep, domain_id, {'rate_hz': rate_hz}) as run:
         run.wait_ready()
         m = run.monitor
         m.only_commands()
+
+        def on_diagnostics(msg: Any) -> None:
+            diagnostics.append({kv.key: kv.value for kv in msg.status[0].values})
+        m.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 10)
         pub = m.publisher(PoseStamped, 'target_pose')
         pid = run.procs.procs['fikm_node'].pid
         target = circling_target(m, start, 0.05, sent)
@@ -74,6 +82,10 @@ def bench_live(rate_hz: float, seconds: float, domain_id: int) -> dict[str, Any]
     ok = nxt < len(cycles)
     latency = (cycles[nxt[ok]] - poses[ok]) * 1e-6
     achieved = float(1.0 / np.mean(period))
+    # A gap of k periods between two commands is k - 1 deadlines missed in a row.
+    in_a_row = np.maximum(np.round(period * rate_hz) - 1, 0)
+    cycle_p99 = [float(d['cycle_time_p99_us']) for d in diagnostics[1:]
+                 if d.get('cycle_time_p99_us')]
     return {'rate_hz': rate_hz, 'achieved_hz': achieved,
             'rate_error_pct': float((achieved - rate_hz) / rate_hz * 100),
             'jitter_p50_ms': float(np.percentile(jitter, 50)),
@@ -81,4 +93,7 @@ def bench_live(rate_hz: float, seconds: float, domain_id: int) -> dict[str, Any]
             'jitter_max_ms': float(jitter.max()),
             'latency_p50_ms': float(np.percentile(latency, 50)),
             'latency_p99_ms': float(np.percentile(latency, 99)),
-            'cpu_pct_of_core': cpu * 100, 'cycles': int(len(cycles))}
+            'cpu_pct_of_core': cpu * 100, 'cycles': int(len(cycles)), 'seconds': seconds,
+            'period_p99_ms': float(np.percentile(period, 99) * 1e3),
+            'missed_deadlines': int(in_a_row.sum()), 'missed_in_a_row': int(in_a_row.max()),
+            'cycle_p99_us': max(cycle_p99) if cycle_p99 else math.nan}

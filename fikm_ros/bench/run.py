@@ -90,9 +90,12 @@ def run_bench(quick: bool, live: bool = True) -> dict[str, Any]:
     if live:
         from fikm_ros.bench.live import bench_live
         domain = 1 + os.getpid() % 100
-        for rate in (50.0, 500.0):
+        for rate, seconds in ((50.0, 10.0), (500.0, 10.0), (1000.0, 60.0)):
             say(f'live loop at {rate:g} Hz over DDS ...')
-            out['live'].append(bench_live(rate, 3.0 if quick else 10.0, domain))
+            out['live'].append(bench_live(rate, 3.0 if quick else seconds, domain))
+        from fikm_ros.bench.startup import bench_first_command
+        say('start-up to the first command, arm_7dof and the Panda with collisions ...')
+        out['startup'] = bench_first_command(domain, 1 if quick else 3, cold=not quick)
         from fikm_ros.bench.physics import bench_physics_node
         say('sim_arm_node on the physics Panda ...')
         out['physics_node'] = bench_physics_node(3.0 if quick else 10.0, domain)
@@ -118,6 +121,8 @@ def targets(out: dict[str, Any]) -> list[dict[str, Any]]:
         ('arm_7dof FIKM step / DLS step', fikm['step_median_us'] / dls['step_median_us'],
          '<=', 0.8),
         ('arm_7dof FIKM step median [µs]', fikm['step_median_us'], '<=', 25.0),
+        ('arm_7dof FIKM step, lag loop (commanded, acceleration limits) median [µs]',
+         _row(out, 'arm_7dof', LAG_METHOD)['step_median_us'], '<=', 5.0),
         ('arm_7dof step: lag loop - paper loop [µs]',
          _row(out, 'arm_7dof', LAG_METHOD)['step_median_us'] - fikm['step_median_us'], '<=',
          3.0),
@@ -132,14 +137,22 @@ def targets(out: dict[str, Any]) -> list[dict[str, Any]]:
     if pin:
         checks.insert(2, ('arm_7dof FIKM step / Pinocchio+DLS step',
                           fikm['step_median_us'] / pin[0]['step_median_us'], '<=', 2.0))
+        checks.insert(3, ('arm_7dof FIKM lag-loop step / Pinocchio+DLS step',
+                          _row(out, 'arm_7dof', LAG_METHOD)['step_median_us'] /
+                          pin[0]['step_median_us'], '<=', 0.4))
     for live in out['live']:
         rate = live['rate_hz']
         checks.append((f'{rate:g} Hz: |rate error| [%]', abs(live['rate_error_pct']), '<=',
-                       0.5 if rate == 50 else 2.0))
+                       0.5 if rate == 50 else 2.0 if rate == 500 else 1.0))
         if rate == 50:
             checks.append(('50 Hz: timer jitter p99 [ms]', live['jitter_p99_ms'], '<=', 2.0))
             checks.append(('50 Hz: fikm_node CPU [% of a core]', live['cpu_pct_of_core'],
-                           '<=', 10.0))
+                           '<=', 5.0))
+        if rate == 1000:
+            checks += [('1 kHz: cycle p99, publishing included [µs]', live['cycle_p99_us'],
+                        '<=', 1000.0),
+                       ('1 kHz: deadlines missed in a row, most', live['missed_in_a_row'],
+                        '<=', 1.0)]
     col = out.get('collisions') or {}
     if col:
         checks += [('Panda collision stage, self pairs + 3 boxes, median [µs]',
@@ -156,7 +169,13 @@ def targets(out: dict[str, Any]) -> list[dict[str, Any]]:
                        abs(out['physics_node']['rate_error_pct']), '<=', 1.0))
     if 'live' in col:
         checks += [('Panda + 3 boxes, 50 Hz: fikm_node CPU [% of a core]',
-                    col['live']['cpu_pct_of_core'], '<=', 12.0)]
+                    col['live']['cpu_pct_of_core'], '<=', 10.0)]
+    start = out.get('startup') or {}
+    if start:
+        checks += [('arm_7dof: process start to first command, cache warm [s]',
+                    start['arm_7dof_s'], '<=', 1.5),
+                   ('Panda with collisions: process start to first command, cache warm [s]',
+                    start['panda_collision_s'], '<=', 3.0)]
     view = out.get('view') or {}
     if 'view_cpu_pct_of_core' in view:
         checks.append(('fikm_view watched, 50 Hz joint states: CPU [% of a core]',

@@ -1,11 +1,14 @@
-"""Start-up of fikm_node, without DDS discovery: process start to the node built, warmed up.
+"""Start-up of fikm_node: process start to the node built, and to its first command.
 
 ``python -m fikm_ros.bench.startup --ros-args -p robot:=...`` builds the node as
 ``fikm_node`` does (parameters, robot, rule bases, collision stage, kernels warmed up) and
-prints the seconds since its process started (the kernel's start time of the process).
+prints the seconds since its process started (the kernel's start time of the process),
+without DDS discovery. :func:`bench_first_command` times the real thing: process start to
+the first joint_commands heard, discovery included, warm and cold (numba's cache empty).
 """
 import os
 import sys
+from typing import Any
 
 
 def since_process_start() -> float:
@@ -24,6 +27,7 @@ def main() -> int:
     rclpy.init(args=sys.argv)
     node = FikmNode()
     print(f'{since_process_start():.3f}')
+    node.close()  # its cycle's thread
     node.destroy_node()
     rclpy.shutdown()
     return 0
@@ -31,3 +35,65 @@ def main() -> int:
 
 if __name__ == '__main__':
     sys.exit(main())
+
+
+def process_start_epoch(pid: int) -> float:
+    """Return when process pid started, on the system clock [s] (to 1/CLK_TCK)."""
+    fields = open(f'/proc/{pid}/stat').read().rsplit(')', 1)[1].split()
+    boot = next(float(line.split()[1]) for line in open('/proc/stat')
+                if line.startswith('btime'))
+    return boot + int(fields[19]) / os.sysconf('SC_CLK_TCK')
+
+
+def first_command(params: dict[str, object], domain_id: int, cold: bool = False) -> float:
+    """Return fikm_node's process start to its first joint_commands [s], DDS included.
+
+    sim_arm_node is started first and heard, so the figure is fikm_node's own. The
+    command's stamp is its cycle's time on the system clock. cold: numba's cache is a new,
+    empty folder (every kernel compiles in the process).
+    """
+    import shutil
+    import tempfile
+
+    from fikm_ros.live.session import ros_args, watching
+    with watching(domain_id) as (monitor, procs):
+        procs.start('sim_arm_node', ['sim_arm_node', *ros_args(params)])
+        if not monitor.spin_until(lambda: bool(monitor.states), 60.0):
+            raise RuntimeError(f'sim_arm_node: no joint_states in 60 s:\n'
+                               f'{procs.log("sim_arm_node")[-2000:]}')
+        cache = tempfile.mkdtemp(prefix='fikm_numba_') if cold else None
+        if cache is not None:
+            procs.env = {**procs.env, 'NUMBA_CACHE_DIR': cache}
+        monitor.commands.clear()
+        proc = procs.start('fikm_node', ['fikm_node', *ros_args(params)])
+        started = process_start_epoch(proc.pid)
+        ok = monitor.spin_until(lambda: bool(monitor.commands), 300.0 if cold else 60.0)
+        if cache is not None:
+            shutil.rmtree(cache, ignore_errors=True)
+        if not ok:
+            raise RuntimeError(f'fikm_node: no command in time:\n{procs.log("fikm_node")[-2000:]}')
+        return monitor.commands[0][1] * 1e-9 - started
+
+
+def bench_first_command(domain_id: int, runs: int = 3, cold: bool = True) -> dict[str, Any]:
+    """Return the start-up to the first command [s] of arm_7dof and the Panda with collisions.
+
+    Warm (numba's cache filled: the median of runs) and, with cold, cold (one run each).
+    """
+    import statistics
+
+    from fikm_ros.sim import obstacles
+    from fikm_ros.sim.singularity import EXAMPLE_ROBOTS
+    path, base, tool, q0, _ = obstacles.ARMS['panda']
+    robots: dict[str, dict[str, object]] = {
+        'arm_7dof': {'robot': 'arm_7dof'},
+        'panda_collision': {'robot': str(EXAMPLE_ROBOTS / path), 'base_link': base,
+                            'tip_link': tool, 'collision': 'true',
+                            'initial_positions': '[' + ', '.join(map(str, q0)) + ']'}}
+    out: dict[str, Any] = {}
+    for name, params in robots.items():
+        out[f'{name}_s'] = statistics.median(
+            first_command(params, domain_id) for _ in range(runs))
+        if cold:
+            out[f'{name}_cold_s'] = first_command(params, domain_id, cold=True)
+    return out

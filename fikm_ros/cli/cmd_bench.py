@@ -63,13 +63,19 @@ def render(out: dict[str, Any]) -> str:
              f'{"exact" if out["replay"]["matches"] else "NOT exact"}']
     if out['live']:
         parts += ['\nLive loop over DDS (fikm_node + sim_arm_node, target_pose at 50 Hz):',
-                  table(['rate', 'achieved', 'jitter p50', 'p99', 'max [ms]',
-                         'latency p50', 'p99 [ms]', 'CPU [%]'],
-                        [[r['rate_hz'], round(r['achieved_hz'], 2),
+                  table(['rate', 's', 'achieved', 'jitter p50', 'p99', 'max [ms]',
+                         'latency p50', 'p99 [ms]', 'cycle p99 [µs]', 'missed',
+                         'in a row', 'CPU [%]'],
+                        [[r['rate_hz'], r['seconds'], round(r['achieved_hz'], 2),
                           round(r['jitter_p50_ms'], 3), round(r['jitter_p99_ms'], 3),
                           round(r['jitter_max_ms'], 3), round(r['latency_p50_ms'], 2),
-                          round(r['latency_p99_ms'], 2), round(r['cpu_pct_of_core'], 1)]
-                         for r in out['live']])]
+                          round(r['latency_p99_ms'], 2), f1(r['cycle_p99_us']),
+                          r['missed_deadlines'], r['missed_in_a_row'],
+                          round(r['cpu_pct_of_core'], 1)] for r in out['live']])]
+    start = out.get('startup')
+    if start:
+        parts.append('\nProcess start to the first command [s], DDS included: ' + ', '.join(
+            f'{k[:-2].replace("_", " ")} {v:.2f}' for k, v in start.items()))
     view = out.get('view')
     if view and 'skipped' in view:
         parts.append(f'\nfikm_view: skipped ({view["skipped"]})')

@@ -13,9 +13,28 @@ from collections.abc import Callable
 
 import numpy as np
 
+from fikm_ros.compiled import kernel
 from fikm_ros.kinematics.chain import Chain
-from fikm_ros.kinematics.fk import Kinematics, Pose
+from fikm_ros.kinematics.fk import Kinematics, Pose, chain_pass
 from fikm_ros.kinematics.transforms import Array
+
+
+@kernel
+def pose_in_base(q: Array, pos: Array, rot: Array, axis: Array, z_axis: Array,
+                 prismatic: Array, tip_pos: Array, tip_rot: Array, position: Array,
+                 rotation: Array, out: Array) -> None:
+    """Write a pose given in a frame, position (3,) and rotation (3, 3), in the base frame.
+
+    The frame is the tip of the chain the arrays describe (:class:`Kinematics`), at q (n,):
+    out (12,) gets R_f R (row by row) then R_f p + p_f.
+    """
+    p_f, r_f, _, _ = chain_pass(q, pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot)
+    for i in range(3):
+        for k in range(3):
+            out[3 * i + k] = r_f[i, 0] * rotation[0, k] + r_f[i, 1] * rotation[1, k] + \
+                r_f[i, 2] * rotation[2, k]
+        out[9 + i] = r_f[i, 0] * position[0] + r_f[i, 1] * position[1] + \
+            r_f[i, 2] * position[2] + p_f[i]
 
 
 class Frames:
@@ -49,13 +68,36 @@ class Frames:
             return Pose(offset[:3, 3].copy(), offset[:3, :3].copy())
         if q is None:
             raise ValueError(f'frame {name!r} moves with the joints: give them')
+        return self._kinematics_of(name).fk(np.asarray(q, dtype=float)[:k])
+
+    def _kinematics_of(self, name: str) -> Kinematics:
+        """Return the kinematics of the chain from the base to the frame (made once)."""
         kin = self._kinematics.get(name)
         if kin is None:
             c = self.chain
+            k, offset = self._named[name]
             kin = Kinematics(Chain(c.name, c.base_frame, name, c.joints[:k], offset,
                                    c.home[:k], c.reach_bound, c.task))
             self._kinematics[name] = kin
-        return kin.fk(np.asarray(q, dtype=float)[:k])
+        return kin
+
+    def to_base(self, name: str, q: Array | None, position: Array,
+                rotation: Array) -> tuple[Array, Array]:
+        """Return a pose given in frame name, position (3,) and rotation (3, 3), in the base.
+
+        q (n,): the joints the frame is taken at (None for a fixed frame). One compiled
+        call for a frame that moves (:func:`pose_in_base`); all three float arrays.
+        """
+        k = self._named[name][0]
+        if k == 0:
+            frame = self.pose(name)
+            return frame.rotation @ position + frame.position, frame.rotation @ rotation
+        if q is None:
+            raise ValueError(f'frame {name!r} moves with the joints: give them')
+        out = np.empty(12)
+        kin = self._kinematics.get(name) or self._kinematics_of(name)
+        pose_in_base(q[:k], *kin.arrays, position, rotation, out)
+        return out[9:], out[:9].reshape(3, 3)
 
     def lookup(self, q: Array) -> Callable[[str], Array | None]:
         """Return name -> the frame's transform (4, 4) in the base frame at the joints q (n,).

@@ -281,7 +281,8 @@ class FikmNode(Node):
                 self._publish(out, ns, cycle_us)
             except Exception as again:  # noqa: BLE001
                 self.faults.report(again)
-        self.diagnostics.cycle(out, ns, cycle_us)
+        # The whole cycle for /diagnostics: inputs, step and publishing.
+        self.diagnostics.cycle(out, ns, (time.perf_counter() - started) * 1e6)
 
     def _on_diagnostics(self) -> None:
         with self.lock:

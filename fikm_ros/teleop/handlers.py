@@ -120,6 +120,18 @@ class InputHandlers:
         (t0, q0), (t1, q1) = history[k - 1], history[k]
         return q0 + (q1 - q0) * ((t - t0) / (t1 - t0)) if t1 > t0 else q1
 
+    def _frame_joints(self, what: str, frame: str, at: float | None) -> Array | None:
+        """Return the joints a command's frame is taken at (None: it is fixed).
+
+        An unknown frame, or a moving one before any joint states, is an InputError.
+        """
+        if frame not in self.frames:
+            raise InputError(f'{what} is in frame {frame!r}, which the robot model does not '
+                             f'have (frames: {", ".join(self.frames.names)})')
+        if not self.frames.moving(frame):
+            return None
+        return self._joints_at(what, frame, math.inf if at is None else at)
+
     def _in_base(self, what: str, frame: str, at: float | None = None) -> Pose | None:
         """Return the pose of a command's frame in the base frame (None: it is the base).
 
@@ -129,22 +141,16 @@ class InputHandlers:
         """
         if frame in ('', self.config.base_frame):
             return None
-        if frame not in self.frames:
-            raise InputError(f'{what} is in frame {frame!r}, which the robot model does not '
-                             f'have (frames: {", ".join(self.frames.names)})')
-        if not self.frames.moving(frame):
-            return self.frames.pose(frame)
-        return self.frames.pose(frame, self._joints_at(what, frame,
-                                                       math.inf if at is None else at))
+        return self.frames.pose(frame, self._frame_joints(what, frame, at))
 
     def _on_pose(self, event: PoseIn) -> None:
         position = check_finite('target_pose position', event.position)
         rotation = quat_to_matrix(unit_quaternion(event.orientation))
         stamp = stamp_or(event.t, event.stamp)  # the frame is taken where it was then
-        frame = self._in_base('target_pose', event.frame, stamp)
-        if frame is not None:  # held fixed in the base frame from now on
-            position = frame.rotation @ position + frame.position
-            rotation = frame.rotation @ rotation
+        if event.frame not in ('', self.config.base_frame):  # held fixed in the base from now
+            position, rotation = self.frames.to_base(
+                event.frame, self._frame_joints('target_pose', event.frame, stamp), position,
+                rotation)
         previous, since = self._target, self._target_time
         stamp = self._stamp(event.t, event.stamp)
         self._set_source(Source.POSE, stamp)
