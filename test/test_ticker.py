@@ -106,3 +106,12 @@ def test_stop_waits_for_the_tick_under_way():
 def test_a_period_that_is_not_positive_is_refused():
     with pytest.raises(ValueError, match='period 0 must be > 0'):
         Ticker(0, lambda: None, print)
+
+
+def test_the_longest_run_of_misses_is_per_period():
+    """take_period: the misses since start, and the longest run since the last call."""
+    clock = FakeClock()
+    ticker = Ticker(0.01, lambda: None, print, clock, clock.sleep)
+    ticker.missed, ticker.period_in_a_row = 5, 3
+    assert ticker.take_period() == (5, 3)
+    assert ticker.take_period() == (5, 0)

@@ -69,7 +69,7 @@ def bench_stage() -> dict[str, Any]:
 
 
 def bench_startup(runs: int = 3) -> dict[str, Any]:
-    """Return the Panda's start-up with the matrix cached [s].
+    """Return the Panda's start-up with the matrix cached, and arm_7dof's [s].
 
     The collision stage's build (best of 3), and fikm_node's process start to the node built
     and warmed up (median of ``runs``, with collision and without: ``fikm_ros.bench.startup``).
@@ -101,6 +101,11 @@ def bench_startup(runs: int = 3) -> dict[str, Any]:
                                       capture_output=True, text=True, check=True,
                                       timeout=120).stdout.split()[-1]) for _ in range(runs)]
         out['node_s' if on else 'node_without_collision_s'] = statistics.median(times)
+    out['arm_7dof_node_s'] = statistics.median(
+        float(subprocess.run([sys.executable, '-m', 'fikm_ros.bench.startup',
+                              *ros_args({'robot': 'arm_7dof'})], capture_output=True,
+                             text=True, check=True, timeout=120).stdout.split()[-1])
+        for _ in range(runs))
     return out
 
 

@@ -36,7 +36,8 @@ def circling_target(monitor: Any, start: Array, radius: float,
     return target
 
 
-def bench_live(rate_hz: float, seconds: float, domain_id: int) -> dict[str, Any]:
+def bench_live(rate_hz: float, seconds: float, domain_id: int,
+               listen: bool = True) -> dict[str, Any]:
     """Run fikm_node at rate_hz with the simulated arm, a moving target_pose at 50 Hz.
 
     fikm_node runs with its default parameters (no recording). The deadlines missed are read
@@ -44,7 +45,10 @@ def bench_live(rate_hz: float, seconds: float, domain_id: int) -> dict[str, Any]
     ``/diagnostics`` periods (the whole cycle, publishing included). Its cycle times are the
     stamps of the joint_commands it publishes (each is stamped with its cycle's time); the
     latency is from a target's publication (its stamp) to the next command's stamp. The
-    monitor listens to joint_commands only, so as to load the machine as little as it can.
+    monitor listens to joint_commands only, so as to load the machine as little as it can;
+    without listen not even to them (1 kHz in Python would take most of a core): the rate,
+    the deadlines missed and the cycle's p99 are then fikm_node's own, from
+    ``/diagnostics`` (the missed ones are counted by its cycle clock, fikm_ros.nodes.ticker).
     """
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PoseStamped
@@ -59,6 +63,8 @@ def bench_live(rate_hz: float, seconds: float, domain_id: int) -> dict[str, Any]
         run.wait_ready()
         m = run.monitor
         m.only_commands()
+        if not listen:  # the node's own report only: a monitor taking every command is a load
+            m.destroy_subscription(m.command_subscription)
 
         def on_diagnostics(msg: Any) -> None:
             diagnostics.append({kv.key: kv.value for kv in msg.status[0].values})
@@ -74,6 +80,22 @@ def bench_live(rate_hz: float, seconds: float, domain_id: int) -> dict[str, Any]
         m.stream(pub, target, seconds)
         cpu = (cpu_seconds(pid) - cpu0) / (time.monotonic() - wall0)
         m.spin_for(0.1)
+    # fikm_node's own report of the timed periods (the first began before them).
+    report = diagnostics[2:] if len(diagnostics) > 2 else diagnostics
+    cycle_p99 = [float(d['cycle_time_p99_us']) for d in report if d.get('cycle_time_p99_us')]
+    rates = [float(d['rate_hz']) for d in report if d.get('rate_hz')]
+    out: dict[str, Any] = {
+        'rate_hz': rate_hz, 'cpu_pct_of_core': cpu * 100, 'seconds': seconds,
+        'listened': listen, 'cycle_p99_us': max(cycle_p99) if cycle_p99 else math.nan,
+        'reported_hz': float(np.mean(rates)) if rates else math.nan,
+        'missed_deadlines': int(report[-1]['missed_deadlines']) - int(
+            diagnostics[0]['missed_deadlines']) if report else -1,
+        'missed_in_a_row': max(int(d['missed_in_a_row']) for d in report) if report else -1}
+    if not listen:
+        achieved = out['reported_hz']
+        return {**out, 'achieved_hz': achieved,
+                'rate_error_pct': float((achieved - rate_hz) / rate_hz * 100),
+                'cycles': int(round(achieved * seconds))}
     cycles = np.array(sorted(c[1] for c in m.commands), dtype=np.int64)
     poses = np.array(sent, dtype=np.int64)
     period = np.diff(cycles) * 1e-9
@@ -82,18 +104,11 @@ def bench_live(rate_hz: float, seconds: float, domain_id: int) -> dict[str, Any]
     ok = nxt < len(cycles)
     latency = (cycles[nxt[ok]] - poses[ok]) * 1e-6
     achieved = float(1.0 / np.mean(period))
-    # A gap of k periods between two commands is k - 1 deadlines missed in a row.
-    in_a_row = np.maximum(np.round(period * rate_hz) - 1, 0)
-    cycle_p99 = [float(d['cycle_time_p99_us']) for d in diagnostics[1:]
-                 if d.get('cycle_time_p99_us')]
-    return {'rate_hz': rate_hz, 'achieved_hz': achieved,
+    return {**out, 'achieved_hz': achieved,
             'rate_error_pct': float((achieved - rate_hz) / rate_hz * 100),
             'jitter_p50_ms': float(np.percentile(jitter, 50)),
             'jitter_p99_ms': float(np.percentile(jitter, 99)),
             'jitter_max_ms': float(jitter.max()),
             'latency_p50_ms': float(np.percentile(latency, 50)),
             'latency_p99_ms': float(np.percentile(latency, 99)),
-            'cpu_pct_of_core': cpu * 100, 'cycles': int(len(cycles)), 'seconds': seconds,
-            'period_p99_ms': float(np.percentile(period, 99) * 1e3),
-            'missed_deadlines': int(in_a_row.sum()), 'missed_in_a_row': int(in_a_row.max()),
-            'cycle_p99_us': max(cycle_p99) if cycle_p99 else math.nan}
+            'cycles': int(len(cycles))}

@@ -92,7 +92,8 @@ def run_bench(quick: bool, live: bool = True) -> dict[str, Any]:
         domain = 1 + os.getpid() % 100
         for rate, seconds in ((50.0, 10.0), (500.0, 10.0), (1000.0, 60.0)):
             say(f'live loop at {rate:g} Hz over DDS ...')
-            out['live'].append(bench_live(rate, 3.0 if quick else seconds, domain))
+            out['live'].append(bench_live(rate, 3.0 if quick else seconds, domain,
+                                          listen=rate < 1000))
         from fikm_ros.bench.startup import bench_first_command
         say('start-up to the first command, arm_7dof and the Panda with collisions ...')
         out['startup'] = bench_first_command(domain, 1 if quick else 3, cold=not quick)
@@ -160,7 +161,9 @@ def targets(out: dict[str, Any]) -> list[dict[str, Any]]:
                    ('Panda collision stage, self pairs + 3 boxes, p99 [µs]',
                     col['stage']['p99_us'], '<=', 300.0),
                    ('Panda fikm_node start-up, matrix cached [s]',
-                    col['startup']['node_s'], '<=', 3.0)]
+                    col['startup']['node_s'], '<=', 3.0),
+                   ('arm_7dof fikm_node start-up, process start to node ready [s]',
+                    col['startup']['arm_7dof_node_s'], '<=', 1.5)]
     for row in out.get('physics', []):
         checks.append((f'{row["robot"]} physics arm, 1 ms steps: x real time',
                        row['real_time_factor'], '>=', 20.0))

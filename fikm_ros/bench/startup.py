@@ -48,15 +48,27 @@ def process_start_epoch(pid: int) -> float:
 def first_command(params: dict[str, object], domain_id: int, cold: bool = False) -> float:
     """Return fikm_node's process start to its first joint_commands [s], DDS included.
 
-    sim_arm_node is started first and heard, so the figure is fikm_node's own. The
-    command's stamp is its cycle's time on the system clock. cold: numba's cache is a new,
+    sim_arm_node is started first and heard, so the figure is fikm_node's own; an operator
+    holds still from the start (a zero target_twist at 50 Hz), so fikm_node commands from
+    its first cycle with a target. The command's stamp is its cycle's time on the system
+    clock. cold: numba's cache is a new,
     empty folder (every kernel compiles in the process).
     """
     import shutil
     import tempfile
 
+    from geometry_msgs.msg import TwistStamped
+
     from fikm_ros.live.session import ros_args, watching
+    from fikm_ros.msgs.convert import to_stamp
     with watching(domain_id) as (monitor, procs):
+        twists = monitor.create_publisher(TwistStamped, 'target_twist', 10)
+
+        def hold() -> None:
+            msg = TwistStamped()
+            msg.header.stamp = to_stamp(int(monitor.get_clock().now().nanoseconds))
+            twists.publish(msg)
+        monitor.create_timer(0.02, hold)
         procs.start('sim_arm_node', ['sim_arm_node', *ros_args(params)])
         if not monitor.spin_until(lambda: bool(monitor.states), 60.0):
             raise RuntimeError(f'sim_arm_node: no joint_states in 60 s:\n'

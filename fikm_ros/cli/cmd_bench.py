@@ -62,14 +62,15 @@ def render(out: dict[str, Any]) -> str:
              f'{out["replay"]["cycles_per_s"]:.0f} cycles/s (best of 5), '
              f'{"exact" if out["replay"]["matches"] else "NOT exact"}']
     if out['live']:
-        parts += ['\nLive loop over DDS (fikm_node + sim_arm_node, target_pose at 50 Hz):',
+        parts += ['\nLive loop over DDS (fikm_node + sim_arm_node, target_pose at 50 Hz; '
+                  "'-': not listened to, fikm_node's own /diagnostics):",
                   table(['rate', 's', 'achieved', 'jitter p50', 'p99', 'max [ms]',
                          'latency p50', 'p99 [ms]', 'cycle p99 [µs]', 'missed',
                          'in a row', 'CPU [%]'],
                         [[r['rate_hz'], r['seconds'], round(r['achieved_hz'], 2),
-                          round(r['jitter_p50_ms'], 3), round(r['jitter_p99_ms'], 3),
-                          round(r['jitter_max_ms'], 3), round(r['latency_p50_ms'], 2),
-                          round(r['latency_p99_ms'], 2), f1(r['cycle_p99_us']),
+                          *(round(r[k], 3) if k in r else '-' for k in (
+                              'jitter_p50_ms', 'jitter_p99_ms', 'jitter_max_ms',
+                              'latency_p50_ms', 'latency_p99_ms')), f1(r['cycle_p99_us']),
                           r['missed_deadlines'], r['missed_in_a_row'],
                           round(r['cpu_pct_of_core'], 1)] for r in out['live']])]
     start = out.get('startup')

@@ -1,14 +1,23 @@
-"""Robot models from a URDF (via yourdfpy): the chain from a base link to a tip link."""
+"""Robot models from a URDF (via yourdfpy): the chain from a base link to a tip link.
+
+yourdfpy is imported where a URDF is read, not with this module: it brings trimesh and
+scipy (0.8 s here), which a node on a DH robot never needs.
+"""
+from __future__ import annotations
+
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from lxml import etree
 import numpy as np
-import yourdfpy
 
 from fikm_ros.errors import RobotFileError
 from fikm_ros.kinematics.chain import PRISMATIC, REVOLUTE, Chain, Joint
 from fikm_ros.kinematics.transforms import Array
+
+if TYPE_CHECKING:
+    import yourdfpy
 
 
 def load_urdf(source: str | Path, base_link: str, tip_link: str, task: str = 'pose',
@@ -39,6 +48,7 @@ def load_urdf(source: str | Path, base_link: str, tip_link: str, task: str = 'po
         raise RobotFileError(f'{name}: root element is <{root.tag}>, not <robot>')
     _check_limits(root, name)
     accelerations = _accelerations(root, name)
+    import yourdfpy  # here: see the module's docstring
     try:
         urdf = yourdfpy.URDF(robot=parse_robot(root), build_scene_graph=False,
                              load_meshes=False, build_collision_scene_graph=False,
@@ -123,6 +133,7 @@ def parse_robot(root: etree._Element) -> yourdfpy.Robot:
     and recover from malformed XML, where fikm_ros parses strictly first. A test
     (test_private_apis.py) fails loudly if yourdfpy changes it.
     """
+    import yourdfpy
     parse = getattr(yourdfpy.URDF, '_parse_robot', None)
     if parse is None:
         raise RobotFileError(f'yourdfpy {getattr(yourdfpy, "__version__", "?")} has no '

@@ -25,7 +25,8 @@ class Monitor(Node):
         self.ee: list[tuple[int, Array]] = []
         self.targets: dict[int, Array] = {}
         self.status: list[tuple[int, str, dict[str, str]]] = []
-        self.create_subscription(JointState, 'joint_commands', self._on_command, 100)
+        self.command_subscription = self.create_subscription(JointState, 'joint_commands',
+                                                             self._on_command, 100)
         self.state_subscription = self.create_subscription(JointState, 'joint_states',
                                                            self._on_state, 100)
         self.others = [

@@ -43,8 +43,8 @@ class Diagnostics:
         """Return the period's DiagnosticArray at ns [ns] and start a new period.
 
         input_ns: the receive time [ns] of the last message of each input role. missed: the
-        cycle clock's deadlines skipped since start, and the longest run of them in a row
-        (:class:`fikm_ros.nodes.ticker.Ticker`; None under simulated time).
+        cycle clock's deadlines skipped since start, and the longest run of them in a row in
+        the period (:class:`fikm_ros.nodes.ticker.Ticker`; None under simulated time).
         """
         status = DiagnosticStatus(name=NAME, hardware_id=self.hardware_id)
         out, times = self._last, self._cycle_us

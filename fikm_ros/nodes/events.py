@@ -8,6 +8,8 @@ an incompatible QoS or type warns on its own side); inputs an executor runs (sim
 keep only the one that explains silence on our side, a publisher offering an incompatible
 QoS; and fikm_node's inputs are not waited on at all (:class:`PolledInputs`).
 """
+import math
+import time
 from typing import Any
 
 from rclpy.callback_groups import CallbackGroup
@@ -32,6 +34,10 @@ def input_events(node: Node, topic: str) -> SubscriptionEventCallbacks:
     return SubscriptionEventCallbacks(incompatible_qos=warn, use_default_callbacks=False)
 
 
+#: How often the polled inputs' publishers, and the outputs' subscribers, are counted [s].
+COUNT_PERIOD_S = 0.1
+
+
 class PolledInputs(CallbackGroup):
     """A callback group whose subscriptions the executor never waits on: the cycle takes them.
 
@@ -50,6 +56,8 @@ class PolledInputs(CallbackGroup):
         """Start with no subscriptions."""
         super().__init__()
         self.subscriptions: list[Subscription] = []
+        self._heard: list[Subscription] = []  # those with a publisher, at the last count
+        self._counted = -math.inf  # when [s, monotonic]
 
     @staticmethod
     def events() -> SubscriptionEventCallbacks:
@@ -72,12 +80,16 @@ class PolledInputs(CallbackGroup):
 
         msg is what the subscription takes: its CDR bytes for a ``raw`` one. Sorted by the
         middleware's receive time (stable, so one topic keeps its order). A subscription
-        with no publisher is skipped: a take costs tens of microseconds even when empty.
+        with no publisher is skipped: a take costs tens of microseconds even when empty,
+        and so does counting the publishers, so they are counted every
+        :data:`COUNT_PERIOD_S` only (a new publisher's messages wait in its queue until then).
         """
+        now = time.monotonic()
+        if now - self._counted >= COUNT_PERIOD_S:
+            self._heard = [s for s in self.subscriptions if s.get_publisher_count() > 0]
+            self._counted = now
         out = []
-        for sub in self.subscriptions:
-            if sub.get_publisher_count() == 0:
-                continue
+        for sub in self._heard:
             while True:
                 taken = take_message(sub)
                 if taken is None:

@@ -4,6 +4,8 @@ The command always goes out. ``~/ee_pose``, ``~/target`` and ``~/status`` are bu
 published only while something subscribes to them or the run is recorded: a publication
 costs about 0.1 ms, as much as the control step.
 """
+import math
+import time
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -18,6 +20,7 @@ from fikm_ros.kinematics.chain import Chain
 from fikm_ros.msgs import convert
 from fikm_ros.msgs.convert import OutputContext
 from fikm_ros.msgs.roles import cycle_messages
+from fikm_ros.nodes.events import COUNT_PERIOD_S
 from fikm_ros.nodes.recording import RunRecording
 from fikm_ros.states import State
 from fikm_ros.teleop.output import CycleOutput
@@ -49,15 +52,17 @@ class CycleOutputs:
                         'target': self.target, 'commands_topic': array,
                         'trajectory': trajectory}
         self.enabled = [r for r, p in self.by_role.items() if p is not None]
+        self._heard: dict[str, bool] = {}
+        self._counted = -math.inf  # when the subscribers were counted [s, monotonic]
 
     def publish(self, out: CycleOutput, ns: int, cycle_us: float, chain: Chain,
                 order: tuple[int, ...], dt_ns: int, rec: RunRecording) -> None:
         """Publish one cycle's command (if any), end-effector pose, target and status."""
         recording = rec.active
-        heard = {'ee_pose': self.ee.get_subscription_count() > 0,
-                 'target': self.target.get_subscription_count() > 0}
+        heard = self.heard()
         ctx = OutputContext(chain.joint_names, chain.base_frame, ns, convert.ROS, order, dt_ns)
-        msgs = cycle_messages(out, ctx, self.enabled, views=recording or any(heard.values()))
+        views = recording or heard['ee_pose'] or heard['target']
+        msgs = cycle_messages(out, ctx, self.enabled, views=views)
         logger = self.node.get_logger()
         if out.command is not None and 'joint_commands' not in msgs:
             logger.error('non-finite command withheld')  # the core never does this
@@ -66,13 +71,27 @@ class CycleOutputs:
             if publisher is not None and heard.get(role, True):  # commands always go out
                 publisher.publish(msg)
             rec.record(role, msg, ns)
-        if recording or self.status.get_subscription_count() > 0:
+        if recording or heard['status']:
             status: DiagnosticStatus = convert.status(
                 out, self.node.get_fully_qualified_name(), chain.name, cycle_us,
                 {'recording': rec.recording})
             self.status.publish(status)
             rec.record('status', status, ns)
         self.log_state(out)
+
+    def heard(self) -> dict[str, bool]:
+        """Return whether ee_pose, target and status have subscribers.
+
+        Counted every :data:`~fikm_ros.nodes.events.COUNT_PERIOD_S` only: a count costs as
+        much as a publication.
+        """
+        now = time.monotonic()
+        if now - self._counted >= COUNT_PERIOD_S:
+            self._heard = {'ee_pose': self.ee.get_subscription_count() > 0,
+                           'target': self.target.get_subscription_count() > 0,
+                           'status': self.status.get_subscription_count() > 0}
+            self._counted = now
+        return self._heard
 
     def log_state(self, out: CycleOutput) -> None:
         """Log a change of state, with why.

@@ -38,6 +38,7 @@ class Ticker:
         ticks: Calls made.
         missed: Deadlines skipped because a call (or the machine) ran past them.
         missed_in_a_row: The longest run of consecutive skipped deadlines.
+        period_in_a_row: The same since the last :meth:`take_period`.
 
     """
 
@@ -56,7 +57,7 @@ class Ticker:
         self._clock, self._sleep = clock, sleep
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self.run, name='fikm_cycle', daemon=True)
-        self.ticks = self.missed = self.missed_in_a_row = 0
+        self.ticks = self.missed = self.missed_in_a_row = self.period_in_a_row = 0
 
     def start(self) -> None:
         """Start calling: the first call is one period from now."""
@@ -67,6 +68,14 @@ class Ticker:
         self._stop.set()
         if self._thread.is_alive() and self._thread is not threading.current_thread():
             self._thread.join(timeout_s)
+
+    def take_period(self) -> tuple[int, int]:
+        """Return the deadlines missed since start, and the longest run in a row since.
+
+        Since the last call, that is: each call starts a new period.
+        """
+        longest, self.period_in_a_row = self.period_in_a_row, 0
+        return self.missed, longest
 
     def run(self) -> None:
         """Call tick on the deadlines until :meth:`stop` (the thread's body)."""
@@ -90,4 +99,5 @@ class Ticker:
                 skipped = int(late // period)
                 self.missed += skipped
                 self.missed_in_a_row = max(self.missed_in_a_row, skipped)
+                self.period_in_a_row = max(self.period_in_a_row, skipped)
                 deadline += skipped * period
