@@ -231,14 +231,14 @@ class Controller:
             q = np.asarray(q, dtype=float)
         if type(goal) is not np.ndarray or goal.dtype != FLOAT:
             goal = np.asarray(goal, dtype=float)
-        out = self._lean.step(self.command, q, goal)
+        out, measured = self._lean.step(self.command, q, goal)
         t = 4 * n + m + 12
         norm, k, osc, _, _, _, resynced, code = out[t:].tolist()
         self.command.resynced = bool(resynced)
         return StepResult(out[:n], out[n:2 * n], out[2 * n:3 * n], out[4 * n:4 * n + m],
                           norm, k, bool(osc), STATES[int(code)],
                           Pose(out[4 * n + m:4 * n + m + 3], out[4 * n + m + 3:t].reshape(3, 3)),
-                          out[3 * n:4 * n])
+                          q if measured else out[3 * n:4 * n])  # start: q itself, as step's
 
     def step(self, q_measured: Array, target: Target) -> StepResult:
         """Run one cycle: given the measured joints (n,), toward target.

@@ -91,16 +91,29 @@ class LatencyEstimator:
     @property
     def latency_s(self) -> float:
         """Return the estimated latency [s], NaN while unknown."""
-        scale = np.sqrt(self._energy[:-1] * self._energy[-1])
-        if not np.all(scale > 0):
+        return latency_of(self._corr, self._energy, self.dt)
+
+
+@kernel
+def latency_of(corr: Array, energy: Array, dt: float) -> float:
+    """Return the latency [s] the averages give (:func:`correlate`'s), NaN while unknown.
+
+    The lag of the peak correlation coefficient, refined by a parabola through it.
+    """
+    size = corr.shape[0]
+    coefficient = np.empty(size)
+    for d in range(size):
+        scale = math.sqrt(energy[d] * energy[size])
+        if not scale > 0:
             return math.nan
-        corr = self._corr / scale  # correlation coefficient per lag
-        d = int(np.argmax(corr))
-        if corr[d] < MIN_CORRELATION:
-            return math.nan
-        offset = 0.0
-        if 0 < d < len(corr) - 1:
-            curve = corr[d - 1] - 2.0 * corr[d] + corr[d + 1]
-            if curve < 0:
-                offset = 0.5 * (corr[d - 1] - corr[d + 1]) / curve
-        return max(d + offset, 0.0) * self.dt
+        coefficient[d] = corr[d] / scale
+    d = int(np.argmax(coefficient))
+    c = coefficient
+    if c[d] < MIN_CORRELATION:
+        return math.nan
+    offset = 0.0
+    if 0 < d < size - 1:
+        curve = c[d - 1] - 2.0 * c[d] + c[d + 1]
+        if curve < 0:
+            offset = 0.5 * (c[d - 1] - c[d + 1]) / curve
+    return max(d + offset, 0.0) * dt

@@ -154,8 +154,11 @@ class LeanStep:
         g.changes = self.counts[:n]
         self.size = 4 * n + m + 12 + SCALARS
 
-    def step(self, cs: CommandState, q_measured: Array, goal: Array) -> Array:
-        """Run lean_step; return its out buffer. cs: the loop's command, updated in place."""
+    def step(self, cs: CommandState, q_measured: Array, goal: Array) -> tuple[Array, bool]:
+        """Run lean_step; return its out buffer, and whether the step started from q_measured.
+
+        cs: the loop's command, updated in place.
+        """
         if cs.virtual is None or cs.command is None:  # none yet (or forgotten)
             cs.virtual, cs.command = np.empty(self.n), np.empty(self.n)
             self.counts[self.n + 8] = 0
@@ -163,7 +166,8 @@ class LeanStep:
             self.counts[self.n + 8] = 1
             if cs.virtual is cs.command:  # one array (a step of CommandState.send): two
                 cs.virtual = cs.command.copy()
+        measured = not (self.counts[self.n + 5] and self.counts[self.n + 8])
         out = np.empty(self.size)
         lean_step(q_measured, goal, self.kin, self.flags, self.state, self.counts,
                   cs.command, cs.velocity, cs.virtual, out)
-        return out
+        return out, measured

@@ -165,3 +165,31 @@ def test_pose_stream_velocity_is_fed_forward():
         if k == 0:
             np.testing.assert_array_equal(out.target.velocity, np.zeros(3))  # the first
     np.testing.assert_allclose(out.target.velocity, v, rtol=1e-9)
+
+
+def test_the_latency_kernel_reads_the_averages_as_the_formula_does():
+    """latency_of (compiled): the peak coefficient's lag, refined by a parabola; NaN unknown."""
+    import math
+
+    from fikm_ros.latency import MIN_CORRELATION, latency_of
+
+    def formula(corr, energy, dt):
+        scale = np.sqrt(energy[:-1] * energy[-1])
+        if not np.all(scale > 0):
+            return math.nan
+        c = corr / scale
+        d = int(np.argmax(c))
+        if c[d] < MIN_CORRELATION:
+            return math.nan
+        offset = 0.0
+        if 0 < d < len(c) - 1 and c[d - 1] - 2 * c[d] + c[d + 1] < 0:
+            offset = 0.5 * (c[d - 1] - c[d + 1]) / (c[d - 1] - 2 * c[d] + c[d + 1])
+        return max(d + offset, 0.0) * dt
+    rng = np.random.default_rng(0)
+    for k in range(2000):
+        energy = rng.uniform(0.1, 1.0, 51)
+        corr = rng.uniform(-0.3, 0.9, 50) * np.sqrt(energy[:-1] * energy[-1])
+        if k % 7 == 0:
+            energy[3] = 0.0  # a lag not yet seen in motion
+        want, got = formula(corr, energy, 0.02), latency_of(corr, energy, 0.02)
+        assert want == got or (math.isnan(want) and math.isnan(got)), (k, want, got)

@@ -80,3 +80,15 @@ def test_the_lean_step_is_not_taken_where_the_step_is_more_than_one_mapping():
     assert Controller(chain, ControllerConfig(task='xyz', loop='commanded',
                                               settle_gain=2.0))._lean is None
     assert Controller(chain, ControllerConfig(task='xyz', method='dls'))._lean is None
+
+
+def test_a_step_from_the_measured_joints_starts_from_that_very_array():
+    """As the composed step: Teleop reads the pose off the result only when start is q."""
+    chain = load_robot('arm_7dof')
+    for options in ({}, {'loop': 'commanded', 'acceleration': (10.0,)}):
+        controller = Controller(chain, ControllerConfig(task='xyz', **options))
+        q = chain.home.copy()
+        first = controller.step(q, Target(np.array([0.3, -0.4, 0.5])))
+        assert first.start is q  # no command yet: from the measured joints
+        second = controller.step(q, Target(np.array([0.3, -0.4, 0.5])))
+        assert (second.start is q) == (options == {}), options
