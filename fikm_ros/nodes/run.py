@@ -55,7 +55,7 @@ def make_executor() -> Executor:
 #: least this fast waits without a timeout: each timer callback ends a spin_once, and rclpy
 #: adds a timer of its own to every wait set of a spin_once with one. fikm_node's cycle has
 #: its own thread (fikm_ros.nodes.ticker): its executor waits in slices.
-SPIN_SLICE_S = 0.1
+SPIN_SLICE_S = 0.25
 
 
 class StopFlag:
