@@ -8,6 +8,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from fikm_ros.anticipate import Anticipation
 from fikm_ros.collision.guard import FREE, Guard, Report
 from fikm_ros.controller_config import ControllerConfig
 from fikm_ros.converge import TOLERANCE, converge
@@ -95,7 +96,8 @@ class Controller:
             config.loop, max_lead(config.max_lead_s, chain.velocity),
             (*self._limits, self._amax) if self._accel else None, self.dt, config.limit_margin)
         self._no_ff = np.zeros(chain.n)
-        self._lead = np.zeros(self._m)  # the anticipation of the target's motion [m]
+        #: anticipate_s: fixed, or the arm's measured delay (fikm_ros.anticipate).
+        self.anticipation = Anticipation(config.anticipate_s, self._m, chain.n, self.dt)
         #: position_error's outputs: tip position, rotation, J and error, reused every cycle.
         self._work = (np.empty(3), np.empty((3, 3)), np.empty((self._m, chain.n)),
                       np.empty(self._m))
@@ -130,19 +132,6 @@ class Controller:
         lam2 = self.config.damping ** 2
         return jw.T @ np.linalg.solve(jw @ jac.T + lam2 * np.eye(len(dr_ff)), dr_ff)
 
-    def _anticipation(self, velocity: Array) -> Array:
-        """Return the lead (m,) toward where the target moving at velocity (m,) will be.
-
-        The lead v·anticipate_s grows over anticipate_s, not in one cycle (a target that
-        starts to move must not throw the arm ahead), and shrinks at once.
-        """
-        lead, want = self._lead, velocity * self.config.anticipate_s
-        if float(want @ want) < float(lead @ lead):
-            lead[:] = want
-        else:
-            lead += (want - lead) * min(1.0, self.dt / self.config.anticipate_s)
-        return lead
-
     def _converge(self, q: Array, target: Target, pose: Pose) -> tuple[Array, bool]:
         """Return the step (n,) of FIKM iterated to the target from q (n,), a limit held.
 
@@ -156,8 +145,8 @@ class Controller:
         cfg = self.config
         goal = np.array(target.position, dtype=float)
         rotation = pose.rotation if target.rotation is None else np.asarray(target.rotation)
-        if cfg.anticipate_s and target.velocity is not None:
-            lead = self._anticipation(np.asarray(target.velocity, dtype=float)[:self._m])
+        if self.anticipation.seconds and target.velocity is not None:
+            lead = self.anticipation.lead(np.asarray(target.velocity, dtype=float)[:self._m])
             goal[:min(self._m, 3)] += lead[:3]
             if self._m == 6:
                 turn = float(np.linalg.norm(lead[3:]))
@@ -205,6 +194,7 @@ class Controller:
             jac = self.kinematics.jacobian(before, self.config.task)[1]
             command, velocity, _ = self.guard.keep_clear(cs, before, command, velocity, jac,
                                                          self._limits[2], self.dt)
+        self.anticipation.observe(np.asarray(q, dtype=float), command)
         return command, velocity
 
     def warm_up(self) -> None:
@@ -221,6 +211,7 @@ class Controller:
         self.reset()
         self.command.forget()
         self.settle.forget()
+        self.anticipation.forget()
 
     def _lean_step(self, q_measured: Array, target: Target) -> StepResult:
         """The step of :meth:`step` in one compiled call (:mod:`fikm_ros.lean`)."""
@@ -241,6 +232,13 @@ class Controller:
                           q if measured else out[3 * n:4 * n])  # start: q itself, as step's
 
     def step(self, q_measured: Array, target: Target) -> StepResult:
+        """Run one cycle (:meth:`_step`); with ``anticipate_s: auto`` also measure the delay."""
+        result = self._step(q_measured, target)
+        if self.anticipation.latency is not None:
+            self.anticipation.observe(np.asarray(q_measured, dtype=float), result.command)
+        return result
+
+    def _step(self, q_measured: Array, target: Target) -> StepResult:
         """Run one cycle: given the measured joints (n,), toward target.
 
         Start (the measured joints, or the last command: ``loop``) -> Eq. 1 (Jacobian) ->
@@ -276,8 +274,8 @@ class Controller:
             velocity = np.asarray(target.velocity, dtype=float)[:m]
             dr_ff = velocity * self.dt
             dr = error - dr_ff
-            if cfg.anticipate_s:  # toward where the target will be when the arm gets there
-                dr = dr + self._anticipation(velocity)
+            if self.anticipation.seconds:  # toward where the target will be when it gets there
+                dr = dr + self.anticipation.lead(velocity)
             ff = self._feedforward(dr_ff, jac)
         g, lim, max_error = self.gain, self._limits, cfg.max_error or 0.0
         braking, sent = False, None

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 
+from fikm_ros import anticipate
 from fikm_ros.errors import ConfigError, require_positive
 from fikm_ros.gain import GainConfig
 from fikm_ros.kinematics.chain import Chain
@@ -26,7 +27,8 @@ class ControllerConfig:
             (:meth:`Controller._feedforward`); the feedback sees only the rest of the error.
         anticipate_s: Beyond the paper, with feed-forward: aim this far ahead along the
             target's velocity [s], to make up for the delay of an arm that lags and answers
-            late (about tau + 2 latency; 0: off).
+            late (about tau + 2 latency; 0: off); ``auto``: the delay measured on line
+            (:mod:`fikm_ros.anticipate`).
         position_limits: Keep commands inside the joint limits less ``limit_margin``.
         velocity_limits: Scale steps so no joint exceeds its velocity limit.
         limit_margin: Margin inside the position limits [rad] or [m].
@@ -68,7 +70,7 @@ class ControllerConfig:
     rate_hz: float = 50.0
     gain: GainConfig = field(default_factory=GainConfig)
     feedforward: bool = False
-    anticipate_s: float = 0.0
+    anticipate_s: float | str = 0.0
     position_limits: bool = True
     velocity_limits: bool = True
     limit_margin: float = 0.01
@@ -100,8 +102,7 @@ class ControllerConfig:
             raise ConfigError(f'iterations = {self.iterations!r} must be a whole number >= 1')
         if self.loop not in LOOPS:
             raise ConfigError(f'loop {self.loop!r}: use one of {", ".join(LOOPS)}')
-        if not 0 <= self.anticipate_s < math.inf:
-            raise ConfigError(f'anticipate_s = {self.anticipate_s!r} must be >= 0 (0: off)')
+        anticipate.check(self.anticipate_s)
         if not 0 <= self.settle_gain < math.inf:
             raise ConfigError(f'settle_gain = {self.settle_gain!r} must be >= 0 (0: off)')
         if not self.max_lead_s >= 0:

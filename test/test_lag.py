@@ -193,3 +193,28 @@ def test_the_latency_kernel_reads_the_averages_as_the_formula_does():
             energy[3] = 0.0  # a lag not yet seen in motion
         want, got = formula(corr, energy, 0.02), latency_of(corr, energy, 0.02)
         assert want == got or (math.isnan(want) and math.isnan(got)), (k, want, got)
+
+
+def test_anticipate_auto_meets_the_lag_matrix_and_tracks_closer():
+    """anticipate_s: auto on the 7-DOF line: every cell met, ē lower than without a lead."""
+    from fikm_ros.sim.lag import cells
+    plain = cells('arm7_line_10s', feedforward=True)
+    auto = cells('arm7_line_10s', anticipate='auto', feedforward=True)
+    assert all(all(c.ok.values()) for c in auto), [(c.tau_s, c.latency_s, c.ok) for c in auto]
+    for a, b in zip(auto[1:], plain[1:]):  # the lagging arms
+        assert a.e_avg < b.e_avg, (a.tau_s, a.latency_s, a.e_avg, b.e_avg)
+
+
+def test_anticipate_s_takes_a_time_or_auto():
+    """The parameter is a time >= 0 or 'auto'; anything else is refused, naming it."""
+    from fikm_ros.errors import ConfigError
+    from fikm_ros.robots import load_robot
+    from fikm_ros.teleop.params import coerce, default_parameters, teleop_config
+    chain = load_robot('arm_7dof')
+    defaults = default_parameters('fikm_node')
+    for value, want in ((0.2, 0.2), (1, 1.0), ('auto', 'auto')):
+        params = coerce({**defaults, 'anticipate_s': value}, defaults)
+        assert teleop_config(params, chain).controller.anticipate_s == want
+    for bad in ('soon', -0.1):
+        with pytest.raises(ConfigError, match='anticipate_s'):
+            teleop_config(coerce({**defaults, 'anticipate_s': bad}, defaults), chain)

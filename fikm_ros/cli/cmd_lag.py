@@ -23,8 +23,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    "node's)")
     p.add_argument('--feedforward', action='store_true',
                    help="fikm_node's feedforward (from the pose stream's motion)")
-    p.add_argument('--anticipate', action='store_true',
-                   help="with --feedforward: anticipate_s = each arm's tau + 2 latency")
+    p.add_argument('--anticipate', nargs='?', const='fixed', choices=('fixed', 'auto'),
+                   help="with --feedforward: anticipate_s = each arm's tau + 2 latency "
+                        "(fixed, the default), or auto (the delay measured on line)")
     p.add_argument('--arm', choices=('lag', 'physics'), default='lag',
                    help='lag: the first-order arms (default); physics: the robot in MuJoCo '
                         'under position servos at each latency, tau its effective lag from a '
@@ -46,7 +47,8 @@ def run_lag(args: argparse.Namespace) -> int:
     options: dict[str, object] = {'loop': args.loop} if args.loop else {}
     if args.feedforward:
         options['feedforward'] = True
-    cells = matrix(tuple(args.scenario or SCENARIOS), args.anticipate, args.arm == 'physics',
+    lead = 'auto' if args.anticipate == 'auto' else bool(args.anticipate)
+    cells = matrix(tuple(args.scenario or SCENARIOS), lead, args.arm == 'physics',
                    **options)
     if args.json:
         print(dumps([dict(c._asdict(), ok=c.ok) for c in cells]))

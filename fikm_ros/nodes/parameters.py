@@ -27,7 +27,7 @@ from rclpy.parameter import Parameter
 
 from fikm_ros.errors import ConfigError
 from fikm_ros.paths import config_dir
-from fikm_ros.teleop.params import STRING_LISTS, SWITCHES
+from fikm_ros.teleop.params import NUMBER_OR_AUTO, STRING_LISTS, SWITCHES
 
 #: (low, high, what the user is told) of the parameters that have a range.
 RANGES: dict[str, tuple[float, float, str]] = {
@@ -98,7 +98,7 @@ def _descriptor(name: str, default: Any, description: str) -> ParameterDescripto
             ParameterType.PARAMETER_DOUBLE_ARRAY
     else:
         kind = TYPES[type(default)]
-    if name in SWITCHES:  # a string or a bool
+    if name in SWITCHES or name in NUMBER_OR_AUTO:  # a string or a bool; a number or 'auto'
         return ParameterDescriptor(name=name, dynamic_typing=True, description=description,
                                    read_only=name not in RUNTIME)
     d = ParameterDescriptor(name=name, type=kind, description=description,

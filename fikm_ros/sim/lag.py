@@ -66,12 +66,13 @@ def physics_lag(prep: Prepared) -> float:
 
 
 def cells(name: str, taus: tuple[float, ...] = TAUS,
-          latencies: tuple[float, ...] = LATENCIES, anticipate: bool = False,
+          latencies: tuple[float, ...] = LATENCIES, anticipate: bool | str = False,
           physics: bool = False, **options: object) -> list[Cell]:
     """Return the cells of scenario name: the ideal arm first, then each lagging arm.
 
     ``options`` are fikm_node parameters that differ from its defaults; ``anticipate``
-    sets ``anticipate_s`` to each arm's tau + 2 latency. The targets are judged against the
+    sets ``anticipate_s`` to each arm's tau + 2 latency (``'auto'``: to auto, the delay
+    measured on line). The targets are judged against the
     node's defaults on the ideal arm. ``physics``: the arms are the MuJoCo arm at each
     latency, and tau is its effective lag fitted from a step response (:func:`physics_lag`).
     """
@@ -87,7 +88,8 @@ def cells(name: str, taus: tuple[float, ...] = TAUS,
         else [ArmModel(t, lat) for t in taus for lat in latencies]
     for arm in [IDEAL] + arms:
         delay = arm.tau_s + 2 * arm.latency_s
-        config = node_config(prep, **options, **({'anticipate_s': delay} if anticipate else {}))
+        lead = {'anticipate_s': 'auto' if anticipate == 'auto' else delay} if anticipate else {}
+        config = node_config(prep, **options, **lead)
         run = simulate(prep, config, rbs, arm)
         m = run.metrics
         settle = SETTLE_S if sc.kind == 'track' else SETTLE_S + (ideal.converge_1mm or 0.0)
@@ -98,7 +100,7 @@ def cells(name: str, taus: tuple[float, ...] = TAUS,
     return out
 
 
-def matrix(scenarios: tuple[str, ...] = SCENARIOS, anticipate: bool = False,
+def matrix(scenarios: tuple[str, ...] = SCENARIOS, anticipate: bool | str = False,
            physics: bool = False, **options: object) -> list[Cell]:
     """Return every scenario's cells (see :func:`cells`)."""
     return [c for name in scenarios

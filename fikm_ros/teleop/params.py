@@ -84,7 +84,8 @@ def teleop_config(p: dict[str, Any], chain: Chain) -> TeleopConfig:
                       bool(p['filters']), str(p['gain_reading']))
     controller = ControllerConfig(
         task=chain.task, method=MODES[p['mode']], rate_hz=float(p['rate_hz']), gain=gain,
-        feedforward=bool(p['feedforward']), anticipate_s=float(p['anticipate_s']),
+        feedforward=bool(p['feedforward']),
+        anticipate_s='auto' if p['anticipate_s'] == 'auto' else float(p['anticipate_s']),
         position_limits=bool(p['position_limits']),
         velocity_limits=bool(p['velocity_limits']), limit_margin=float(p['limit_margin']),
         converged_tolerance=float(p['converged_tolerance']), damping=float(p['damping']),
@@ -142,6 +143,8 @@ def command_order(names: list[str], chain: Chain) -> tuple[int, ...]:
 STRING_LISTS = {'command_joint_names', 'collision_allow'}
 #: String parameters that also take a bool (``collision:=true`` reads as one): 'true'/'false'.
 SWITCHES = {'collision'}
+#: Number parameters that also take the string 'auto'.
+NUMBER_OR_AUTO = {'anticipate_s'}
 
 
 def coerce(values: dict[str, Any], defaults: dict[str, Any]) -> dict[str, Any]:
@@ -154,6 +157,12 @@ def coerce(values: dict[str, Any], defaults: dict[str, Any]) -> dict[str, Any]:
         value = values.get(name, default)
         if name in SWITCHES and isinstance(value, bool):
             value = str(value).lower()
+        if name in NUMBER_OR_AUTO and isinstance(value, str):
+            if value != 'auto':
+                raise ConfigError(f'parameter {name} = {value!r} must be a number or auto '
+                                  f'(default {default!r})')
+            out[name] = value
+            continue
         kind = type(default)
         ok = isinstance(value, kind) and not (kind is int and isinstance(value, bool))
         if kind is float and isinstance(value, int) and not isinstance(value, bool):

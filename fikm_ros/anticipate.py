@@ -1,0 +1,81 @@
+"""Anticipation: aim ahead along a moving target's velocity, by a time fixed or measured.
+
+Beyond the paper. An arm that lags and answers late is where it was commanded a delay ago;
+aiming the delay ahead along the target's velocity makes up for it (``anticipate_s``). The
+delay is the arm's: about tau + 2 latency for a first-order lag tau and a transport latency
+each way. With ``anticipate_s: auto`` it is measured instead of typed in: the
+cross-correlation of commanded and measured joint velocities
+(:class:`fikm_ros.latency.LatencyEstimator`) gives the delay the loop sees, transport both
+ways plus the arm's own lag, which is the lead wanted; bounded by :data:`AUTO_MAX_S`, and 0
+while it is unknown (until the arm has moved).
+"""
+import math
+
+import numpy as np
+
+from fikm_ros.errors import ConfigError
+from fikm_ros.kinematics.transforms import Array
+from fikm_ros.latency import LatencyEstimator
+
+AUTO = 'auto'
+AUTO_MAX_S = 0.5  #: the longest lead ``auto`` takes [s]
+#: ``auto``'s lead grows over at least this long [s]: the delay becomes known mid-motion
+#: (after about 1 s of it), and a lead that came in faster made the arm catch up faster
+#: than the ideal arm moves (0.5 s: 6 cells of the lag matrix over its speed bound; 1.5 s:
+#: none).
+AUTO_RAMP_S = 1.5
+
+
+def check(setting: float | str) -> None:
+    """Raise ConfigError unless setting is a time >= 0 [s] or 'auto'."""
+    if setting == AUTO:
+        return
+    if isinstance(setting, str) or not 0 <= setting < math.inf:
+        raise ConfigError(f'anticipate_s = {setting!r} must be >= 0 (0: off) or auto')
+
+
+class Anticipation:
+    """The lead toward where the target will be, and the time it looks ahead.
+
+    Attributes:
+        seconds: How far ahead [s] (0: off); with ``auto`` the arm's measured delay.
+        latency: The estimator behind ``auto`` (None for a fixed time).
+
+    """
+
+    def __init__(self, setting: float | str, m: int, n: int, dt: float) -> None:
+        """Look setting [s] ahead ('auto': the measured delay) for m task rows, n joints."""
+        check(setting)
+        self.dt = dt
+        self.latency = LatencyEstimator(n, dt) if setting == AUTO else None
+        self.seconds = 0.0 if setting == AUTO else float(setting)
+        self._lead = np.zeros(m)
+
+    def lead(self, velocity: Array) -> Array:
+        """Return the lead (m,) toward where the target moving at velocity (m,) will be.
+
+        The lead v·seconds grows over ``seconds``, not in one cycle (a target that starts to
+        move must not throw the arm ahead), and shrinks at once.
+        """
+        lead, want = self._lead, velocity * self.seconds
+        if float(want @ want) < float(lead @ lead):
+            lead[:] = want
+        else:
+            grow = self.seconds if self.latency is None else max(self.seconds, AUTO_RAMP_S)
+            lead += (want - lead) * min(1.0, self.dt / grow)
+        return lead
+
+    def forget(self) -> None:
+        """Start again: no lead, and with ``auto`` no delay measured yet."""
+        self._lead[:] = 0.0
+        if self.latency is not None:
+            self.latency = LatencyEstimator(len(self.latency._history[0]), self.dt)
+            self.seconds = 0.0
+
+    def observe(self, q_measured: Array | None, command: Array | None) -> None:
+        """Take a cycle's measured joints (n,) and command sent (n,) (``auto`` only)."""
+        if self.latency is None:
+            return
+        self.latency.update(q_measured, command)
+        delay = self.latency.latency_s
+        self.seconds = min(delay, AUTO_MAX_S) if math.isfinite(delay) else 0.0
