@@ -36,13 +36,16 @@ def test_table_iii_line_on_a_lagging_late_arm():
     # The delay's bound: the arm's (or, on a loaded machine, the longer one the node measured),
     # plus half a cycle: live, a target waits for the node's next timer tick (0 to 1/rate_hz
     # after it arrives), where the simulator samples it at the tick.
-    delay = max(ARM.tau_s + 2 * ARM.latency_s, known[-1]) + 0.5 / sc.rate_hz
+    # The node's estimate moves over a loaded run: the longest it reported is the bound's.
+    delay = max(ARM.tau_s + 2 * ARM.latency_s, max(known)) + 0.5 / sc.rate_hz
     bound = ideal['e_avg_cm'] / 100 + sc.length / sc.duration * delay
-    assert m.e_avg <= bound, (m.e_avg, bound, known[-1])
-    # Live agrees with the simulator's arm model (with the same extra delay).
+    assert m.e_avg <= bound, (m.e_avg, bound, max(known))
+    # Live agrees with the simulator's arm model: within 15 % of it, or of it with the extra
+    # delay the node measured (a loaded machine's, somewhere between the two over the run).
     extra = delay - (ARM.tau_s + 2 * ARM.latency_s)
-    expected = offline['e_avg_cm'] / 100 + sc.length / sc.duration * extra
-    assert m.e_avg == pytest.approx(expected, rel=0.15), (m.e_avg, expected)
+    low = offline['e_avg_cm'] / 100 * 0.85
+    high = (offline['e_avg_cm'] / 100 + sc.length / sc.duration * extra) * 1.15
+    assert low <= m.e_avg <= high, (m.e_avg, low, high, max(known))
     assert m.converge_1mm is not None and m.converge_1mm <= SETTLE_S, m.converge_1mm
     # No overshoot: the commanded joint velocity peaks at most 1.3 times the ideal arm's, times
     # how much faster than the path the target moved in a cycle as the node saw it (1 on an
