@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from fikm_ros import anticipate
+from fikm_ros.anticipate import check as check_anticipate
 from fikm_ros.errors import ConfigError, require_positive
 from fikm_ros.gain import GainConfig
 from fikm_ros.kinematics.chain import Chain
@@ -102,7 +102,7 @@ class ControllerConfig:
             raise ConfigError(f'iterations = {self.iterations!r} must be a whole number >= 1')
         if self.loop not in LOOPS:
             raise ConfigError(f'loop {self.loop!r}: use one of {", ".join(LOOPS)}')
-        anticipate.check(self.anticipate_s)
+        check_anticipate(self.anticipate_s)
         if not 0 <= self.settle_gain < math.inf:
             raise ConfigError(f'settle_gain = {self.settle_gain!r} must be >= 0 (0: off)')
         if not self.max_lead_s >= 0:
