@@ -46,7 +46,7 @@ class Anticipation:
     def __init__(self, setting: float | str, m: int, n: int, dt: float) -> None:
         """Look setting [s] ahead ('auto': the measured delay) for m task rows, n joints."""
         check(setting)
-        self.dt = dt
+        self.dt, self._n = dt, n
         self.latency = LatencyEstimator(n, dt) if setting == AUTO else None
         self.seconds = 0.0 if setting == AUTO else float(setting)
         self._lead = np.zeros(m)
@@ -69,7 +69,7 @@ class Anticipation:
         """Start again: no lead, and with ``auto`` no delay measured yet."""
         self._lead[:] = 0.0
         if self.latency is not None:
-            self.latency = LatencyEstimator(len(self.latency._history[0]), self.dt)
+            self.latency = LatencyEstimator(self._n, self.dt)
             self.seconds = 0.0
 
     def observe(self, q_measured: Array | None, command: Array | None) -> None:
