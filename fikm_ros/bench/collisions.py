@@ -75,12 +75,10 @@ def bench_startup(runs: int = 3) -> dict[str, Any]:
     and warmed up (median of ``runs``, with collision and without: ``fikm_ros.bench.startup``).
     """
     import statistics
-    import subprocess
-    import sys
 
+    from fikm_ros.bench.startup import node_ready
     from fikm_ros.collision.load import collision_guard
     from fikm_ros.kinematics.urdf import load_urdf
-    from fikm_ros.live.session import ros_args
     from fikm_ros.sim.singularity import EXAMPLE_ROBOTS
     from fikm_ros.teleop.params import default_parameters
     path, base, tool = obstacles.ARMS['panda'][:3]
@@ -94,18 +92,13 @@ def bench_startup(runs: int = 3) -> dict[str, Any]:
         collision_guard(p, chain)
         best = min(best, time.perf_counter() - t0)
     out: dict[str, Any] = {'robot': 'panda', 'stage_build_s': best}
-    for on in (True, False):
-        args = ros_args({'robot': urdf, 'base_link': base, 'tip_link': tool,
-                         'collision': str(on).lower()})
-        times = [float(subprocess.run([sys.executable, '-m', 'fikm_ros.bench.startup', *args],
-                                      capture_output=True, text=True, check=True,
-                                      timeout=120).stdout.split()[-1]) for _ in range(runs)]
-        out['node_s' if on else 'node_without_collision_s'] = statistics.median(times)
-    out['arm_7dof_node_s'] = statistics.median(
-        float(subprocess.run([sys.executable, '-m', 'fikm_ros.bench.startup',
-                              *ros_args({'robot': 'arm_7dof'})], capture_output=True,
-                             text=True, check=True, timeout=120).stdout.split()[-1])
-        for _ in range(runs))
+    robots: dict[str, dict[str, object]] = {
+        'node_s': {'robot': urdf, 'base_link': base, 'tip_link': tool, 'collision': 'true'},
+        'node_without_collision_s': {'robot': urdf, 'base_link': base, 'tip_link': tool,
+                                     'collision': 'false'},
+        'arm_7dof_node_s': {'robot': 'arm_7dof'}}
+    for key, params in robots.items():
+        out[key] = statistics.median(node_ready(params) for _ in range(runs))
     return out
 
 

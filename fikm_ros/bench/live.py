@@ -40,15 +40,15 @@ def bench_live(rate_hz: float, seconds: float, domain_id: int,
                listen: bool = True) -> dict[str, Any]:
     """Run fikm_node at rate_hz with the simulated arm, a moving target_pose at 50 Hz.
 
-    fikm_node runs with its default parameters (no recording). The deadlines missed are read
-    from the gaps between commands; the cycle's p99 is the worst of fikm_node's
-    ``/diagnostics`` periods (the whole cycle, publishing included). Its cycle times are the
+    fikm_node runs with its default parameters (no recording). The deadlines missed (counted
+    by its cycle clock, fikm_ros.nodes.ticker) and the cycle's p99 (the worst period's, the
+    whole cycle, publishing included) are fikm_node's own, from ``/diagnostics``. Its cycle
+    times are the
     stamps of the joint_commands it publishes (each is stamped with its cycle's time); the
     latency is from a target's publication (its stamp) to the next command's stamp. The
     monitor listens to joint_commands only, so as to load the machine as little as it can;
-    without listen not even to them (1 kHz in Python would take most of a core): the rate,
-    the deadlines missed and the cycle's p99 are then fikm_node's own, from
-    ``/diagnostics`` (the missed ones are counted by its cycle clock, fikm_ros.nodes.ticker).
+    without listen not even to them (1 kHz in Python would take most of a core): the rate is
+    then fikm_node's own too, and there is no jitter or latency.
     """
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PoseStamped

@@ -11,12 +11,26 @@ import sys
 from typing import Any
 
 
-def since_process_start() -> float:
-    """Return the seconds since this process started."""
-    fields = open('/proc/self/stat').read().rsplit(')', 1)[1].split()
+def since_process_start(pid: int | str = 'self') -> float:
+    """Return the seconds since process pid started (this one by default), to 1/CLK_TCK.
+
+    From the kernel's start time of the process and the uptime, both since boot (the
+    boot's own time, ``btime``, is in whole seconds).
+    """
+    fields = open(f'/proc/{pid}/stat').read().rsplit(')', 1)[1].split()
     started = int(fields[19]) / os.sysconf('SC_CLK_TCK')
     uptime = float(open('/proc/uptime').read().split()[0])
     return uptime - started
+
+
+def node_ready(params: dict[str, object]) -> float:
+    """Return a new process's start to fikm_node built and warmed up with params [s]."""
+    import subprocess
+
+    from fikm_ros.live.session import ros_args
+    done = subprocess.run([sys.executable, '-m', 'fikm_ros.bench.startup', *ros_args(params)],
+                          capture_output=True, text=True, check=True, timeout=120)
+    return float(done.stdout.split()[-1])
 
 
 def main() -> int:
@@ -33,29 +47,17 @@ def main() -> int:
     return 0
 
 
-if __name__ == '__main__':
-    sys.exit(main())
-
-
-def process_start_epoch(pid: int) -> float:
-    """Return when process pid started, on the system clock [s] (to 1/CLK_TCK)."""
-    fields = open(f'/proc/{pid}/stat').read().rsplit(')', 1)[1].split()
-    boot = next(float(line.split()[1]) for line in open('/proc/stat')
-                if line.startswith('btime'))
-    return boot + int(fields[19]) / os.sysconf('SC_CLK_TCK')
-
-
 def first_command(params: dict[str, object], domain_id: int, cold: bool = False) -> float:
     """Return fikm_node's process start to its first joint_commands [s], DDS included.
 
     sim_arm_node is started first and heard, so the figure is fikm_node's own; an operator
     holds still from the start (a zero target_twist at 50 Hz), so fikm_node commands from
     its first cycle with a target. The command's stamp is its cycle's time on the system
-    clock. cold: numba's cache is a new,
-    empty folder (every kernel compiles in the process).
+    clock. cold: numba's cache is a new, empty folder (every kernel compiles in the process).
     """
     import shutil
     import tempfile
+    import time
 
     from geometry_msgs.msg import TwistStamped
 
@@ -78,7 +80,7 @@ def first_command(params: dict[str, object], domain_id: int, cold: bool = False)
             procs.env = {**procs.env, 'NUMBA_CACHE_DIR': cache}
         monitor.commands.clear()
         proc = procs.start('fikm_node', ['fikm_node', *ros_args(params)])
-        started = process_start_epoch(proc.pid)
+        started = time.time() - since_process_start(proc.pid)
         ok = monitor.spin_until(lambda: bool(monitor.commands), 300.0 if cold else 60.0)
         if cache is not None:
             shutil.rmtree(cache, ignore_errors=True)
@@ -109,3 +111,7 @@ def bench_first_command(domain_id: int, runs: int = 3, cold: bool = True) -> dic
         if cold:
             out[f'{name}_cold_s'] = first_command(params, domain_id, cold=True)
     return out
+
+
+if __name__ == '__main__':
+    sys.exit(main())
