@@ -215,21 +215,16 @@ class Controller:
 
     def _lean_step(self, q_measured: Array, target: Target) -> StepResult:
         """The step of :meth:`step` in one compiled call (:mod:`fikm_ros.lean`)."""
-        n, m = self.chain.n, self._m
         assert self._lean is not None
         q, goal = q_measured, target.position
         if type(q) is not np.ndarray or q.dtype != FLOAT:  # as lean_step is compiled for
             q = np.asarray(q, dtype=float)
         if type(goal) is not np.ndarray or goal.dtype != FLOAT:
             goal = np.asarray(goal, dtype=float)
-        out, measured = self._lean.step(self.command, q, goal)
-        t = 4 * n + m + 12
-        norm, k, osc, _, _, _, resynced, code = out[t:].tolist()
-        self.command.resynced = bool(resynced)
-        return StepResult(out[:n], out[n:2 * n], out[2 * n:3 * n], out[4 * n:4 * n + m],
-                          norm, k, bool(osc), STATES[int(code)],
-                          Pose(out[4 * n + m:4 * n + m + 3], out[4 * n + m + 3:t].reshape(3, 3)),
-                          q if measured else out[3 * n:4 * n])  # start: q itself, as step's
+        (command, velocity, d_theta, error, norm, k, osc, code, position, rotation, start,
+         self.command.resynced) = self._lean.step(self.command, q, goal)
+        return StepResult(command, velocity, d_theta, error, norm, k, osc, STATES[code],
+                          Pose(position, rotation), start)
 
     def step(self, q_measured: Array, target: Target) -> StepResult:
         """Run one cycle (:meth:`_step`); with ``anticipate_s: auto`` also measure the delay."""

@@ -154,10 +154,13 @@ class LeanStep:
         g.changes = self.counts[:n]
         self.size = 4 * n + m + 12 + SCALARS
 
-    def step(self, cs: CommandState, q_measured: Array, goal: Array) -> tuple[Array, bool]:
-        """Run lean_step; return its out buffer, and whether the step started from q_measured.
+    def step(self, cs: CommandState, q_measured: Array, goal: Array) -> tuple[Any, ...]:
+        """Run lean_step; return what it wrote, in the order of the controller's StepResult.
 
-        cs: the loop's command, updated in place.
+        command, velocity, step (n,) each, error (m,), |dr|, K_applied, oscillating, the
+        state's code (:data:`STATE_CODES`), tip position (3,), rotation (3, 3), start (n,: the
+        q_measured array itself when the step started from it), resynced; the arrays views
+        of one new buffer. cs: the loop's command, updated in place.
         """
         if cs.virtual is None or cs.command is None:  # none yet (or forgotten)
             cs.virtual, cs.command = np.empty(self.n), np.empty(self.n)
@@ -170,4 +173,10 @@ class LeanStep:
         out = np.empty(self.size)
         lean_step(q_measured, goal, self.kin, self.flags, self.state, self.counts,
                   cs.command, cs.velocity, cs.virtual, out)
-        return out, measured
+        n, m = self.n, self.m
+        t = 4 * n + m + 12
+        norm, k, osc, _, _, _, resynced, code = out[t:].tolist()
+        return (out[:n], out[n:2 * n], out[2 * n:3 * n], out[4 * n:4 * n + m], norm, k,
+                bool(osc), int(code), out[4 * n + m:4 * n + m + 3],
+                out[4 * n + m + 3:t].reshape(3, 3),
+                q_measured if measured else out[3 * n:4 * n], bool(resynced))
