@@ -5,7 +5,6 @@ robot without any, so the paper's robots run as the paper's; ``true`` also gives
 capsules of ``collision_capsule_radius`` along its links (the segments the view draws);
 ``false`` is off.
 """
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -14,11 +13,10 @@ from fikm_ros.collision import matrix
 from fikm_ros.collision.guard import CollisionConfig, Guard, build_guard
 from fikm_ros.collision.scene import load_scene_file
 from fikm_ros.collision.shapes import Shape, dh_capsules
+from fikm_ros.collision.source import SWITCH, urdf_source
 from fikm_ros.errors import ConfigError
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Kinematics
-
-SWITCH = ('auto', 'true', 'false')
 
 
 def collision_config(p: dict[str, Any]) -> CollisionConfig:
@@ -40,16 +38,6 @@ def allowed_pairs(values: list[str]) -> list[matrix.Pair]:
             raise ConfigError(f'collision_allow item {item!r}: give two link names, "a b"')
         out.append(matrix._pair(names[0], names[1]))
     return out
-
-
-def urdf_source(p: dict[str, Any]) -> tuple[str, Path | None, str] | None:
-    """Return the URDF text, its folder and its name, or None for a DH robot."""
-    if p['robot_description']:
-        return str(p['robot_description']), None, 'robot_description'
-    path = Path(str(p['robot']))
-    if path.suffix in ('.urdf', '.xml'):
-        return path.read_text(), path.resolve().parent, str(path)
-    return None
 
 
 def dh_segments(chain: Chain) -> list[tuple[int, np.ndarray, np.ndarray]]:

@@ -20,6 +20,7 @@ from rclpy.subscription import Subscription
 from std_msgs.msg import Bool, Empty, Float64
 from std_srvs.srv import SetBool, Trigger
 
+from fikm_ros.collision.source import wanted as collision_wanted
 from fikm_ros.errors import FikmError
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.mapping import rulebases_for
@@ -61,17 +62,6 @@ LATCHED = QoSProfile(depth=10, durability=DurabilityPolicy.TRANSIENT_LOCAL,
 
 def _taken_by_the_cycle(msg: Any) -> None:
     """The inputs' subscription callback, never called: the cycle takes them (PolledInputs)."""
-
-
-def wants_collision(params: dict[str, Any]) -> bool:
-    """Return whether the collision stage may be on: ``collision`` not false, and a URDF.
-
-    Or ``collision: true`` (capsules on a DH robot); the stage itself decides
-    (:func:`fikm_ros.collision.load.collision_guard`).
-    """
-    switch = str(params['collision']).lower()
-    urdf = bool(params['robot_description']) or str(params['robot']).endswith(('.urdf', '.xml'))
-    return switch != 'false' and (urdf or switch != 'auto')
 
 
 class FikmNode(Node):
@@ -128,7 +118,7 @@ class FikmNode(Node):
         offered = self.description.offered  # the topic's URDF, when it came from there
         guard = None
         params = {**self.params, 'robot_description': offered} if offered else self.params
-        if wants_collision(params):  # coal and trimesh only then (0.5 s to import)
+        if collision_wanted(params):  # coal and trimesh only then (0.5 s to import)
             from fikm_ros.collision.load import collision_guard
             guard = collision_guard(params, self.chain)
         if guard is not None:

@@ -10,8 +10,8 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
-from fikm_ros.collision.load import urdf_source
 from fikm_ros.collision.scene import Scene
+from fikm_ros.collision.source import urdf_source
 from fikm_ros.errors import FikmError
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Kinematics
