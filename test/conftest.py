@@ -22,7 +22,7 @@ BAGS = Path(__file__).parent.parent / 'bags'
 #: The files of the live and bag layers; every other test file is a unit test.
 LIVE = {'test_live', 'test_bags_live', 'test_faults_live', 'test_lag_live', 'test_spin',
         'test_colcon_build', 'test_bench', 'test_private_apis', 'test_arm_stack_live',
-        'test_two_hosts_live', 'test_view_live', 'test_operator_live'}
+        'test_two_hosts_live', 'test_view_live', 'test_operator_live', 'test_physics_live'}
 BAG = {'test_record', 'test_plain'}
 
 

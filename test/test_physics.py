@@ -145,3 +145,81 @@ def test_fikm_sim_on_physics(capsys):
     row = __import__('json').loads(capsys.readouterr().out)
     row = row[0] if isinstance(row, list) else row
     assert row['e_avg_cm'] < 1.5 and row['e_ss_cm'] < 0.1, row  # it tracks, and settles
+
+
+@pytest.mark.parametrize('robot', ['panda', 'ur5'])
+def test_the_lag_matrix_on_the_physics_panda_and_ur5(robot):
+    """fikm lag --arm physics --robot: Table III's line at its three speeds and the half
+    circle, scaled to the arm; every cell meets the targets with the node's defaults, and
+    the node's arm_latency_s is shown beside the fitted lag: transport plus part of it."""
+    from fikm_ros.sim.lag import matrix
+    cells = matrix(physics=True, robot=robot)
+    assert len(cells) == 12
+    assert all(all(c.ok.values()) for c in cells), [c for c in cells if not all(c.ok.values())]
+    for c in cells[1::3] + cells[2::3]:  # the physics arms, latency 0 and 0.05 s
+        assert 0.03 < c.tau_s < 0.12, c
+        assert 2 * c.latency_s < c.arm_latency_s < 2 * c.latency_s + c.tau_s, c
+
+
+def test_scaled_scenarios_keep_table_iii_speeds():
+    from fikm_ros.kinematics.fk import Kinematics
+    from fikm_ros.sim.scaled import SOURCES, prepare_scaled
+    speeds = {'line_10s': 0.0935, 'line_5s': 0.187, 'line_2s': 0.4675, 'curve': 0.0789}
+    for name in SOURCES:
+        prep = prepare_scaled('panda', name)
+        sc = prep.scenario
+        assert sc.length / sc.duration == pytest.approx(speeds[name], rel=0.01), name
+        tip = Kinematics(prep.chain).fk(prep.q0)
+        assert np.linalg.norm(tip.position - sc.points[0]) < 1e-3
+        assert np.allclose(tip.rotation, prep.rotation)
+    with pytest.raises(ConfigError, match='no scaled scenario'):
+        prepare_scaled('panda', 'planar2_step')
+
+
+def test_torque_saturation_does_not_make_the_loop_oscillate():
+    """fikm payload: a fast line with a payload the controller does not know. At the rated
+    3 kg no servo saturates and the tip closes in; at 15 kg the servos saturate and the arm
+    cannot hold it, but the loop's commands stay steady (it does not oscillate)."""
+    from fikm_ros.sim.payload import payload_run
+    rated, heavy = payload_run(3.0), payload_run(15.0)
+    n = 7
+    assert rated.saturated_cycles == 0 and rated.e_end < 0.005 and rated.arm_turns <= 2
+    assert heavy.saturated_cycles > 200 and heavy.e_end > 0.1
+    assert rated.command_reversals <= 2 * n and heavy.command_reversals <= 2 * n
+
+
+def test_the_saturated_servos_are_named():
+    from fikm_ros.sim.payload import payload_urdf
+    path, base, tool, q0, _ = obstacles.ARMS['panda']
+    file = EXAMPLE_ROBOTS / path
+    chain = load_urdf(file, base, tool)
+    body = PhysicsArm(chain, payload_urdf(file.read_text(), tool, 30.0), file.parent,
+                      np.array(q0), gravity_compensation=False)
+    assert body.saturated() == []  # at rest at the start, before a step
+    body.step(0.05)
+    assert 'panda_joint2' in body.saturated()
+
+
+def test_fikm_payload_and_lag_robot(capsys):
+    import json
+
+    from fikm_ros.cli.main import main
+    assert main(['payload', '--mass', '3', '--json']) == 0
+    row, = json.loads(capsys.readouterr().out)
+    assert row['mass_kg'] == 3.0 and row['saturated_cycles'] == 0
+    assert main(['payload', '--mass', '0']) == 2
+    assert '--mass 0: a payload is > 0 kg' in capsys.readouterr().err
+    assert main(['lag', '--robot', 'ur5', '--scenario', 'curve', '--json']) == 0
+    cells = json.loads(capsys.readouterr().out)
+    assert [c['scenario'] for c in cells] == ['ur5_curve'] * 5 and all(
+        all(c['ok'].values()) for c in cells)
+
+
+def test_target_player_prepares_what_the_demo_prepares():
+    """By name or by the URDF's path (as LiveRun hands it on), the same start and rotation."""
+    from fikm_ros.sim.scaled import prepare_any
+    by_name = prepare_any('line_5s', 'panda')
+    by_path = prepare_any(by_name.scenario.name, str(by_name.urdf),
+                          by_name.chain.base_frame, by_name.chain.tip_frame)
+    assert np.array_equal(by_name.q0, by_path.q0)
+    assert np.array_equal(by_name.rotation, by_path.rotation)

@@ -8,7 +8,7 @@ from fikm_ros.cli.cmd_sim import HEADERS, PAPER_METHODS, _config, _line, arm_mod
 from fikm_ros.cli.table import table
 from fikm_ros.errors import FikmError
 from fikm_ros.loop import LOOPS
-from fikm_ros.sim.simulate import prepare
+from fikm_ros.sim.scaled import prepare_any
 from fikm_ros.teleop.params import default_parameters, teleop_config
 
 
@@ -20,6 +20,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                                    "print the live tracking beside the offline simulator's and "
                                    "the paper's.")
     d.add_argument('--scenario', default='arm7_line_10s', help='scenario name')
+    d.add_argument('--robot', help="the scenario scaled to this arm's workspace at its speed "
+                   '(sim/scaled.py): panda, ur5 (example-robot-data) or a URDF path; the '
+                   'scenario a line or the circle of the 7-DOF arm (default: its own robot)')
+    d.add_argument('--base-link', help='with --robot: the base link (a URDF path: base_link)')
+    d.add_argument('--tip-link', help='with --robot: the tip link (a URDF path: tool0)')
     d.add_argument('--input', choices=('pose', 'twist', 'joy'), default='pose',
                    help='what target_player sends (default pose)')
     d.add_argument('--domain-id', type=int, help='ROS_DOMAIN_ID (default: from the pid)')
@@ -45,7 +50,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run_demo(args: argparse.Namespace) -> int:
     """Run the demo; exit 0 when every process ran and ended cleanly."""
-    prep = prepare(args.scenario)
+    prep = prepare_any(args.scenario, args.robot, args.base_link, args.tip_link)
     sc = prep.scenario
     print(f'{sc.name}: {sc.description}')
     print(f'robot {prep.chain.name}, path {sc.length:.3f} m in {sc.duration:g} s at '
@@ -57,6 +62,8 @@ def run_demo(args: argparse.Namespace) -> int:
         return 0
     from fikm_ros.live.session import LiveRun  # imports rclpy
     node = {**default_parameters('fikm_node'), 'robot': sc.robot}
+    if prep.urdf is not None:
+        node.update(base_link=prep.chain.base_frame, tip_link=prep.chain.tip_frame)
     if args.loop:
         node['loop'] = args.loop
     config = teleop_config(node, prep.chain).controller  # the node's own options

@@ -3,11 +3,14 @@ import argparse
 from typing import Any
 
 from fikm_ros.cli.table import dumps, table
+from fikm_ros.errors import ConfigError
 from fikm_ros.loop import LOOPS
 from fikm_ros.sim.lag import LATENCIES, SCENARIOS, TAUS, Cell, matrix
+from fikm_ros.sim.scaled import SOURCES
+from fikm_ros.sim.singularity import EXAMPLE_ROBOTS
 
 HEADERS = ['scenario', 'tau [s]', 'latency [s]', 'e_avg', 'bound', 'e_max', 'to 1mm [s]',
-           'bound [s]', 'speed', 'ideal', 'accel', 'limit', 'met']
+           'bound [s]', 'speed', 'ideal', 'accel', 'limit', 'arm_latency_s', 'met']
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -18,7 +21,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                                    f"{list(LATENCIES)} s each way, with fikm_node's default "
                                    'loop, and check each against the targets of sim/lag.py.')
     p.add_argument('--scenario', action='append', help='only these (repeatable); default: '
-                   + ', '.join(SCENARIOS))
+                   + ', '.join(SCENARIOS) + ' (with --robot: ' + ', '.join(SOURCES) + ')')
     p.add_argument('--loop', choices=LOOPS, help="fikm_node's loop parameter (default: the "
                    "node's)")
     p.add_argument('--feedforward', action='store_true',
@@ -30,6 +33,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help='lag: the first-order arms (default); physics: the robot in MuJoCo '
                         'under position servos at each latency, tau its effective lag from a '
                         'step response')
+    p.add_argument('--robot', choices=('panda', 'ur5'),
+                   help="the scenarios scaled to this arm's workspace at Table III's speeds "
+                        '(sim/scaled.py; the URDF of example-robot-data, a test dependency): '
+                        + ', '.join(SOURCES))
     p.add_argument('--json', action='store_true', help='print JSON')
     p.set_defaults(run=run_lag)
 
@@ -39,7 +46,8 @@ def _row(c: Cell) -> list[Any]:
     failed = [k for k, ok in c.ok.items() if not ok]
     return [c.scenario, c.tau_s, c.latency_s, c.e_avg * 100, c.e_avg_bound * 100,
             c.e_max * 100, c.settle_1mm, c.settle_bound, c.speed_peak, c.speed_peak_ideal,
-            c.accel_peak, c.accel_limit, 'yes' if not failed else 'NO: ' + ', '.join(failed)]
+            c.accel_peak, c.accel_limit, c.arm_latency_s,
+            'yes' if not failed else 'NO: ' + ', '.join(failed)]
 
 
 def run_lag(args: argparse.Namespace) -> int:
@@ -48,12 +56,15 @@ def run_lag(args: argparse.Namespace) -> int:
     if args.feedforward:
         options['feedforward'] = True
     lead = 'auto' if args.anticipate == 'auto' else bool(args.anticipate)
-    cells = matrix(tuple(args.scenario or SCENARIOS), lead, args.arm == 'physics',
-                   **options)
+    if args.robot is not None and not EXAMPLE_ROBOTS.exists():
+        raise ConfigError('--robot needs example-robot-data (make setup installs it)')
+    cells = matrix(tuple(args.scenario) if args.scenario else None, lead,
+                   args.arm == 'physics', args.robot, **options)
     if args.json:
         print(dumps([dict(c._asdict(), ok=c.ok) for c in cells]))
     else:
         print(table(HEADERS, [_row(c) for c in cells]))
         print('(errors in cm; speed: peak joint speed [rad/s]; accel: largest change of a '
-              'commanded joint velocity per cycle, x rate [rad/s²])')
+              'commanded joint velocity per cycle, x rate [rad/s²]; arm_latency_s: '
+              "fikm_node's estimate of the arm's delay at the end of the run [s])")
     return 0 if all(all(c.ok.values()) for c in cells) else 1

@@ -69,20 +69,27 @@ class LiveRun:
         self.monitor = Monitor()
         self.procs = Processes(env, self.log_dir)
         robot = self.prep.scenario.robot
+        links = self.robot_links()
         q0 = '[' + ', '.join(repr(float(v)) for v in self.prep.q0) + ']'
         arm: dict[str, object] = {'dynamics': 'lag', 'tau_s': self.arm.tau_s} \
             if self.arm.tau_s > 0 else {}
         if self.arm.physics:
             arm = {'dynamics': 'physics'}
         self.procs.start('sim_arm_node', ['sim_arm_node', *ros_args(
-            {'robot': robot, 'initial_positions': q0, 'latency_s': self.arm.latency_s,
+            {'robot': robot, **links, 'initial_positions': q0, 'latency_s': self.arm.latency_s,
              'rate_hz': self.arm.rate_hz, **arm})])
         self.procs.start('fikm_node', ['fikm_node', *ros_args(
-            {'robot': robot, **self.node_params})])
+            {'robot': robot, **links, **self.node_params})])
         if self.view_port is not None:
             self.procs.start('fikm_view', ['fikm_view', *ros_args(
-                {'robot': robot, 'port': self.view_port})])
+                {'robot': robot, **links, 'port': self.view_port})])
         return self
+
+    def robot_links(self) -> dict[str, str]:
+        """Return the base_link and tip_link parameters of a URDF robot (none for a DH one)."""
+        if self.prep.urdf is None:
+            return {}
+        return {'base_link': self.prep.chain.base_frame, 'tip_link': self.prep.chain.tip_frame}
 
     def wait_ready(self, timeout: float = 30.0) -> None:
         """Wait until fikm_node has the arm's joint states and the monitor hears both nodes.
@@ -100,8 +107,11 @@ class LiveRun:
         """Run target_player for the scenario to its end; return its exit code."""
         sc = self.prep.scenario
         hold = max(HOLD_S, self.settle_s + 0.4)
+        robot = [] if self.prep.urdf is None else [
+            '--robot', str(self.prep.urdf), '--base-link', self.prep.chain.base_frame,
+            '--tip-link', self.prep.chain.tip_frame]
         player = self.procs.start('target_player', [
-            'target_player', '--scenario', sc.name, '--lead-in', str(LEAD_IN_S),
+            'target_player', '--scenario', sc.name, *robot, '--lead-in', str(LEAD_IN_S),
             '--hold', str(hold), *extra])
         limit = timeout or LEAD_IN_S + sc.duration + hold + 30.0
         self.monitor.spin_until(lambda: player.poll() is not None, limit)

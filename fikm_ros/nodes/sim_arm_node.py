@@ -141,13 +141,20 @@ class SimArmNode(Node):
             self.pub_markers.publish(self._markers(self.arm.q, ns))
 
     def _status(self) -> DiagnosticStatus:
-        """Return the arm's status: its dynamics and, on physics, its contacts now."""
+        """Return the arm's status: its dynamics and, on physics, its contacts now.
+
+        And the joints whose servo is at its torque limit (the level WARN while one is).
+        """
         values = {'dynamics': self.p['dynamics']}
         if self.arm is not None and self.arm.physics is not None:
             scene, scene_depth, own, own_depth = self.arm.physics.contacts()
             values.update(scene_contacts=str(scene), scene_penetration_m=f'{scene_depth:.6g}',
-                          self_contacts=str(own), self_penetration_m=f'{own_depth:.6g}')
-        msg = DiagnosticStatus(name=self.get_fully_qualified_name(), message='OK',
+                          self_contacts=str(own), self_penetration_m=f'{own_depth:.6g}',
+                          saturated_joints=' '.join(self.arm.physics.saturated()))
+        saturated = bool(values.get('saturated_joints'))
+        msg = DiagnosticStatus(name=self.get_fully_qualified_name(),
+                               message='torque limit reached' if saturated else 'OK',
+                               level=DiagnosticStatus.WARN if saturated else DiagnosticStatus.OK,
                                hardware_id=self.chain.name)
         msg.values = [KeyValue(key=k, value=v) for k, v in values.items()]
         return msg

@@ -20,8 +20,8 @@ from fikm_ros.kinematics.fk import Kinematics
 from fikm_ros.msgs import convert
 from fikm_ros.nodes.events import Matched
 from fikm_ros.nodes.run import init_ros, rcl_reason
+from fikm_ros.sim.scaled import prepare_any
 from fikm_ros.sim.scenario import scenario_names
-from fikm_ros.sim.simulate import prepare
 from fikm_ros.teleop.joy import JoyConfig, twist_to_joy
 
 
@@ -32,6 +32,10 @@ def build_parser() -> argparse.ArgumentParser:
         epilog='ROS arguments follow --ros-args (e.g. -r target_pose:=/arm/target_pose).')
     p.add_argument('--scenario', default='arm7_line_10s',
                    help=f'one of: {", ".join(scenario_names())} (default arm7_line_10s)')
+    p.add_argument('--robot', help='the scenario scaled to this arm (sim/scaled.py): panda, '
+                   'ur5 or a URDF path')
+    p.add_argument('--base-link', help='with --robot: the base link (a URDF path: base_link)')
+    p.add_argument('--tip-link', help='with --robot: the tip link (a URDF path: tool0)')
     mode = p.add_mutually_exclusive_group()
     mode.add_argument('--twist', action='store_true', help='send target_twist instead')
     mode.add_argument('--joy', action='store_true', help='send joy (the inverse mapping)')
@@ -52,7 +56,7 @@ class TargetPlayer(Node):
     def __init__(self, args: argparse.Namespace) -> None:
         """Load the scenario and create the publisher of the chosen input."""
         super().__init__('target_player')
-        prep = prepare(args.scenario)
+        prep = prepare_any(args.scenario, args.robot, args.base_link, args.tip_link)
         self.scenario, self.args = prep.scenario, args
         self.frame = prep.chain.base_frame
         self.rotation = Kinematics(prep.chain).fk(prep.q0).rotation

@@ -60,7 +60,7 @@ def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path,
     source = 'fikm sim' if arm.ideal else (f'fikm sim (arm: {kind}, '
                                            f'latency {arm.latency_s:g} s)')
     meta = run_metadata(chain.name, sim_parameters(prep, config), source, TOPICS, chain.task)
-    model = arm.build(chain, prep.q0.astype(float))
+    model = arm.build(chain, prep.q0.astype(float), prep.urdf)
     late_ns = int(round(arm.latency_s * 1e9))
     with Recorder(path, meta) as rec:
         for k in range(cycles):

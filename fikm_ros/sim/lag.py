@@ -16,9 +16,11 @@ from typing import NamedTuple
 import numpy as np
 
 from fikm_ros.controller import ControllerConfig
+from fikm_ros.latency import LatencyEstimator
 from fikm_ros.mapping import rulebases_for
 from fikm_ros.sim.metrics import command_accel_peak
-from fikm_ros.sim.simulate import IDEAL, ArmModel, Prepared, prepare, simulate
+from fikm_ros.sim.scaled import SOURCES, prepare_any
+from fikm_ros.sim.simulate import IDEAL, ArmModel, Prepared, Run, simulate
 from fikm_ros.teleop.params import default_parameters, teleop_config
 
 SCENARIOS = ('arm7_line_10s', 'arm7_line_2s', 'arm7_curve', 'planar4_curve', 'planar2_step')
@@ -43,6 +45,7 @@ class Cell(NamedTuple):
     speed_peak_ideal: float
     accel_peak: float  # largest change of a commanded velocity per cycle × rate [/s²]
     accel_limit: float  # the smallest of the joints' limits [/s²]
+    arm_latency_s: float = float('nan')  # the node's estimate at the end (NaN: unknown)
 
     @property
     def ok(self) -> dict[str, bool]:
@@ -62,12 +65,26 @@ def node_config(prep: Prepared, **options: object) -> ControllerConfig:
 def physics_lag(prep: Prepared) -> float:
     """Return the physics arm's effective lag [s] for prep's robot (a step response)."""
     from fikm_ros.sim.physics import effective_lag
-    return effective_lag(ArmModel(physics=True).build(prep.chain, prep.q0).arm.physics)
+    arm = ArmModel(physics=True).build(prep.chain, prep.q0, prep.urdf).arm
+    return effective_lag(arm.physics)
+
+
+def estimated_latency(run: Run, rate_hz: float) -> float:
+    """Return fikm_node's ``arm_latency_s`` at the end of run [s] (NaN: unknown).
+
+    The estimate of :class:`~fikm_ros.latency.LatencyEstimator`, fed the measured joints
+    and the commands of each cycle, as the node feeds it.
+    """
+    estimator = LatencyEstimator(run.q.shape[1], 1.0 / rate_hz)
+    for q, command in zip(run.q, run.command):
+        estimator.update(q, command)
+    return estimator.latency_s
 
 
 def cells(name: str, taus: tuple[float, ...] = TAUS,
           latencies: tuple[float, ...] = LATENCIES, anticipate: bool | str = False,
-          physics: bool = False, **options: object) -> list[Cell]:
+          physics: bool = False, robot: str | None = None,
+          **options: object) -> list[Cell]:
     """Return the cells of scenario name: the ideal arm first, then each lagging arm.
 
     ``options`` are fikm_node parameters that differ from its defaults; ``anticipate``
@@ -75,8 +92,9 @@ def cells(name: str, taus: tuple[float, ...] = TAUS,
     measured on line). The targets are judged against the
     node's defaults on the ideal arm. ``physics``: the arms are the MuJoCo arm at each
     latency, and tau is its effective lag fitted from a step response (:func:`physics_lag`).
+    ``robot`` (panda, ur5): name is a scenario of :mod:`fikm_ros.sim.scaled` on that arm.
     """
-    prep = prepare(name)
+    prep = prepare_any(name, robot)
     sc = prep.scenario
     base = node_config(prep)
     rbs = rulebases_for(prep.chain, prep.chain.task, base.method)
@@ -93,15 +111,22 @@ def cells(name: str, taus: tuple[float, ...] = TAUS,
         run = simulate(prep, config, rbs, arm)
         m = run.metrics
         settle = SETTLE_S if sc.kind == 'track' else SETTLE_S + (ideal.converge_1mm or 0.0)
-        out.append(Cell(name, arm.tau_s, arm.latency_s, m.e_avg, ideal.e_avg + speed * delay,
-                        m.e_max, m.converge_1mm, settle, m.joint_speed_peak,
-                        ideal.joint_speed_peak, command_accel_peak(run.velocity, sc.rate_hz),
-                        limit))
+        out.append(Cell(sc.name, arm.tau_s, arm.latency_s, m.e_avg,
+                        ideal.e_avg + speed * delay, m.e_max, m.converge_1mm, settle,
+                        m.joint_speed_peak, ideal.joint_speed_peak,
+                        command_accel_peak(run.velocity, sc.rate_hz), limit,
+                        estimated_latency(run, sc.rate_hz)))
     return out
 
 
-def matrix(scenarios: tuple[str, ...] = SCENARIOS, anticipate: bool | str = False,
-           physics: bool = False, **options: object) -> list[Cell]:
-    """Return every scenario's cells (see :func:`cells`)."""
+def matrix(scenarios: tuple[str, ...] | None = None, anticipate: bool | str = False,
+           physics: bool = False, robot: str | None = None,
+           **options: object) -> list[Cell]:
+    """Return every scenario's cells (see :func:`cells`).
+
+    scenarios: None: all (:data:`SCENARIOS`, or with ``robot`` the scaled ones).
+    """
+    if scenarios is None:
+        scenarios = SCENARIOS if robot is None else tuple(SOURCES)
     return [c for name in scenarios
-            for c in cells(name, TAUS, LATENCIES, anticipate, physics, **options)]
+            for c in cells(name, TAUS, LATENCIES, anticipate, physics, robot, **options)]

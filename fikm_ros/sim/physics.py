@@ -59,6 +59,7 @@ class PhysicsArm:
     Attributes:
         q, qd: The chain's joint positions and velocities now (n,) [rad | m, /s].
         effort: The servo torques of the last step (n,) [N m | N].
+        effort_limits: Each servo's torque limit, the URDF's ``effort`` (n,) (inf: none).
 
     """
 
@@ -90,7 +91,7 @@ class PhysicsArm:
         missing = [j for j in chain.joint_names if j not in names]
         if missing:
             raise RobotFileError(f'{where}: MuJoCo has no joint {missing[0]!r}')
-        effort = self._efforts()
+        self.effort_limits = effort = self._efforts()
         self._servos: list[Any] = []
         for name, limit in zip(chain.joint_names, effort):
             a = self.spec.add_actuator(name=f'{name}_servo', target=name,
@@ -177,6 +178,11 @@ class PhysicsArm:
     def effort(self) -> Array:
         """The servo torques now (n,)."""
         return self.data.actuator_force.copy()
+
+    def saturated(self) -> list[str]:
+        """Return the chain joints whose servo is at its torque limit now."""
+        at = np.abs(self.data.actuator_force) >= self.effort_limits * (1 - 1e-6)
+        return [name for name, a in zip(self.chain.joint_names, at) if a]
 
     def set_scene(self, objects: list[Any]) -> None:
         """Make the scene's objects static geoms of the world; the state is kept.

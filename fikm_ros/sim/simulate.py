@@ -4,6 +4,7 @@ The arm is :class:`~fikm_ros.sim.arm.SimArm`, the model sim_arm_node runs: the p
 ideal arm by default, or one that lags and answers late (:class:`ArmModel`).
 """
 from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
@@ -46,11 +47,15 @@ class ArmModel:
         """Whether this is the paper's arm, at its command by the next cycle."""
         return self.tau_s == 0.0 and self.latency_s == 0.0 and not self.physics
 
-    def build(self, chain: Chain, q0: Array) -> Ticked:
-        """Return the arm model at rest at q0 (n,), ticking at rate_hz."""
+    def build(self, chain: Chain, q0: Array, urdf: Path | None = None) -> Ticked:
+        """Return the arm model at rest at q0 (n,), ticking at rate_hz.
+
+        urdf: the robot's file, for the physics arm (None: from the chain's DH segments).
+        """
         if self.physics:
-            from fikm_ros.sim.physics import from_dh
-            body = from_dh(chain, q0)
+            from fikm_ros.sim.physics import PhysicsArm, from_dh
+            body = from_dh(chain, q0) if urdf is None else \
+                PhysicsArm(chain, urdf.read_text(), urdf.parent, q0)
             return Ticked(SimArm(chain, q0, 'physics', 0.05, self.latency_s, body),
                           self.rate_hz)
         dynamics = 'lag' if self.tau_s > 0 else 'ideal'
@@ -88,6 +93,8 @@ class Prepared:
     scenario: Scenario
     chain: Chain
     q0: Array
+    rotation: Array | None = None  # (3, 3) the tip's, held (the ``pose`` task); None: free
+    urdf: Path | None = None  # the robot's file, for the physics arm
 
 
 def prepare(name: str) -> Prepared:
@@ -127,7 +134,7 @@ def simulate(prepared: Prepared, config: ControllerConfig,
     config = replace(config, rate_hz=sc.rate_hz, task=chain.task)
     controller = Controller(chain, config, rulebases)
     kin = Kinematics(chain)
-    model = arm.build(chain, prepared.q0.astype(float))
+    model = arm.build(chain, prepared.q0.astype(float), prepared.urdf)
     rows = list(task_rows(chain.task)[:3]) if chain.task != 'pose' else [0, 1, 2]
     dt = 1.0 / sc.rate_hz
     n_cycles = int(round((sc.duration + arm.settle_s(sc)) * sc.rate_hz)) + 1
@@ -143,8 +150,10 @@ def simulate(prepared: Prepared, config: ControllerConfig,
         qs[k] = measured = model.measured(k * dt)
         if k == n_cycles:
             break
-        velocity = (desired[k] - desired[k - 1])[rows] / dt if k else np.zeros(len(rows))
-        result = controller.step(measured, Target(desired[k], None, velocity))
+        velocity = np.zeros(len(task_rows(chain.task)))
+        if k:
+            velocity[:len(rows)] = (desired[k] - desired[k - 1])[rows] / dt
+        result = controller.step(measured, Target(desired[k], prepared.rotation, velocity))
         model.arm.command(k * dt, names, list(result.command))
         commands[k], velocities[k] = result.command, result.velocity
         gains[k] = result.gain

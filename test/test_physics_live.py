@@ -1,0 +1,47 @@
+"""The physics Panda with real processes: sim_arm_node on MuJoCo, fikm_node, target_player."""
+import pytest
+
+pytest.importorskip('rclpy')
+pytest.importorskip('mujoco')
+
+from live_helpers import DOMAIN_ID, all_commands_finite  # noqa: E402
+
+from fikm_ros.cli.cmd_sim import row  # noqa: E402
+from fikm_ros.live.session import LiveRun  # noqa: E402
+from fikm_ros.sim.lag import SETTLE_S, estimated_latency, node_config  # noqa: E402
+from fikm_ros.sim.scaled import prepare_any  # noqa: E402
+from fikm_ros.sim.simulate import ArmModel, simulate  # noqa: E402
+from fikm_ros.sim.singularity import EXAMPLE_ROBOTS  # noqa: E402
+
+pytestmark = [pytest.mark.live, pytest.mark.skipif(not EXAMPLE_ROBOTS.exists(),
+                                                   reason='example-robot-data')]
+ARM = ArmModel(physics=True)
+
+
+def test_the_scaled_line_on_the_physics_panda_live_as_offline():
+    """fikm demo --robot panda --scenario line_5s --arm physics, asserted: live ē within
+    15 % of the offline run's, or of it with the extra delay the node measured live (a
+    loaded machine's); e_max likewise (the target's held rotation is the arm's own: a
+    target_player that solved another start turned the hand over, 30 cm off); settled."""
+    prep = prepare_any('line_5s', 'panda')
+    sc, config = prep.scenario, node_config(prep)
+    offline = row(prep, 'physics', config, ARM)
+    known_offline = estimated_latency(simulate(prep, config, None, ARM), sc.rate_hz)
+    with LiveRun(prep, DOMAIN_ID, arm=ARM) as live:
+        live.wait_ready()
+        assert live.play() == 0
+        m = live.metrics()
+        latencies = [s[2].get('arm_latency_s', '') for s in live.monitor.status]
+    assert all(code in (0, -2) for code in live.codes.values()), live.codes
+    known = [float(v) for v in latencies if v]
+    assert known, 'fikm_node never reported arm_latency_s'
+    speed = sc.length / sc.duration
+    extra = max(0.0, max(known) - known_offline) + 0.5 / sc.rate_hz
+    low, high = 0.85 * offline['e_avg_cm'] / 100, 1.15 * (offline['e_avg_cm'] / 100
+                                                         + speed * extra)
+    assert low <= m.e_avg <= high, (m.e_avg, low, high, max(known), known_offline)
+    e_max = 1.5 * (offline['e_max_cm'] / 100 + speed * extra)
+    assert m.e_max <= e_max, (m.e_max, e_max, offline['e_max_cm'])
+    assert m.converge_1mm is not None and m.converge_1mm <= SETTLE_S, m.converge_1mm
+    assert all_commands_finite(live.monitor)
+
