@@ -27,8 +27,9 @@ $(STAMP): requirements.txt constraints.txt setup.py setup.cfg package.xml
 	touch $(STAMP)
 
 # VIEW=1 make demo: also fikm_view, the arm live in the browser (http://127.0.0.1:8080/).
+# ROBOT=panda ARM=physics make demo: the line scaled to the Panda, on the MuJoCo arm.
 demo: setup
-	$(BIN)/fikm demo --scenario $(SCENARIO) $(if $(VIEW),--view)
+	$(BIN)/fikm demo --scenario $(SCENARIO) $(if $(ROBOT),--robot $(ROBOT)) $(if $(ARM),--arm $(ARM)) $(if $(VIEW),--view)
 
 test: setup lint typecheck pytest
 
