@@ -70,15 +70,43 @@ def test_panda_shapes_cover_the_chain_the_hand_and_the_fingers(panda):
     assert {s.k for s in guard.shapes if s.link in ('panda_hand', 'panda_leftfinger')} == {7}
 
 
+class MujocoDistances:
+    """MuJoCo's own GJK on the same hulls, each shape on a mocap body: an independent judge."""
+
+    def __init__(self, shapes):
+        import mujoco
+        self.mujoco = mujoco
+        spec = mujoco.MjSpec()
+        for i, shape in enumerate(shapes):
+            spec.add_mesh(name=f'm{i}', uservert=np.asarray(shape.points, float).ravel().tolist())
+            body = spec.worldbody.add_body(name=f'b{i}', mocap=True)
+            body.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f'm{i}', contype=0,
+                          conaffinity=0)
+        self.model = spec.compile()
+        self.data = mujoco.MjData(self.model)
+
+    def distance(self, i, ti, j, tj):
+        """The distance between shapes i and j placed at the 4x4 transforms ti and tj [m]."""
+        quat = np.empty(4)
+        for k, t in ((i, ti), (j, tj)):
+            self.data.mocap_pos[k] = t[:3, 3]
+            self.mujoco.mju_mat2Quat(quat, np.ascontiguousarray(t[:3, :3]).ravel())
+            self.data.mocap_quat[k] = quat
+        self.mujoco.mj_kinematics(self.model, self.data)
+        return self.mujoco.mj_geomDistance(self.model, self.data, i, j, 10.0, None)
+
+
 def test_distances_agree_with_an_independent_computation(panda):
-    """coal's distances against SLSQP on the hull vertices, random configurations, to 1 mm."""
+    """coal's distances against MuJoCo's on the same hulls (40 random configurations, a pair
+    and a shape to the table each) and, on three, against SLSQP on the hull vertices, to 1 mm."""
     chain, guard, _ = panda
     rng = np.random.default_rng(3)
     scene = Scene()
     scene.apply([box('table', (0.5, 0.0, 0.05), (0.6, 0.8, 0.1))], lambda f: np.eye(4))
     table = scene.bodies()[0]
+    judge = MujocoDistances(list(guard.shapes) + [table])
     checked = 0
-    while checked < 12:
+    while checked < 40:
         q = rng.uniform(chain.lower, chain.upper)
         placed = guard.measure.place(*obstacles._frames(guard, q))
         a, b = guard.pairs[rng.integers(len(guard.pairs))]
@@ -86,16 +114,17 @@ def test_distances_agree_with_an_independent_computation(panda):
         d, pa, pb, normal = guard.measure.pair(sa.geometry, placed[a], sb.geometry, placed[b])
         if not 0.0 < d < 0.3:
             continue
-        want = hull_distance(world_points(sa, placed[a]), world_points(sb, placed[b]))
-        assert abs(d - want) < 1e-3, (sa.link, sb.link, d, want)
+        assert abs(d - judge.distance(a, placed[a], b, placed[b])) < 1e-3, (sa.link, sb.link)
+        if checked < 3:
+            want = hull_distance(world_points(sa, placed[a]), world_points(sb, placed[b]))
+            assert abs(d - want) < 1e-3, (sa.link, sb.link, d, want)
         assert abs(np.linalg.norm(pb - pa) - d) < 1e-6 and abs(np.linalg.norm(normal) - 1) < 1e-9
         s = int(rng.integers(len(guard.shapes)))
         d, *_ = guard.measure.pair(guard.shapes[s].geometry, placed[s], table.geometry,
                                    table.transform)
         if d > 0:
-            want = hull_distance(world_points(guard.shapes[s], placed[s]),
-                                 world_points(table, table.transform))
-            assert abs(d - want) < 1e-3
+            want = judge.distance(s, placed[s], len(guard.shapes), table.transform)
+            assert abs(d - want) < 1e-3, (guard.shapes[s].link, d, want)
         checked += 1
 
 

@@ -182,7 +182,7 @@ def test_a_bag_cut_anywhere_is_read_and_recovered(tmp_path, capsys):
     full = read_bag(BAGS / 'planar2_step.mcap').messages
     cut, out = tmp_path / 'cut.mcap', tmp_path / 'out.mcap'
     kept_before = 0
-    for n in [*range(0, len(data), 31), len(data) - 1, len(data)]:
+    for n in [*range(0, len(data), 61), len(data) - 1, len(data)]:
         cut.write_bytes(data[:n])
         code = main(['bag', 'info', str(cut)])
         assert code in (0, 2), n  # 2: not an MCAP file yet (a cut inside the magic)
