@@ -19,10 +19,11 @@ ARM = ArmModel(physics=True)
 
 
 def test_the_scaled_line_on_the_physics_panda_live_as_offline():
-    """fikm demo --robot panda --scenario line_5s --arm physics, asserted: live ē within
-    15 % of the offline run's, or of it with the extra delay the node measured live (a
-    loaded machine's); e_max likewise (the target's held rotation is the arm's own: a
-    target_player that solved another start turned the hand over, 30 cm off); settled."""
+    """fikm demo --robot panda --scenario line_5s --arm physics, asserted: ē of the arm read
+    where the simulator reads it (LiveRun.arm_tracking) within 15 % of the offline run's, or
+    of it with the extra delay the node measured live (a loaded machine's); e_max likewise
+    (the target's held rotation is the arm's own: a target_player that solved another start
+    turned the hand over, 30 cm off); settled."""
     prep = prepare_any('line_5s', 'panda')
     sc, config = prep.scenario, node_config(prep)
     offline = row(prep, 'physics', config, ARM)
@@ -30,7 +31,7 @@ def test_the_scaled_line_on_the_physics_panda_live_as_offline():
     with LiveRun(prep, DOMAIN_ID, arm=ARM) as live:
         live.wait_ready()
         assert live.play() == 0
-        m = live.metrics()
+        m = live.metrics(live.arm_tracking())
         latencies = [s[2].get('arm_latency_s', '') for s in live.monitor.status]
     assert all(code in (0, -2) for code in live.codes.values()), live.codes
     known = [float(v) for v in latencies if v]

@@ -94,7 +94,13 @@ def run_demo(args: argparse.Namespace) -> int:
         cm = (lambda v: None if v is None else round(v * 100, 4))
         live_row = dict(offline, method=f'fikm (live, {args.input})', e_max_cm=cm(m.e_max),
                         e_avg_cm=cm(m.e_avg), e_ss_cm=cm(m.e_ss), converge_1mm_s=m.converge_1mm)
-        print(table(HEADERS, [_line(live_row), _line(offline)]))
+        seen = [live_row]
+        if not arm.ideal:  # the arm read where the simulator reads it (LiveRun.arm_tracking)
+            a = live.metrics(live.arm_tracking())
+            seen.append(dict(offline, method=f'fikm (live, {args.input}, arm states)',
+                             e_max_cm=cm(a.e_max), e_avg_cm=cm(a.e_avg), e_ss_cm=cm(a.e_ss),
+                             converge_1mm_s=a.converge_1mm))
+        print(table(HEADERS, [_line(r) for r in seen] + [_line(offline)]))
         print(f'(errors in cm; joint_commands at {rate:.2f} Hz; logs in {live.procs.log_dir})',
               flush=True)
         if view is not None and args.view_hold != 0:

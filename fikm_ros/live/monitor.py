@@ -22,6 +22,7 @@ class Monitor(Node):
         super().__init__(name)
         self.commands: list[tuple[int, int, list[str], Array, Array]] = []
         self.states: list[tuple[int, list[str], Array]] = []
+        self.state_stamps: list[int] = []  # of the joint states, as self.states [ns]
         self.ee: list[tuple[int, Array]] = []
         self.targets: dict[int, Array] = {}
         self.status: list[tuple[int, str, dict[str, str]]] = []
@@ -49,6 +50,7 @@ class Monitor(Node):
 
     def _on_state(self, msg: JointState) -> None:
         self.states.append((self._now(), list(msg.name), np.array(msg.position)))
+        self.state_stamps.append(stamp_ns(msg.header.stamp))
 
     def _on_ee(self, msg: PoseStamped) -> None:
         p = msg.pose.position
@@ -63,7 +65,7 @@ class Monitor(Node):
 
     def clear(self) -> None:
         """Forget everything collected so far."""
-        for store in (self.commands, self.states, self.ee, self.status):
+        for store in (self.commands, self.states, self.state_stamps, self.ee, self.status):
             store.clear()
         self.targets.clear()
 

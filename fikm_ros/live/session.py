@@ -12,12 +12,12 @@ import numpy as np
 import rclpy
 
 from fikm_ros.errors import FikmError
-from fikm_ros.kinematics.fk import task_rows
+from fikm_ros.kinematics.fk import Kinematics, task_rows
 from fikm_ros.live.monitor import Monitor
 from fikm_ros.live.processes import Processes, private_env
 from fikm_ros.sim.metrics import Metrics
 from fikm_ros.sim.simulate import IDEAL, ArmModel, Prepared
-from fikm_ros.sim.tracking import moved_cycles, window_metrics
+from fikm_ros.sim.tracking import Tracking, moved_cycles, window_metrics
 
 LEAD_IN_S = 1.0
 HOLD_S = 0.8
@@ -120,10 +120,14 @@ class LiveRun:
             raise FikmError(f'target_player did not finish in {limit:g} s')
         return int(player.returncode)
 
-    def metrics(self) -> Metrics:
-        """Return the live tracking metrics over the scenario's motion."""
+    def metrics(self, tr: Tracking | None = None) -> Metrics:
+        """Return the live tracking metrics over the scenario's motion.
+
+        tr: the cycles to judge (default: the node's own, target_k against ee_{k+1}).
+        """
         chain_task = 'xy' if self.prep.chain.task == 'xy' else 'xyz'
-        tr = self.monitor.tracking(task_rows(chain_task))
+        if tr is None:
+            tr = self.monitor.tracking(task_rows(chain_task))
         if len(tr.t) < 2:
             raise FikmError('no tracking cycles were seen')
         commands = {c[1]: c[3] for c in self.monitor.commands}
@@ -144,6 +148,33 @@ class LiveRun:
         moved = moved_cycles(tr)
         start = float(tr.t[moved[0]]) if moved.size else LEAD_IN_S
         return window_metrics(tr, q, start, self.prep.scenario.duration, self.settle_s)
+
+    def arm_tracking(self) -> Tracking:
+        """Return target_k against the tip where the arm was when the simulator reads it.
+
+        The node's ee_{k+1} is the arm as the joint states cycle k+1 read show it, and
+        those are 0 to 1 tick old, as the two processes' clocks happen to stand: half a tick
+        offline. Here the arm's stamped joint states are interpolated (in joint space) to
+        cycle k+1's time less half a tick, the instant the simulator reads, so a live run
+        and the offline one measure the same thing.
+        """
+        names = self.prep.chain.joint_names
+        stamps = np.array(self.monitor.state_stamps, dtype=np.int64)
+        order = np.argsort(stamps, kind='stable')
+        rows = [self.monitor.states[i] for i in order]
+        q = np.array([[dict(zip(r[1], r[2])).get(n, np.nan) for n in names] for r in rows])
+        node = self.monitor.tracking()
+        if len(stamps) < 2 or len(node.t) < 2:
+            return node
+        dt_ns = int(round(1e9 / self.prep.scenario.rate_hz))
+        when = node.stamps + dt_ns - int(round(0.5e9 / self.arm.rate_hz))
+        at = np.column_stack([np.interp(when, stamps[order], q[:, j])
+                              for j in range(len(names))])
+        kin = Kinematics(self.prep.chain)
+        actual = np.array([kin.fk(qk).position for qk in at])
+        rows_task = list(task_rows('xy' if self.prep.chain.task == 'xy' else 'xyz'))
+        error = np.linalg.norm((node.target - actual)[:, rows_task], axis=1)
+        return Tracking(node.stamps, node.t, node.target, actual, error)
 
     @property
     def settle_s(self) -> float:
