@@ -6,6 +6,7 @@ failure to set the hosts up fails the test.
 import json
 import os
 from pathlib import Path
+import select
 import shutil
 import subprocess
 import sys
@@ -57,32 +58,49 @@ def in_host(ns, args, **kwargs):
     return subprocess.Popen(['ip', 'netns', 'exec', ns, *env, *args], **kwargs)
 
 
+def read_until(proc, word, seconds):
+    """Read proc's stdout lines until one is word; return whether it came within seconds."""
+    end = time.monotonic() + seconds
+    while (left := end - time.monotonic()) > 0:
+        ready, _, _ = select.select([proc.stdout], [], [], left)
+        if not ready:
+            return False
+        line = proc.stdout.readline()
+        if not line:
+            return False
+        if line.strip() == word:
+            return True
+    return False
+
+
 def test_link_down_holds_then_resumes(hosts):
     """The operator streams a target over the link; 2 s down: STALE_TARGET, no jump; up: on."""
     procs = [in_host(ROBOT, [executable('sim_arm_node')], stdout=subprocess.DEVNULL,
                      stderr=subprocess.DEVNULL),
              in_host(ROBOT, [executable('fikm_node')], stdout=subprocess.DEVNULL,
                      stderr=subprocess.DEVNULL)]
-    # The operator streams 10 s past the link's return: under a 2-core load, rediscovery
-    # after the link came up took over the 3 s it had before, and no resume was seen.
-    observer = in_host(ROBOT, [sys.executable, str(HERE / 'two_hosts_observer.py'), '22'],
+    # Each step waits on what the observer saw, not on a time: under a 2-core load,
+    # discovery, and rediscovery after the link came up, took longer than the times the test
+    # had allowed. The operator streams until it is stopped.
+    observer = in_host(ROBOT, [sys.executable, str(HERE / 'two_hosts_observer.py'), '120'],
                        stdout=subprocess.PIPE, text=True)
-    operator = in_host(OPERATOR, [sys.executable, str(HERE / 'two_hosts_operator.py'), '18'])
+    operator = in_host(OPERATOR, [sys.executable, str(HERE / 'two_hosts_operator.py'), '150'])
     try:
-        time.sleep(6.0)  # discovery, then a few seconds of tracking
+        assert read_until(observer, 'tracking', 60.0), 'fikm_node never tracked the operator'
+        time.sleep(1.0)  # a second of tracking
         ip('-n', OPERATOR, 'link', 'set', f'o{TAG}', 'down')
         down = time.monotonic()
         time.sleep(2.0)
         ip('-n', OPERATOR, 'link', 'set', f'o{TAG}', 'up')
         ip('-n', OPERATOR, 'route', 'add', '224.0.0.0/4', 'dev', f'o{TAG}')
         up = time.monotonic()
-        out, _ = observer.communicate(timeout=60)
-        operator.wait(30)
+        out, _ = observer.communicate(timeout=150)
     finally:
         for p in (*procs, operator, observer):
             if p.poll() is None:
                 p.terminate()
                 p.wait(10)
+    out = out.strip().splitlines()[-1]
     seen = json.loads(out)
     states = [s for _t, s in seen['states']]
     assert 'TRACKING' in states or 'CONVERGED' in states, states[:20]

@@ -1,6 +1,6 @@
 """The operator host of the two-host test: stream a slowly moving target_pose at 50 Hz.
 
-Usage: two_hosts_operator.py SECONDS.
+Usage: two_hosts_operator.py MAX_SECONDS (the test stops it when it has seen enough).
 """
 import sys
 import time
