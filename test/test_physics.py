@@ -223,3 +223,18 @@ def test_target_player_prepares_what_the_demo_prepares():
                           by_name.chain.base_frame, by_name.chain.tip_frame)
     assert np.array_equal(by_name.q0, by_path.q0)
     assert np.array_equal(by_name.rotation, by_path.rotation)
+
+
+def test_a_recorded_physics_run_carries_its_contacts(tmp_path):
+    """fikm sim --arm physics --record: the contacts and saturation in a metadata record;
+    the run replays exactly."""
+    from fikm_ros.cli.main import main
+    from fikm_ros.record.bag import read_bag
+    from fikm_ros.record.sim_record import PHYSICS_METADATA
+    path = tmp_path / 'physics.mcap'
+    assert main(['sim', '--scenario', 'planar2_step', '--arm', 'physics', '--loop',
+                 'commanded', '--record', str(path)]) == 0
+    record = read_bag(path).metadata[PHYSICS_METADATA]
+    assert record['scene_contacts_max'] == '0' and record['self_contacts_max'] == '0'
+    assert int(record['saturated_cycles']) >= 0 and float(record['scene_penetration_max_m']) == 0
+    assert main(['replay', str(path)]) == 0

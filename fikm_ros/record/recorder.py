@@ -114,6 +114,11 @@ class Recorder:
             self._writer.flush()
             self._last_flush = log_time_ns
 
+    def add_metadata(self, name: str, values: dict[str, str]) -> None:
+        """Write another metadata record (values strings, as MCAP requires)."""
+        if not self.closed:
+            self._writer.add_metadata(name, values)
+
     @property
     def size(self) -> int:
         """Return the bytes written to the file so far (chunks are written as they fill)."""

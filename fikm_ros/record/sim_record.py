@@ -6,6 +6,7 @@ every message is written as the node writes it. ``fikm replay`` reproduces it ex
 """
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 from fikm_ros.controller import ControllerConfig
 from fikm_ros.errors import ConfigError
@@ -39,6 +40,9 @@ def sim_parameters(prep: Prepared, config: ControllerConfig) -> dict[str, object
             'iterations': config.iterations, 'settle_gain': config.settle_gain}
 
 
+PHYSICS_METADATA = 'physics'  #: the metadata record of a run on the physics arm
+
+
 def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path,
                     arm: ArmModel = IDEAL) -> int:
     """Simulate the scenario through Teleop and write it to path; return the cycles run.
@@ -62,6 +66,7 @@ def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path,
     meta = run_metadata(chain.name, sim_parameters(prep, config), source, TOPICS, chain.task)
     model = arm.build(chain, prep.q0.astype(float), prep.urdf)
     late_ns = int(round(arm.latency_s * 1e9))
+    contacts = Contacts()
     with Recorder(path, meta) as rec:
         for k in range(cycles):
             ns = START_NS + k * dt_ns
@@ -81,5 +86,34 @@ def record_scenario(prep: Prepared, config: ControllerConfig, path: str | Path,
                 rec.write(TOPICS[role], msg, ns)
             if out.command is not None:
                 model.arm.command(k * dt_ns * 1e-9, chain.joint_names, list(out.command))
+            if model.arm.physics is not None:
+                contacts.add(model.arm.physics)
+        if model.arm.physics is not None:
+            rec.add_metadata(PHYSICS_METADATA, contacts.record())
     return cycles
+
+
+class Contacts:
+    """The physics arm's contacts and saturated servos over a run, as its metadata says."""
+
+    def __init__(self) -> None:
+        """Start with none."""
+        self.scene = self.own = self.saturated = 0
+        self.scene_depth = self.own_depth = 0.0
+
+    def add(self, body: Any) -> None:
+        """Count one cycle of body (:class:`~fikm_ros.sim.physics.PhysicsArm`)."""
+        scene, scene_depth, own, own_depth = body.contacts()
+        self.scene, self.own = max(self.scene, scene), max(self.own, own)
+        self.scene_depth = max(self.scene_depth, scene_depth)
+        self.own_depth = max(self.own_depth, own_depth)
+        self.saturated += bool(body.saturated())
+
+    def record(self) -> dict[str, str]:
+        """Return the metadata record: the most contacts at once, the deepest penetrations."""
+        return {'scene_contacts_max': str(self.scene),
+                'scene_penetration_max_m': f'{self.scene_depth:.6g}',
+                'self_contacts_max': str(self.own),
+                'self_penetration_max_m': f'{self.own_depth:.6g}',
+                'saturated_cycles': str(self.saturated)}
 
