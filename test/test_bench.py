@@ -24,6 +24,7 @@ def test_bench_quick_reports_every_part(capsys, tmp_path):
     assert out['live'][2]['missed_in_a_row'] >= 0 and out['live'][2]['cycle_p99_us'] > 0
     assert out['live'][0]['cycles'] > 100
     assert out['startup']['arm_7dof_s'] > 0 and out['startup']['panda_collision_s'] > 0
+    assert out['startup']['robot_description_s'] > 0
     names = [t['target'] for t in out['targets']]
     assert 'arm_7dof step: lag loop - paper loop [µs]' in names
     assert 'arm_7dof node default cycle (50 iterations) median [µs]' in names

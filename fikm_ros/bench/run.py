@@ -97,6 +97,12 @@ def run_bench(quick: bool, live: bool = True) -> dict[str, Any]:
         from fikm_ros.bench.startup import bench_first_command
         say('start-up to the first command, arm_7dof and the Panda with collisions ...')
         out['startup'] = bench_first_command(domain, 1 if quick else 3, cold=not quick)
+        from fikm_ros.bench.startup import description_startup
+        from fikm_ros.kinematics.urdf_export import chain_to_urdf
+        from fikm_ros.robots import load_robot
+        say('start-up from /robot_description ...')
+        out['startup']['robot_description_s'] = description_startup(
+            domain, chain_to_urdf(load_robot('arm_7dof')))
         from fikm_ros.bench.physics import bench_physics_node
         say('sim_arm_node on the physics Panda ...')
         out['physics_node'] = bench_physics_node(3.0 if quick else 10.0, domain)
@@ -178,7 +184,9 @@ def targets(out: dict[str, Any]) -> list[dict[str, Any]]:
         checks += [('arm_7dof: process start to first command, cache warm [s]',
                     start['arm_7dof_s'], '<=', 1.5),
                    ('Panda with collisions: process start to first command, cache warm [s]',
-                    start['panda_collision_s'], '<=', 3.0)]
+                    start['panda_collision_s'], '<=', 3.0),
+                   ('arm_7dof: URDF on /robot_description to fikm_node built from it [s]',
+                    start['robot_description_s'], '<=', 2.0)]
     view = out.get('view') or {}
     if 'view_cpu_pct_of_core' in view:
         checks.append(('fikm_view watched, 50 Hz joint states: CPU [% of a core]',

@@ -113,5 +113,36 @@ def bench_first_command(domain_id: int, runs: int = 3, cold: bool = True) -> dic
     return out
 
 
+def description_startup(domain_id: int, urdf: str) -> float:
+    """Return the URDF published on /robot_description to fikm_node built from it [s].
+
+    fikm_node is started with ``robot:=''`` and heard waiting (NO_ROBOT_DESCRIPTION); the
+    time runs from the latched publish to its first status in another state, as a
+    robot_state_publisher started after it would see it.
+    """
+    import time
+
+    from std_msgs.msg import String
+
+    from fikm_ros.live.session import ros_args, watching
+    from fikm_ros.nodes.description import LATCHED
+    params: dict[str, object] = {'robot': "''", 'base_link': 'base_link',
+                                 'tip_link': 'tool0', 'collision': 'false'}
+    with watching(domain_id) as (monitor, procs):
+        procs.start('fikm_node', ['fikm_node', *ros_args(params)])
+        if not monitor.spin_until(lambda: monitor.last_state() == 'NO_ROBOT_DESCRIPTION',
+                                  60.0):
+            raise RuntimeError(f'fikm_node never waited for a URDF:\n'
+                               f'{procs.log("fikm_node")[-2000:]}')
+        latched = monitor.create_publisher(String, 'robot_description', LATCHED)
+        sent = time.monotonic()
+        latched.publish(String(data=urdf))
+        if not monitor.spin_until(lambda: monitor.last_state() not in (
+                '', 'NO_ROBOT_DESCRIPTION'), 60.0):
+            raise RuntimeError(f'fikm_node not built from /robot_description:\n'
+                               f'{procs.log("fikm_node")[-2000:]}')
+        return time.monotonic() - sent
+
+
 if __name__ == '__main__':
     sys.exit(main())
