@@ -80,12 +80,17 @@ def wait_picture(page, path, check, what, timeout=60.0, before=None):
     before() runs ahead of each screenshot (a monitor's spin, say). Return the image;
     raise AssertionError with what and the last figure when timeout [s] runs out.
     """
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
     deadline = time.monotonic() + timeout
     while True:
         if before is not None:
             before()
-        image = screenshot(page, path, keep=False)
-        ok, figure = check(image)
+        try:  # a page busy loading (meshes, under load) takes no screenshot: not yet
+            image = screenshot(page, path, keep=False,
+                               timeout=max(deadline - time.monotonic(), 5.0))
+            ok, figure = check(image)
+        except PlaywrightTimeout:
+            ok, figure = False, 'the page drew no frame to take'
         if ok:
             return image
         if time.monotonic() > deadline:
@@ -103,9 +108,12 @@ def wait_text(page, *texts, timeout=30.0):
         page.wait_for_timeout(200)
 
 
-def screenshot(page, path, keep=True):
-    """Take a screenshot to path (and, if keep, to FIKM_SCREENSHOTS if set); return it as RGB."""
-    page.screenshot(path=str(path))
+def screenshot(page, path, keep=True, timeout=None):
+    """Take a screenshot to path (and, if keep, to FIKM_SCREENSHOTS if set); return it as RGB.
+
+    timeout [s]: how long the page may take to draw the frame (None: the page's default).
+    """
+    page.screenshot(path=str(path), timeout=None if timeout is None else timeout * 1000)
     if KEEP and keep:
         Path(KEEP).mkdir(parents=True, exist_ok=True)
         shutil.copy(path, Path(KEEP) / Path(path).name)

@@ -163,7 +163,9 @@ def test_a_manufacturer_urdf_is_drawn_with_its_meshes(live, tmp_path):
         def drawn(image):  # pixels that are not the white background
             count = int((image.astype(int).sum(axis=2) < 600).sum())
             return count > 3000, f'{count} drawn px'
-        wait_picture(page, tmp_path / 'ur5.png', drawn, 'the UR5 drawn')
+        # 180 s: with both cores busy, SwiftShader took over a minute for the first frame
+        # with the UR5's meshes
+        wait_picture(page, tmp_path / 'ur5.png', drawn, 'the UR5 drawn', timeout=180.0)
         page.close()
         log = procs.log('fikm_view')
     assert 'drawn with meshes' in log, log
