@@ -3,12 +3,11 @@
 The ``commanded`` loop (:mod:`fikm_ros.loop`) steps from its own command, so an arm that
 holds a steady offset from its command (a servo sagging under gravity, a stiction band) is
 never corrected: the model of the arm is at the target, the arm is not. Once the loop has
-converged on the model and the measured joints have come to rest on a goal, the measured
-tip's error is integrated into a shift of the goal each cycle, at ``settle_gain`` [1/s], at
-most ``MAX_SHIFT_M``, until the goal moves: the tip then settles on the target. Until the
-arm has come to rest (it lags; the error is not an offset) nothing is integrated, so
-tracking is unchanged; on an arm that is where it is commanded the measured error is the
-model's, and the shift stays zero.
+converged on the model and the measured joints are at rest, the measured tip's error is
+integrated into a shift of the goal, at ``settle_gain`` [1/s], at most ``MAX_SHIFT_M``: the
+tip then settles on the target. While the arm moves (it lags; the error is not an offset)
+nothing is integrated, so tracking is unchanged; on an arm that is where it is commanded
+the measured error is the model's, and the shift stays zero.
 """
 from collections.abc import Callable
 
@@ -29,30 +28,20 @@ class Settle:
         self.gain, self.dt = gain, dt
         self.shift = np.zeros(3)
         self._last: Array | None = None
-        self._goal: Array | None = None
-        #: The arm came to rest on this goal: integrate each cycle until the goal moves.
-        self.engaged = False
 
     def update(self, q_measured: Array, tip_of: Callable[[Array], Array], goal: Array,
                converged: bool, dead_band: float) -> None:
-        """Integrate the measured tip's error to goal (3,) once converged and at rest on it.
+        """Integrate the measured tip's error to goal (3,) when converged and at rest.
 
-        The first cycle the loop has converged and the measured joints are at rest (moved
-        less than REST_RAD since the last) engages it, and from then on it integrates each
-        cycle, while the arm follows its own shift, until the goal moves: what is left then
-        is a steady offset, not the lag of a motion. tip_of(q) (3,): the tip at joints q,
-        here at the measured q_measured (n,). An error within dead_band [m], or over NEAR_M,
-        is not integrated: an arm that is where it is commanded is never shifted.
+        tip_of(q) (3,): the tip at joints q, here at the measured q_measured (n,), taken only
+        when the arm is at rest. An error within dead_band [m] is not integrated: an arm
+        that is where it is commanded is never shifted.
         """
         last, self._last = self._last, q_measured.copy()
-        if self._goal is None or not np.array_equal(goal, self._goal):
-            self._goal, self.engaged = np.array(goal, dtype=float), False
-        if not self.gain or last is None:
+        if not self.gain or last is None or not converged:
             return
-        if not self.engaged:
-            if not converged or float(np.max(np.abs(q_measured - last))) > REST_RAD:
-                return
-            self.engaged = True
+        if float(np.max(np.abs(q_measured - last))) > REST_RAD:
+            return
         error = goal - tip_of(q_measured)
         if not dead_band < float(np.linalg.norm(error)) <= NEAR_M:
             return
@@ -64,5 +53,4 @@ class Settle:
     def forget(self) -> None:
         """Start again (the joint states were lost)."""
         self.shift[:] = 0.0
-        self._last = self._goal = None
-        self.engaged = False
+        self._last = None
