@@ -9,6 +9,7 @@ stay Table III's (9.35, 18.7 and 46.8 cm/s for the line, 7.9 cm/s for the circle
 durations scale by s. The tip's rotation is held at the start's (the ``pose`` task, as a
 teleop pose target carries it); the errors are of the position.
 """
+from dataclasses import replace
 from functools import cache
 from pathlib import Path
 
@@ -124,7 +125,7 @@ def prepare_scaled(robot: str, name: str, base_link: str | None = None,
     urdf, base, tool, seed = resolve_arm(robot, base_link, tip_link)
     chain = load_urdf(urdf, base, tool)
     sc = scaled(SOURCES[key], chain, urdf)
-    q0 = solve(load_robot(str(urdf), base, tool, 'xyz'), sc.points[0], seed=seed).q
+    q0 = solve(replace(chain, task='xyz'), sc.points[0], seed=seed).q
     return Prepared(sc, chain, q0, Kinematics(chain).fk(q0).rotation, urdf)
 
 
