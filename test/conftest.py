@@ -24,6 +24,9 @@ LIVE = {'test_live', 'test_bags_live', 'test_faults_live', 'test_lag_live', 'tes
         'test_colcon_build', 'test_bench', 'test_private_apis', 'test_arm_stack_live',
         'test_two_hosts_live', 'test_view_live', 'test_operator_live', 'test_physics_live'}
 BAG = {'test_record', 'test_plain'}
+#: Live files whose tests judge nothing by time (each counts, exits or merely reports): make
+#: test runs them beside the unit and bag layers on two workers, the rest one at a time.
+BESIDE = {'test_bench', 'test_colcon_build', 'test_private_apis', 'test_spin'}
 
 
 def pytest_collection_modifyitems(items):
@@ -32,3 +35,5 @@ def pytest_collection_modifyitems(items):
         module = item.path.stem
         layer = 'live' if module in LIVE else 'bag' if module in BAG else 'unit'
         item.add_marker(getattr(pytest.mark, layer))
+        if module in BESIDE:
+            item.add_marker(pytest.mark.beside)

@@ -1,13 +1,16 @@
 """fikm bench --quick runs every part and reports each target (the numbers are for make bench)."""
 import json
 
+from live_helpers import DOMAIN_ID
+
 from fikm_ros.cli.main import main
 
 
 def test_bench_quick_reports_every_part(capsys, tmp_path):
     """The quick benchmark covers compute, operations, rules, replay, live loop and targets."""
     saved = tmp_path / 'bench.json'
-    assert main(['bench', '--quick', '--json', '--output', str(saved)]) == 0
+    assert main(['bench', '--quick', '--json', '--output', str(saved),
+                 '--domain-id', str(DOMAIN_ID)]) == 0
     out = json.loads(capsys.readouterr().out)
     assert json.loads(saved.read_text()) == out
     methods = {(r['robot'], r['method']) for r in out['compute']}

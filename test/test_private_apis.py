@@ -24,12 +24,14 @@ def test_yourdfpy_parses_a_robot_element():
     assert [j.name for j in robot.joints] == ['j'] and robot.joints[0].limit.velocity == 2.0
 
 
-def test_rclpy_takes_a_raw_message_with_its_receive_time():
+def test_rclpy_takes_a_raw_message_with_its_receive_time(monkeypatch):
     """nodes.events.take_message: Subscription.handle.take_message gives CDR and its info."""
     rclpy = pytest.importorskip('rclpy')
+    from live_helpers import DOMAIN_ID
     from sensor_msgs.msg import JointState
 
     from fikm_ros.nodes.events import take_message
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(DOMAIN_ID))  # this run's own domain
     rclpy.init()
     try:
         node = rclpy.create_node('fikm_private_api_test')

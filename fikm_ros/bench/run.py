@@ -62,8 +62,8 @@ def bench_replay() -> dict[str, Any]:
             'matches': r.matches and first.matches}
 
 
-def run_bench(quick: bool, live: bool = True) -> dict[str, Any]:
-    """Run everything; quick uses fewer samples and shorter live runs."""
+def run_bench(quick: bool, live: bool = True, domain: int | None = None) -> dict[str, Any]:
+    """Run everything; quick uses fewer samples and shorter live runs; domain: ROS_DOMAIN_ID."""
     n = 300 if quick else 3000
     say = (lambda text: print(text, file=sys.stderr, flush=True))
     out: dict[str, Any] = {'date': time.strftime('%Y-%m-%d'), 'machine': machine(),
@@ -89,7 +89,7 @@ def run_bench(quick: bool, live: bool = True) -> dict[str, Any]:
     out['live'] = []
     if live:
         from fikm_ros.bench.live import bench_live
-        domain = 1 + os.getpid() % 100
+        domain = 1 + os.getpid() % 100 if domain is None else domain
         for rate, seconds in ((50.0, 10.0), (500.0, 10.0), (1000.0, 60.0)):
             say(f'live loop at {rate:g} Hz over DDS ...')
             out['live'].append(bench_live(rate, 3.0 if quick else seconds, domain,

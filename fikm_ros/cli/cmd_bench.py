@@ -14,6 +14,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     b.add_argument('--quick', action='store_true', help='fewer samples, short live runs')
     b.add_argument('--no-live', action='store_true', help='skip the live loop over DDS')
     b.add_argument('--json', action='store_true', help='print JSON')
+    b.add_argument('--domain-id', type=int, default=None, metavar='ID',
+                   help='ROS_DOMAIN_ID of the live runs (default: from the pid)')
     b.add_argument('--output', default='bench.json', metavar='PATH',
                    help='also write the results as JSON here (default: %(default)s; '
                         "'' for none)")
@@ -23,7 +25,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the benchmark and print it."""
     from fikm_ros.bench.run import run_bench
-    out = run_bench(args.quick, not args.no_live)
+    out = run_bench(args.quick, not args.no_live, args.domain_id)
     if args.output:
         with open(args.output, 'w') as f:
             f.write(dumps(out) + '\n')
