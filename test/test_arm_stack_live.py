@@ -54,10 +54,15 @@ def test_controller_outputs_and_diagnostics():
     values = {kv.key: kv.value for kv in status.values}
     assert status.name == 'fikm_node: IK loop' and status.hardware_id == 'arm_7dof'
     assert status.level == b'\x00' and status.message.startswith(('TRACKING', 'CONVERGED'))
-    # The period's cycle rate: 50 Hz, less the cycles a loaded machine makes the timer miss
-    # (47.3 Hz seen beside a browser test on the other core; the 1 kHz test and the benchmark,
-    # run alone, hold the rate itself to 2 % and 0.5 %).
-    assert 40.0 < float(values['rate_hz']) <= 50.5, values['rate_hz']
+    # The period's cycle rate, from the stamps of its first and last cycles: 50 Hz, less the
+    # cycles a loaded machine makes the timer miss (47.3 Hz seen beside a browser test on the
+    # other core), more when the period's first cycle woke late and shortened its span (50.55
+    # Hz seen with both cores busy; up to a cycle late: 52.1 Hz). The 1 kHz test and the
+    # benchmark hold the rate itself to 2 % and 0.5 % over 30 s and more.
+    period = PARAMS['diagnostics_period_s']
+    high = 50.0 * period / (period - 0.02)
+    rate = float(values['rate_hz'])
+    assert 40.0 < rate <= high, f'rate_hz {rate} of 40 to {high:.1f}'
     assert float(values['joint_states_age_s']) < 0.1 and float(values['target_pose_age_s']) < 0.1
     assert float(values['cycle_time_p99_us']) > 0 and values['error_m'] and values['gain']
     # The cycle clock's skipped deadlines (its own thread, fikm_ros.nodes.ticker): counted.
