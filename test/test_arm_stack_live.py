@@ -100,7 +100,7 @@ def test_robot_from_robot_description_topic():
         # (its collision meshes are not installed here: collision: false)
         procs.start('fikm_node', ['fikm_node', *ros_args({**empty, 'collision': 'false'})])
         assert monitor.spin_until(lambda: monitor.last_state() == 'NO_ROBOT_DESCRIPTION',
-                                  30.0), procs.log('fikm_node')
+                                  60.0), procs.log('fikm_node')
         assert 'waiting for a URDF on /robot_description' in monitor.status[-1][2]['detail']
         latched = monitor.create_publisher(String, 'robot_description', LATCHED)
         sent = time.monotonic()
@@ -159,7 +159,8 @@ def test_a_fault_in_the_cycle_holds_and_the_node_runs_on():
                                                          'faulty_node.py'), '100', '50',
                                      *ros_args({'mode': 'faulty'})], env=env, stdout=out,
                                     stderr=subprocess.STDOUT)
-        assert monitor.spin_until(lambda: monitor.last_state() == 'NO_TARGET', 30.0)
+        assert monitor.spin_until(lambda: monitor.last_state() == 'NO_TARGET', 60.0), \
+            f'state {monitor.last_state()!r} after 60 s, not NO_TARGET'
         pub = monitor.publisher(PoseStamped, 'target_pose')
         far = np.array([0.45, -0.45, 0.35])
         stream(monitor, pub, lambda: pose_msg(monitor, far), 6.0)

@@ -72,7 +72,8 @@ def test_1khz_inputs_for_30_s(tmp_path):
             load = subprocess.Popen([sys.executable, str(Path(__file__).parent /
                                                          'load_publisher.py'), '1000', '30'],
                                     env=env, stdout=subprocess.PIPE, text=True)
-            assert monitor.spin_until(lambda: len(monitor.commands) > 50, 30.0)
+            assert monitor.spin_until(lambda: len(monitor.commands) > 50, 60.0), \
+                f'{len(monitor.commands)} commands in 60 s'
             monitor.destroy_subscription(monitor.state_subscription)  # keep this one light
             monitor.spin_for(4.0)
             memory = [rss_kib(node.pid)]

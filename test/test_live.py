@@ -147,7 +147,7 @@ def test_pause_and_resume_without_jump(live):
     stream(m, pub, lambda: pose_msg(m, far), 0.3)
     for paused, seconds in ((True, 0.6), (False, 0.6)):
         future = client.call_async(SetBool.Request(data=paused))
-        m.spin_until(future.done, 5.0)
+        assert m.spin_until(future.done, 5.0), f'pause {paused}: no answer in 5 s'
         assert future.result().success
         stream(m, pub, lambda: pose_msg(m, far), seconds)
         if paused:

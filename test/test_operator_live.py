@@ -34,7 +34,8 @@ def live(recording):
               'twist_timeout_s': 0.5}
     with LiveRun(prepare('arm7_line_10s'), DOMAIN_ID, params) as run:
         run.wait_ready()
-        assert run.monitor.spin_until(lambda: bool(run.monitor.ee), 10.0)
+        assert run.monitor.spin_until(lambda: bool(run.monitor.ee), 10.0), \
+            f'no end-effector pose in 10 s, state {run.monitor.last_state()!r}'
         run.params = AsyncParameterClient(run.monitor, 'fikm_node')
         assert run.params.wait_for_services(10.0)
         yield run
@@ -44,13 +45,13 @@ def live(recording):
 def set_param(live, name, value):
     """Set a parameter of fikm_node with a real parameter client; return the result."""
     future = live.params.set_parameters([Parameter(name, value=value)])
-    assert live.monitor.spin_until(future.done, 5.0)
+    assert live.monitor.spin_until(future.done, 5.0), f'set_parameters {name}: no answer in 5 s'
     return future.result().results[0]
 
 
 def get_param(live, name):
     future = live.params.get_parameters([name])
-    assert live.monitor.spin_until(future.done, 5.0)
+    assert live.monitor.spin_until(future.done, 5.0), f'get_parameters {name}: no answer in 5 s'
     return future.result().values[0].double_value
 
 

@@ -43,7 +43,8 @@ def live():
         run.procs.start('fikm_view', ['fikm_view', *ros_args({'robot': 'arm_7dof',
                                                                'port': PORT})])
         run.wait_ready()
-        assert run.monitor.spin_until(lambda: bool(run.monitor.ee), 10.0)
+        assert run.monitor.spin_until(lambda: bool(run.monitor.ee), 10.0), \
+            f'no end-effector pose in 10 s, state {run.monitor.last_state()!r}'
         wait_http(URL)
         with chromium() as browser:
             run.browser, run.page = browser, open_page(browser, URL, SIZE)
@@ -137,11 +138,12 @@ def test_the_buttons_call_pause_resume_and_reset(live):
     m = live.monitor
     page = live.page
     page.get_by_role('button', name='Pause').click()
-    assert m.spin_until(lambda: m.last_state() == 'PAUSED', 5.0)
+    assert m.spin_until(lambda: m.last_state() == 'PAUSED', 5.0), m.last_state()
     page.get_by_role('button', name='Resume').click()
-    assert m.spin_until(lambda: m.last_state() != 'PAUSED', 5.0)
+    assert m.spin_until(lambda: m.last_state() != 'PAUSED', 5.0), 'still PAUSED after Resume'
     page.get_by_role('button', name='Reset').click()
-    assert m.spin_until(lambda: m.status and 'reset' in m.status[-1][2]['detail'], 5.0)
+    assert m.spin_until(lambda: m.status and 'reset' in m.status[-1][2]['detail'], 5.0), \
+        m.status[-1][2].get('detail') if m.status else 'no status'
     wait_text(page, 'target set to the current pose')  # the service's answer shown
     wait_text(page, 'CONVERGED', 'TRACKING')
 

@@ -49,6 +49,12 @@ class Processes:
         """Return what process name printed so far."""
         return (self.log_dir / f'{name}.log').read_text(errors='replace')
 
+    def alive(self) -> str:
+        """Return each process's state in one line: 'fikm_node running, sim_arm_node exited 1'."""
+        return ', '.join(f'{name} ' + ('running' if proc.poll() is None
+                                       else f'exited {proc.returncode}')
+                         for name, proc in self.procs.items())
+
     def stop(self, name: str, sig: int = signal.SIGINT, timeout: float = 10.0) -> int:
         """Send sig to process name and wait; kill it if it does not end; return its code."""
         proc = self.procs[name]

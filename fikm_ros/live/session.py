@@ -91,17 +91,24 @@ class LiveRun:
             return {}
         return {'base_link': self.prep.chain.base_frame, 'tip_link': self.prep.chain.tip_frame}
 
-    def wait_ready(self, timeout: float = 30.0) -> None:
+    def wait_ready(self, timeout: float = 60.0) -> None:
         """Wait until fikm_node has the arm's joint states and the monitor hears both nodes.
 
-        (DDS discovery between processes started together can take a few seconds.)
+        (DDS discovery between processes started together can take a few seconds; the first
+        start of a run on a loaded machine, with its imports from a cold disk cache, took over
+        30 s.) The deadline only stops a wait that would never end: the start-up's speed is
+        timed by the benchmark.
         """
         ok = self.monitor.spin_until(
             lambda: self.monitor.last_state() not in ('', 'NO_JOINT_STATES')
             and bool(self.monitor.states), timeout)
         if not ok:
-            raise FikmError('fikm_node did not come up with joint states in '
-                            f'{timeout:g} s:\n{self.procs.log("fikm_node")[-2000:]}')
+            logs = ''.join(f'\n--- {name}:\n{self.procs.log(name)[-1500:]}'
+                           for name in self.procs.procs)
+            raise FikmError(
+                f'fikm_node did not come up with joint states in {timeout:g} s: its state '
+                f'{self.monitor.last_state() or "never heard"!r}, '
+                f'{len(self.monitor.states)} joint states heard; {self.procs.alive()}{logs}')
 
     def play(self, *extra: str, timeout: float | None = None) -> int:
         """Run target_player for the scenario to its end; return its exit code."""
