@@ -15,6 +15,7 @@ fikm_node:
     # Loop
     preset: ''                  # paper: the paper's configuration, for reproduction (mode indirect, one step a cycle with the Sec. II-F gain read as average, the measured loop, no feed-forward, acceleration limits, error cap or stall hold); a parameter given another value than its default wins
     rate_hz: 50.0               # control rate f_c [Hz] (Eq. 31)
+    thread_priority: 50         # the cycle's thread under SCHED_FIFO at this priority, as ros2_control's controller_manager (needs CAP_SYS_NICE or an rtprio limit, else a warning); 0: normal scheduling
     mode: indirect              # indirect (Eq. 28-30) | direct (Eq. 14-15) | indirect-rules | dls | pinv | transpose
     iterations: 50              # mode indirect, beyond the paper: iterate the mapping up to this many times a cycle on the arm's model, within the joint limits, to converge (fikm_ros/converge.py); 1: the paper's one step a cycle with the adaptive gain
     adaptive_gain: true         # Sec. II-F gain (Table I)

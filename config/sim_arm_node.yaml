@@ -7,6 +7,7 @@ sim_arm_node:
     base_link: base_link        # the chain's base link
     tip_link: tool0             # the chain's tip link
     rate_hz: 100.0              # joint_states rate [Hz]
+    thread_priority: 50         # the node's loop (its executor's thread) under SCHED_FIFO at this priority, as a real arm's controller runs (needs CAP_SYS_NICE or an rtprio limit, else a warning); 0: normal scheduling
     initial_positions: []       # [rad | m] per joint; empty: the robot's home
     dynamics: ideal             # ideal (follows the command) | lag (first order) | physics (the URDF in MuJoCo under position servos; collision_objects become static bodies)
     tau_s: 0.05                 # time constant of the lag [s]

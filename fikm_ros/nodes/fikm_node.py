@@ -38,6 +38,7 @@ from fikm_ros.nodes.events import PolledInputs, output_events
 from fikm_ros.nodes.faults import FaultLog
 from fikm_ros.nodes.outputs import CycleOutputs
 from fikm_ros.nodes.parameters import RuntimeParameters, declare_parameters
+from fikm_ros.nodes.realtime import log_fifo
 from fikm_ros.nodes.recording import RunRecording
 from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
 from fikm_ros.nodes.ticker import Ticker
@@ -103,6 +104,8 @@ class FikmNode(Node):
         else:  # the system clock: the ticker's thread (fikm_ros.nodes.ticker)
             self.ticker = Ticker(period, self._on_timer, self.faults.report)
             self.ticker.start()
+            log_fifo(self.get_logger(), 'the cycle', int(self.ticker.native_id or 0),
+                     int(self.params['thread_priority']))
 
     def _start(self, chain: Chain) -> None:
         """Build the loop for chain and connect everything that depends on it."""

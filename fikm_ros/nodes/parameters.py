@@ -32,6 +32,7 @@ from fikm_ros.teleop.params import NUMBER_OR_AUTO, STRING_LISTS, SWITCHES
 #: (low, high, what the user is told) of the parameters that have a range.
 RANGES: dict[str, tuple[float, float, str]] = {
     'rate_hz': (1e-3, 1e4, 'must be > 0'),
+    'thread_priority': (0, 99, 'must be in [0, 99] (0: normal scheduling)'),
     'limit_margin': (0.0, 1.0, 'must be in [0, 1]'),
     'converged_tolerance': (1e-9, 1.0, 'must be > 0'),
     'damping': (1e-9, 10.0, 'must be > 0'),

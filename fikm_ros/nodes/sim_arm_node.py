@@ -1,5 +1,6 @@
 """sim_arm_node: a simulated arm that follows joint_commands and publishes joint_states."""
 import sys
+import threading
 import time
 from typing import Any
 
@@ -20,6 +21,7 @@ from fikm_ros.msgs import convert
 from fikm_ros.nodes.description import LATCHED, RobotDescription
 from fikm_ros.nodes.events import input_events, output_events
 from fikm_ros.nodes.parameters import declare_parameters
+from fikm_ros.nodes.realtime import log_fifo
 from fikm_ros.nodes.run import parameter_help, spin_node, wants_help
 from fikm_ros.sim.arm import SimArm
 from fikm_ros.teleop.params import coerce, default_parameters, load_chain
@@ -49,6 +51,9 @@ class SimArmNode(Node):
             raise FikmError(f'rate_hz = {p["rate_hz"]} must be > 0')
         self.p = p
         self.dt = 1.0 / p['rate_hz']
+        # the executor's thread: this one (spin_node spins where it builds the node)
+        log_fifo(self.get_logger(), 'the arm loop', threading.get_native_id(),
+                 int(p['thread_priority']))
         self.target: PoseStamped | None = None
         self._last_tick: float | None = None
         self._ticks = 0
