@@ -1,4 +1,5 @@
 """fikm_node in a ros2_control stack, real processes: controller order, trajectory, diagnostics."""
+import os
 from pathlib import Path
 import subprocess
 import sys
@@ -37,7 +38,12 @@ def test_controller_outputs_and_diagnostics():
         m.clear()
         stream(m, pub, lambda: pose_msg(m, goal), 3.0)
         commands = {tuple(c[3]): c for c in m.commands}
+        log = run.procs.log('fikm_node')
     assert all(code in (0, -2) for code in run.codes.values()), run.codes
+    # thread_priority 50: as root (CI), the cycle under SCHED_FIFO; else the warning why not
+    said = 'the cycle runs under SCHED_FIFO, priority 50' if os.geteuid() == 0 else \
+        'the cycle keeps normal scheduling'
+    assert said in log, log[-800:]
     names = prep.chain.joint_names
     assert arrays and trajectories and diagnostics
     # Each array is a joint_commands' positions in the controller's order.

@@ -1,9 +1,11 @@
 """fikm_node's cycle clock (fikm_ros.nodes.ticker): fixed deadlines, skipped misses, a stop."""
+import os
 import threading
 import time
 
 import pytest
 
+from fikm_ros.nodes import realtime
 from fikm_ros.nodes.ticker import Ticker
 
 
@@ -115,3 +117,31 @@ def test_the_longest_run_of_misses_is_per_period():
     ticker.missed, ticker.period_in_a_row = 5, 3
     assert ticker.take_period() == (5, 3)
     assert ticker.take_period() == (5, 0)
+
+
+def _in_a_thread(body):
+    """Run body(native_id) in a new thread (so this process's own scheduling is untouched)."""
+    out = []
+    thread = threading.Thread(target=lambda: out.append(body(threading.get_native_id())))
+    thread.start()
+    thread.join()
+    return out[0]
+
+
+def test_thread_priority_puts_the_thread_under_sched_fifo_or_says_why():
+    """As root (CI) the thread runs SCHED_FIFO at the priority; without the right, the reason."""
+    def body(tid):
+        why = realtime.run_fifo(tid, 20)
+        return why, os.sched_getscheduler(tid), os.sched_getparam(tid).sched_priority
+    why, policy, priority = _in_a_thread(body)
+    if os.geteuid() == 0:
+        assert (why, policy, priority) == ('', os.SCHED_FIFO, 20)
+    else:
+        assert 'CAP_SYS_NICE' in why and policy == os.SCHED_OTHER, (why, policy)
+
+
+def test_thread_priority_0_leaves_normal_scheduling_and_a_bad_one_is_named():
+    assert _in_a_thread(lambda tid: (realtime.run_fifo(tid, 0), os.sched_getscheduler(tid))) \
+        == ('', os.SCHED_OTHER)
+    why = _in_a_thread(lambda tid: realtime.run_fifo(tid, 100))  # FIFO's range is 1-99
+    assert 'Invalid argument' in why or 'Operation not permitted' in why, why
