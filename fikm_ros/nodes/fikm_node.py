@@ -104,8 +104,7 @@ class FikmNode(Node):
         else:  # the system clock: the ticker's thread (fikm_ros.nodes.ticker)
             self.ticker = Ticker(period, self._on_timer, self.faults.report)
             self.ticker.start()
-            log_fifo(self.get_logger(), 'the cycle', int(self.ticker.native_id or 0),
-                     int(self.params['thread_priority']))
+            log_fifo(self.get_logger(), 'the cycle', int(self.params['thread_priority']))
 
     def _start(self, chain: Chain) -> None:
         """Build the loop for chain and connect everything that depends on it."""

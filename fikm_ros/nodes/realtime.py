@@ -32,9 +32,23 @@ def run_fifo(thread_id: int, priority: int) -> str:
     return ''
 
 
-def log_fifo(logger: Any, what: str, thread_id: int, priority: int) -> None:
-    """Put a thread under SCHED_FIFO (:func:`run_fifo`) and log the outcome through logger."""
-    why = run_fifo(thread_id, priority)
+def process_threads() -> list[int]:
+    """Return the ids of this process's threads (Linux; [] elsewhere)."""
+    try:
+        return [int(t) for t in os.listdir('/proc/self/task')]
+    except OSError:
+        return []
+
+
+def log_fifo(logger: Any, what: str, priority: int) -> None:
+    """Put every thread of this process under SCHED_FIFO (:func:`run_fifo`); log the outcome.
+
+    Every thread, not only the loop's: in Python the loop needs the GIL, and a thread of normal
+    priority that holds it while the machine is busy would hold the loop back. Threads started
+    later inherit the policy.
+    """
+    whys = [run_fifo(tid, priority) for tid in process_threads()] or ['no /proc/self/task']
+    why = next((w for w in whys if w), '')
     if why:
         logger.warning(f'thread_priority {priority}: {what} keeps normal scheduling and may '
                        f'be late on a busy machine: {why}')

@@ -1,6 +1,5 @@
 """sim_arm_node: a simulated arm that follows joint_commands and publishes joint_states."""
 import sys
-import threading
 import time
 from typing import Any
 
@@ -51,9 +50,8 @@ class SimArmNode(Node):
             raise FikmError(f'rate_hz = {p["rate_hz"]} must be > 0')
         self.p = p
         self.dt = 1.0 / p['rate_hz']
-        # the executor's thread: this one (spin_node spins where it builds the node)
-        log_fifo(self.get_logger(), 'the arm loop', threading.get_native_id(),
-                 int(p['thread_priority']))
+        # its threads under SCHED_FIFO: the executor spins the loop in this one
+        log_fifo(self.get_logger(), 'the arm loop', int(p['thread_priority']))
         self.target: PoseStamped | None = None
         self._last_tick: float | None = None
         self._ticks = 0
