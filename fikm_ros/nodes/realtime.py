@@ -3,9 +3,12 @@
 ros2_control's ``thread_priority`` (default 50) puts the controller manager's loop under
 ``SCHED_FIFO``: a thread of that policy runs before every normally scheduled one, so a busy
 machine (a compiler, a browser, a test on the other core) delays its wake-ups by microseconds,
-not by the milliseconds of a shared time slice. Measured on this 2-core machine with both cores
-held by two busy loops, fikm_node at normal priority published at 47.8 Hz of 50 under 1 kHz of
-inputs. Linux lets a process do this with ``CAP_SYS_NICE`` (root) or an ``rtprio`` limit in
+not by the milliseconds of a shared time slice: with both cores of this 2-core machine held
+by two busy loops, a thread sleeping 1 ms woke with a p99.9 of 1.25 ms under it, 4.93 ms
+without (:mod:`fikm_ros.bench.stalls`). It cannot help when the machine itself stops (a
+virtual machine's host taking its CPUs back, about 100 ms at a time there).
+
+Linux lets a process do this with ``CAP_SYS_NICE`` (root) or an ``rtprio`` limit in
 ``/etc/security/limits.conf``; without them the thread keeps normal scheduling, and the node
 says so. The kernel still throttles real-time threads to 95 % of a core
 (``/proc/sys/kernel/sched_rt_runtime_us``), so a runaway loop cannot lock the machine.

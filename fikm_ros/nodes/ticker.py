@@ -63,11 +63,6 @@ class Ticker:
         """Start calling: the first call is one period from now."""
         self._thread.start()
 
-    @property
-    def native_id(self) -> int | None:
-        """The thread's id in the kernel (a Linux TID), once started."""
-        return self._thread.native_id
-
     def stop(self, timeout_s: float = 2.0) -> None:
         """Stop calling and wait for a call under way to end (safe to call twice)."""
         self._stop.set()
