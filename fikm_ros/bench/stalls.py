@@ -8,7 +8,10 @@ CPUs back: the steal time of ``/proc/stat``), and no scheduling inside can preve
 """
 import argparse
 import os
+import threading
 import time
+
+from fikm_ros.nodes.realtime import run_fifo
 
 STALL_S = 0.005  #: a wake-up this much after the last one is a stall [s]
 
@@ -42,8 +45,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--priority', type=int, default=0,
                     help='SCHED_FIFO priority of the measuring thread (0: normal scheduling)')
     args = ap.parse_args(argv)
-    if args.priority:
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(args.priority))
+    why = run_fifo(threading.get_native_id(), args.priority)
+    if why:
+        print(f'priority {args.priority}: normal scheduling instead: {why}')
     steal = steal_s()
     gaps = sorted(wake_gaps(args.seconds))
     steal = steal_s() - steal
