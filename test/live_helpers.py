@@ -5,7 +5,9 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 import numpy as np
 from sensor_msgs.msg import Joy
 
+from fikm_ros.bench.stalls import rate_outside
 from fikm_ros.msgs.convert import to_stamp
+from fikm_ros.sim.tracking import excusing
 
 #: The pytest-xdist worker this process is (0 without xdist) and the run it belongs to.
 WORKER = int(os.environ.get('PYTEST_XDIST_WORKER', 'gw0')[2:])
@@ -58,3 +60,27 @@ def all_commands_finite(monitor):
     """Return whether every joint command seen had finite positions and velocities."""
     return all(np.all(np.isfinite(c[3])) and np.all(np.isfinite(c[4]))
                for c in monitor.commands)
+
+
+def judged_rate(stamps, probe, period_s=0.02, least=0.5):
+    """The rate [Hz] of stamps (K,) [s] where the machine did not stop (StallProbe probe).
+
+    Fails, saying so, when the stalls leave less than ``least`` of the time to judge.
+    """
+    rate, covered, _ = rate_outside(stamps, probe.windows(), period_s)
+    span = float(stamps[-1] - stamps[0])
+    assert covered >= least * span, \
+        f'the machine stalled for {span - covered:.2f} s of {span:.2f} s: too little to judge'
+    return rate
+
+
+def judged_cycles(tracking, probe, least=0.5):
+    """The machine's stalls of StallProbe probe, checked to leave ``least`` of tracking's cycles.
+
+    Returns the stall windows, for LiveRun.metrics(excused=...) and series(excused=...).
+    """
+    windows = probe.windows()
+    kept = len(excusing(tracking, windows).t)
+    assert kept >= least * len(tracking.t), \
+        f'{len(windows)} machine stalls left {kept} of {len(tracking.t)} cycles to judge'
+    return windows

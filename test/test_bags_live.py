@@ -5,35 +5,48 @@ import time
 
 from conftest import BAGS
 from geometry_msgs.msg import PoseStamped
-from live_helpers import DOMAIN_ID, pose_msg, stream
+from live_helpers import DOMAIN_ID, judged_cycles, pose_msg, stream
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 import numpy as np
 import pytest
 
+from fikm_ros.bench.stalls import StallProbe
 from fikm_ros.cli.main import main
 from fikm_ros.live.session import LiveRun
 from fikm_ros.record.bag import read_bag
+from fikm_ros.record.compare import compare
 from fikm_ros.record.replay import replay
+from fikm_ros.record.runs import series
 from fikm_ros.sim.simulate import prepare
 
 GOLDEN = BAGS / 'arm7_line_5s.mcap'
 
 
 @pytest.fixture(scope='module')
-def live_recording(tmp_path_factory):
-    """The golden line's inputs played live into fikm_node recording to a folder."""
+def live_run(tmp_path_factory):
+    """The golden line's inputs played live into fikm_node recording to a folder.
+
+    Returns the recording and the StallProbe that watched the machine meanwhile.
+    """
     folder = tmp_path_factory.mktemp('rec')
     with LiveRun(prepare('arm7_line_5s'), DOMAIN_ID, {'record_path': str(folder) + '/'}) as run:
         run.wait_ready()
-        player = run.procs.start('fikm_play', ['fikm', 'play', str(GOLDEN)])
-        run.monitor.spin_until(lambda: player.poll() is not None, 30.0)
-        assert player.returncode == 0, run.procs.log('fikm_play')
-        run.monitor.spin_for(0.5)
+        with StallProbe() as probe:
+            player = run.procs.start('fikm_play', ['fikm', 'play', str(GOLDEN)])
+            run.monitor.spin_until(lambda: player.poll() is not None, 30.0)
+            assert player.returncode == 0, run.procs.log('fikm_play')
+            run.monitor.spin_for(0.5)
     assert run.codes['fikm_node'] == 0  # stopped by SIGINT, cleanly
     files = list(folder.glob('fikm_*.mcap'))
     assert len(files) == 1
-    return files[0]
+    return files[0], probe
+
+
+@pytest.fixture(scope='module')
+def live_recording(live_run):
+    """The live node's recording of the golden line's inputs."""
+    return live_run[0]
 
 
 def test_live_recording_decodes_with_its_own_schemas(live_recording):
@@ -55,13 +68,18 @@ def test_live_recording_replays_exactly(live_recording):
     assert r.matches and r.cycles > 200, r.first_mismatch
 
 
-def test_played_golden_inputs_track_like_the_recording(live_recording, capsys):
+def test_played_golden_inputs_track_like_the_recording(live_run):
     """The golden bag's targets played into a live node track within tolerance of it.
 
     0.3 cm: live, a target can reach the node a cycle early or late (3.7 mm of this line).
+    The cycles the machine's own stalls touched are left out (fikm_ros.sim.tracking.excusing):
+    every process stopped, and the target ran on meanwhile.
     """
-    assert main(['compare', str(GOLDEN), str(live_recording), '--tolerance-cm', '0.3']) == 0, \
-        capsys.readouterr().out
+    path, probe = live_run
+    live = series(read_bag(path))
+    windows = judged_cycles(live.tracking, probe)
+    c = compare(series(read_bag(GOLDEN)), series(read_bag(path), excused=windows), 0.3)
+    assert not c.worse, (c.worse, windows)
 
 
 def test_sigkill_leaves_a_recoverable_file(tmp_path, capsys):

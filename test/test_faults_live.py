@@ -6,10 +6,11 @@ import subprocess
 import sys
 
 from geometry_msgs.msg import PoseStamped
-from live_helpers import DOMAIN_ID, ee_now, pose_msg, stream
+from live_helpers import DOMAIN_ID, ee_now, judged_rate, pose_msg, stream
 import numpy as np
 import rclpy
 
+from fikm_ros.bench.stalls import StallProbe, outside
 from fikm_ros.live.monitor import Monitor
 from fikm_ros.live.processes import Processes, private_env
 from fikm_ros.live.session import LiveRun, ros_args
@@ -69,17 +70,18 @@ def test_1khz_inputs_for_30_s(tmp_path):
         with Processes(env) as procs:
             node = procs.start('fikm_node', ['fikm_node', '--ros-args', '-p',
                                              f'record_path:={path}'])
-            load = subprocess.Popen([sys.executable, str(Path(__file__).parent /
-                                                         'load_publisher.py'), '1000', '30'],
-                                    env=env, stdout=subprocess.PIPE, text=True)
-            assert monitor.spin_until(lambda: len(monitor.commands) > 50, 60.0), \
-                f'{len(monitor.commands)} commands in 60 s'
-            monitor.destroy_subscription(monitor.state_subscription)  # keep this one light
-            monitor.spin_for(4.0)
-            memory = [rss_kib(node.pid)]
-            monitor.spin_for(24.0)
-            memory.append(rss_kib(node.pid))
-            out, _ = load.communicate(timeout=60)
+            with StallProbe() as probe:
+                load = subprocess.Popen([sys.executable, str(Path(__file__).parent /
+                                                             'load_publisher.py'), '1000', '30'],
+                                        env=env, stdout=subprocess.PIPE, text=True)
+                assert monitor.spin_until(lambda: len(monitor.commands) > 50, 60.0), \
+                    f'{len(monitor.commands)} commands in 60 s'
+                monitor.destroy_subscription(monitor.state_subscription)  # keep this one light
+                monitor.spin_for(4.0)
+                memory = [rss_kib(node.pid)]
+                monitor.spin_for(24.0)
+                memory.append(rss_kib(node.pid))
+                out, _ = load.communicate(timeout=60)
             code = procs.stop('fikm_node', signal.SIGTERM)
             assert code == 0, f'exit {code}: ' + procs.log('fikm_node')[-3000:]
     finally:
@@ -92,8 +94,10 @@ def test_1khz_inputs_for_30_s(tmp_path):
     poses = np.array([m.log_time for m in bag.on('/target_pose')]) * 1e-9
     commands = np.array([m.log_time for m in bag.on('/joint_commands')]) * 1e-9
     loaded = commands[(commands > poses[0] + 1.0) & (commands < poses[-1] - 1.0)]
-    rate = (len(loaded) - 1) / (loaded[-1] - loaded[0])
-    assert abs(rate - 50.0) <= 1.0, rate  # under load, from the node's own publish times
-    assert np.max(np.diff(loaded)) < 0.1
+    # Under load, from the node's own publish times, where the machine itself did not stop.
+    rate = judged_rate(loaded, probe)
+    assert abs(rate - 50.0) <= 1.0, (rate, probe.windows())
+    gaps = np.diff(loaded)[outside(loaded, probe.windows(), 0.02)]
+    assert np.max(gaps) < 0.1, (np.max(gaps), probe.windows())
     assert len(poses) == sent_poses
     assert len(bag.on('/joint_states')) == sent_states

@@ -4,8 +4,9 @@ import pytest
 
 pytest.importorskip('rclpy')
 
-from live_helpers import DOMAIN_ID, all_commands_finite  # noqa: E402
+from live_helpers import DOMAIN_ID, all_commands_finite, judged_cycles  # noqa: E402
 
+from fikm_ros.bench.stalls import StallProbe  # noqa: E402
 from fikm_ros.cli.cmd_sim import row  # noqa: E402
 from fikm_ros.live.session import LiveRun  # noqa: E402
 from fikm_ros.sim.lag import SETTLE_S, SPEED_RATIO, node_config  # noqa: E402
@@ -22,9 +23,11 @@ def test_table_iii_line_on_a_lagging_late_arm():
     offline = row(prep, 'lag', config, ARM)
     with LiveRun(prep, DOMAIN_ID, arm=ARM) as live:
         live.wait_ready()
-        assert live.play() == 0
-        m = live.metrics()
+        with StallProbe() as probe:
+            assert live.play() == 0
         tr = live.monitor.tracking()
+        # The cycles the machine's own stalls touched are left out (every process stopped).
+        m = live.metrics(excused=judged_cycles(tr, probe))
         commands = [(c[1], c[4]) for c in live.monitor.commands]
         latencies = [s[2].get('arm_latency_s', '') for s in live.monitor.status]
     assert all(code in (0, -2) for code in live.codes.values()), live.codes

@@ -10,6 +10,7 @@ from live_helpers import (  # noqa: E402
     all_commands_finite,
     ee_now,
     joy_msg,
+    judged_rate,
     pose_msg,
     stream,
     twist_msg,
@@ -17,6 +18,7 @@ from live_helpers import (  # noqa: E402
 from sensor_msgs.msg import JointState, Joy  # noqa: E402
 from std_srvs.srv import SetBool  # noqa: E402
 
+from fikm_ros.bench.stalls import StallProbe  # noqa: E402
 from fikm_ros.cli.cmd_sim import row  # noqa: E402
 from fikm_ros.controller import ControllerConfig  # noqa: E402
 from fikm_ros.live.session import LiveRun  # noqa: E402
@@ -36,17 +38,22 @@ def live():
 
 
 def test_commands_at_50_hz(live):
-    """While tracking, joint_commands come at 50 Hz within 2 % over 5 s."""
+    """While tracking, joint_commands come at 50 Hz within 2 % over 5 s.
+
+    Where the machine itself did not stop (StallProbe beside the run): a stall of the
+    virtual machine stops every process, and a 50 Hz loop loses its ticks in it.
+    """
     m = live.monitor
     pub = m.publisher(PoseStamped, 'target_pose')
     here = ee_now(m) if m.ee else REACHABLE
     stream(m, pub, lambda: pose_msg(m, here), 1.0)
-    m.clear()
-    stream(m, pub, lambda: pose_msg(m, here), 5.0)
-    stamps = np.array([c[1] for c in m.commands]) * 1e-9
-    rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
-    assert abs(rate - 50.0) <= 1.0, rate
-    assert abs(len(stamps) - 250) <= 5
+    with StallProbe() as probe:
+        m.clear()
+        stream(m, pub, lambda: pose_msg(m, here), 5.0)
+    stamps = np.array(sorted(c[1] for c in m.commands)) * 1e-9
+    assert stamps[-1] - stamps[0] >= 4.5, stamps[-1] - stamps[0]  # commands all along
+    rate = judged_rate(stamps, probe)
+    assert abs(rate - 50.0) <= 1.0, (rate, probe.windows())
 
 
 def test_pose_target_reached_within_2_s(live):

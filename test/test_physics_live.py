@@ -4,8 +4,9 @@ import pytest
 pytest.importorskip('rclpy')
 pytest.importorskip('mujoco')
 
-from live_helpers import DOMAIN_ID, all_commands_finite  # noqa: E402
+from live_helpers import DOMAIN_ID, all_commands_finite, judged_cycles  # noqa: E402
 
+from fikm_ros.bench.stalls import StallProbe  # noqa: E402
 from fikm_ros.cli.cmd_sim import row  # noqa: E402
 from fikm_ros.live.session import LiveRun  # noqa: E402
 from fikm_ros.sim.lag import SETTLE_S, estimated_latency, node_config  # noqa: E402
@@ -30,8 +31,11 @@ def test_the_scaled_line_on_the_physics_panda_live_as_offline():
     known_offline = estimated_latency(simulate(prep, config, None, ARM), sc.rate_hz)
     with LiveRun(prep, DOMAIN_ID, arm=ARM) as live:
         live.wait_ready()
-        assert live.play() == 0
-        m = live.metrics(live.arm_tracking())
+        with StallProbe() as probe:
+            assert live.play() == 0
+        tr = live.arm_tracking()
+        # The cycles the machine's own stalls touched are left out (every process stopped).
+        m = live.metrics(tr, judged_cycles(tr, probe))
         latencies = [s[2].get('arm_latency_s', '') for s in live.monitor.status]
     assert all(code in (0, -2) for code in live.codes.values()), live.codes
     known = [float(v) for v in latencies if v]

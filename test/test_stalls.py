@@ -1,5 +1,12 @@
 """The machine-stall probe (fikm_ros.bench.stalls): its gaps cover the time, its output."""
+import os
+import signal
+import time
+
+import numpy as np
+
 from fikm_ros.bench import stalls
+from fikm_ros.sim.tracking import Tracking, excusing
 
 
 def test_wake_gaps_cover_the_time_in_steps_of_about_the_sleep():
@@ -13,3 +20,39 @@ def test_main_prints_the_distribution_stalls_and_steal(capsys):
     out = capsys.readouterr().out
     assert 'wake-ups in 0.2 s, priority 0: p50' in out and 'stalls over 5 ms' in out, out
     assert stalls.steal_s() >= 0.0
+
+
+def test_a_probe_stopped_for_200_ms_records_that_stall():
+    """SIGSTOP on the probe's process stops its threads as a host stops a virtual machine."""
+    with stalls.StallProbe(priority=0) as probe:
+        time.sleep(0.3)
+        stopped = time.time()
+        os.kill(probe.proc.pid, signal.SIGSTOP)
+        time.sleep(0.2)
+        os.kill(probe.proc.pid, signal.SIGCONT)
+        time.sleep(0.2)
+        windows = probe.windows()
+    seen = [(a, b) for a, b in windows if abs(a - stopped) < 0.05 and 0.15 < b - a < 0.35]
+    assert seen, (stopped, windows)
+    assert probe.proc.returncode == 0, probe.proc.returncode
+
+
+def test_rate_outside_leaves_out_the_ticks_a_stall_took():
+    """50 Hz with 100 ms lost: 50 Hz where the machine ran, lower over the whole."""
+    t = np.concatenate([np.arange(0, 1.0, 0.02), np.arange(1.1, 2.0, 0.02)])
+    whole = (len(t) - 1) / (t[-1] - t[0])
+    rate, covered, n = stalls.rate_outside(t, [(1.0 - 0.001, 1.1 - 0.001)], 0.02)
+    assert whole < 48.0 and abs(rate - 50.0) < 1e-6, (whole, rate)
+    assert n == len(t) - 3 and abs(covered - (t[-1] - t[0] - 0.14)) < 1e-9, (n, covered)
+    assert stalls.rate_outside(t, [], 0.02)[0] == whole
+
+
+def test_excusing_leaves_out_the_cycles_from_before_a_stall_to_its_recovery():
+    stamps = (np.arange(100) * 20_000_000 + 1_000_000_000_000_000_000).astype(np.int64)
+    s0 = stamps[0] * 1e-9
+    tr = Tracking(stamps, np.arange(100) * 0.02, np.zeros((100, 3)), np.zeros((100, 3)),
+                  np.arange(100, dtype=float))
+    out = excusing(tr, [(s0 + 0.505, s0 + 0.605)], recovery_s=0.2)
+    gone = sorted(set(range(100)) - set(out.error.astype(int)))
+    assert gone == list(range(25, 41)), gone  # 0.485 s (a period before) to 0.805 s
+    assert excusing(tr, []).t.size == 100

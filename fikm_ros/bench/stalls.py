@@ -5,11 +5,24 @@ the time between its wake-ups [ms] and the stalls over 5 ms. A stall that a thre
 ``SCHED_FIFO`` (``--priority``, fikm_node's ``thread_priority``) also sees is not another
 process taking the core: the whole machine stopped (on a virtual machine, the host took its
 CPUs back: the steal time of ``/proc/stat``), and no scheduling inside can prevent it.
+
+``--record FILE`` instead writes each stall as it happens, one thread pinned to each CPU,
+until stopped: :class:`StallProbe` runs it beside a live test, so that what the machine took
+is not held against the node (:func:`rate_outside`, :func:`fikm_ros.sim.tracking.excusing`).
 """
 import argparse
+from collections.abc import Sequence
 import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import tempfile
 import threading
 import time
+from typing import Any, TextIO
+
+import numpy as np
 
 from fikm_ros.nodes.realtime import run_fifo
 
@@ -38,13 +51,132 @@ def wake_gaps(seconds: float, sleep_s: float = 0.001) -> list[float]:
     return gaps
 
 
+def _watch(cpu: int, priority: int, over_s: float, out: TextIO, lock: Any,
+           stop: threading.Event) -> None:
+    """On cpu, under priority: write ``cpu start end`` (wall clock [s]) for each gap > over_s."""
+    tid = threading.get_native_id()
+    try:
+        os.sched_setaffinity(tid, {cpu})
+    except (OSError, AttributeError):
+        pass  # not Linux: wherever the thread runs
+    run_fifo(tid, priority)
+    last = time.monotonic()
+    while not stop.is_set():
+        time.sleep(0.001)
+        now = time.monotonic()
+        if now - last > over_s:
+            end = time.time()
+            with lock:
+                out.write(f'{cpu} {end - (now - last):.6f} {end:.6f}\n')
+                out.flush()
+        last = now
+
+
+def record(path: str, seconds: float, priority: int, over_s: float = STALL_S) -> None:
+    """Write each stall over over_s [s] that a CPU sees to path (line 1: ``ready``) until SIGTERM.
+
+    ``seconds`` > 0 also ends it.
+    """
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, 'sched_getaffinity') else [0]
+    lock = threading.Lock()
+    with open(path, 'w') as out:
+        threads = [threading.Thread(target=_watch, args=(c, priority, over_s, out, lock, stop),
+                                    daemon=True) for c in cpus]
+        for t in threads:
+            t.start()
+        out.write('ready\n')
+        out.flush()
+        stop.wait(seconds if seconds > 0 else None)
+        stop.set()
+        for t in threads:
+            t.join()
+
+
+class StallProbe:
+    """``--record`` as a process beside a run; a context manager.
+
+    :meth:`windows` gives the stalls seen so far, those of at least ``over_s`` [s] (a cycle of
+    a 50 Hz loop: a shorter one costs it no tick). Under ``SCHED_FIFO`` (priority 99 where
+    Linux allows it) a stall is the machine's own; without it, also another process's.
+    """
+
+    def __init__(self, priority: int = 99, over_s: float = 0.02) -> None:
+        self.priority, self.over_s = priority, over_s
+
+    def __enter__(self) -> 'StallProbe':
+        """Start the probe and wait until its threads watch."""
+        fd, name = tempfile.mkstemp(prefix='fikm_stalls_', suffix='.txt')
+        os.close(fd)
+        self.path = Path(name)
+        self.proc = subprocess.Popen([sys.executable, '-m', 'fikm_ros.bench.stalls', '--record',
+                                      name, '--seconds', '0', '--priority', str(self.priority),
+                                      '--over-ms', str(1e3 * self.over_s)])
+        end = time.monotonic() + 60.0
+        while not self.path.read_text().startswith('ready'):
+            if self.proc.poll() is not None or time.monotonic() > end:
+                raise RuntimeError(f'the stall probe did not start (exit {self.proc.poll()})')
+            time.sleep(0.05)
+        return self
+
+    def windows(self) -> list[tuple[float, float]]:
+        """Return the stalls seen so far: (start, end) on the wall clock [s], in order."""
+        rows = [line.split() for line in self.path.read_text().splitlines()[1:]]
+        return sorted((float(r[1]), float(r[2])) for r in rows if len(r) == 3)
+
+    def __exit__(self, *exc: object) -> None:
+        """Stop the probe; keep :meth:`windows` readable."""
+        self.proc.send_signal(signal.SIGTERM)
+        try:
+            self.proc.wait(10.0)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+
+
+def outside(stamps: Sequence[float], windows: Sequence[tuple[float, float]],
+            pad_s: float = 0.0) -> np.ndarray:
+    """Return which intervals (K-1,) between stamps (K,) [s] miss every window [s].
+
+    A window counts from its start to its end plus pad_s.
+    """
+    t = np.asarray(stamps, dtype=float)
+    keep = np.ones(max(len(t) - 1, 0), dtype=bool)
+    for a, b in windows:
+        keep &= (t[1:] <= a) | (t[:-1] >= b + pad_s)
+    return keep
+
+
+def rate_outside(stamps: Sequence[float], windows: Sequence[tuple[float, float]],
+                 period_s: float) -> tuple[float, float, int]:
+    """Return the rate [Hz] of stamps (K,) [s] over the intervals no stall touched.
+
+    Also the time those intervals cover [s] and how many there are. A stall's window runs one
+    period on: the tick it delayed is followed by one on time, a short interval.
+    """
+    keep = outside(stamps, windows, period_s)
+    periods = np.diff(np.asarray(stamps, dtype=float))[keep]
+    covered = float(np.sum(periods))
+    return (len(periods) / covered if covered > 0 else 0.0), covered, int(len(periods))
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Measure and print the wake-up gaps and the stalls."""
+    """Measure and print the wake-up gaps and the stalls (or record them, ``--record``)."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--seconds', type=float, default=10.0, help='how long to measure [s]')
+    ap.add_argument('--seconds', type=float, default=10.0,
+                    help='how long to measure [s] (with --record, 0: until SIGTERM)')
     ap.add_argument('--priority', type=int, default=0,
                     help='SCHED_FIFO priority of the measuring thread (0: normal scheduling)')
+    ap.add_argument('--record', metavar='FILE',
+                    help='write each stall to FILE as it happens, a thread on each CPU')
+    ap.add_argument('--over-ms', type=float, default=1e3 * STALL_S,
+                    help='a wake-up this much after the last one is a stall [ms]')
     args = ap.parse_args(argv)
+    if args.record:
+        record(args.record, args.seconds, args.priority, 1e-3 * args.over_ms)
+        return 0
     why = run_fifo(threading.get_native_id(), args.priority)
     if why:
         print(f'priority {args.priority}: normal scheduling instead: {why}')

@@ -2,7 +2,7 @@
 
 Used by ``fikm demo`` and the integration tests. Imports rclpy.
 """
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 import os
@@ -17,7 +17,7 @@ from fikm_ros.live.monitor import Monitor
 from fikm_ros.live.processes import Processes, private_env
 from fikm_ros.sim.metrics import Metrics
 from fikm_ros.sim.simulate import IDEAL, ArmModel, Prepared
-from fikm_ros.sim.tracking import Tracking, moved_cycles, window_metrics
+from fikm_ros.sim.tracking import Tracking, excusing, moved_cycles, window_metrics
 
 LEAD_IN_S = 1.0
 HOLD_S = 0.8
@@ -127,14 +127,18 @@ class LiveRun:
             raise FikmError(f'target_player did not finish in {limit:g} s')
         return int(player.returncode)
 
-    def metrics(self, tr: Tracking | None = None) -> Metrics:
+    def metrics(self, tr: Tracking | None = None,
+                excused: Sequence[tuple[float, float]] = ()) -> Metrics:
         """Return the live tracking metrics over the scenario's motion.
 
-        tr: the cycles to judge (default: the node's own, target_k against ee_{k+1}).
+        tr: the cycles to judge (default: the node's own, target_k against ee_{k+1});
+        excused: the machine's stalls meanwhile, whose cycles are left out
+        (:func:`fikm_ros.sim.tracking.excusing`).
         """
         chain_task = 'xy' if self.prep.chain.task == 'xy' else 'xyz'
         if tr is None:
             tr = self.monitor.tracking(task_rows(chain_task))
+        tr = excusing(tr, excused)
         if len(tr.t) < 2:
             raise FikmError('no tracking cycles were seen')
         commands = {c[1]: c[3] for c in self.monitor.commands}

@@ -1,4 +1,5 @@
 """A recorded run as arrays: tracking error, commands and timing, and its metrics."""
+from collections.abc import Sequence
 from dataclasses import dataclass
 import json
 
@@ -9,7 +10,7 @@ from fikm_ros.msgs.convert import stamp_ns
 from fikm_ros.msgs.roles import default_topics
 from fikm_ros.record.bag import Bag, BagError, decode
 from fikm_ros.sim.metrics import Metrics, compute_metrics
-from fikm_ros.sim.tracking import Tracking, moved_cycles, pair_cycles
+from fikm_ros.sim.tracking import Tracking, excusing, moved_cycles, pair_cycles
 from fikm_ros.teleop.params import coerce, default_parameters, load_chain
 
 
@@ -53,13 +54,17 @@ def _positions(bag: Bag, role: str) -> dict[int, Array]:
     return out
 
 
-def series(bag: Bag, rows: tuple[int, ...] | None = None) -> RunSeries:
-    """Extract the run; raises BagError when the bag has no tracking in it."""
+def series(bag: Bag, rows: tuple[int, ...] | None = None,
+           excused: Sequence[tuple[float, float]] = ()) -> RunSeries:
+    """Extract the run; raises BagError when the bag has no tracking in it.
+
+    ``excused``: the machine's stalls during it (:func:`fikm_ros.sim.tracking.excusing`).
+    """
     if rows is None:
         rows = (0, 1) if recorded_task(bag) == 'xy' else (0, 1, 2)
     targets = _positions(bag, 'target')
     ee = sorted(_positions(bag, 'ee_pose').items())
-    tr = pair_cycles(targets, ee, rows)
+    tr = excusing(pair_cycles(targets, ee, rows), excused)
     if len(tr.t) < 2:
         raise BagError(f'{bag.path}: no tracking cycles (topics {topic(bag, "target")} and '
                        f'{topic(bag, "ee_pose")} are needed)')

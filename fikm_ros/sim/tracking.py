@@ -6,6 +6,7 @@ k's command puts it (Sec. IV-B). Live, the node publishes the target of cycle k 
 time); the arm has reached cycle k's command when cycle k+1 measures it. So the error of
 cycle k is ``|target_k - ee_{k+1}|``.
 """
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -23,6 +24,11 @@ class Tracking(NamedTuple):
     target: Array  # (K, 3) [m]
     actual: Array  # (K, 3) the end-effector one cycle later [m]
     error: Array  # (K,) [m]
+
+
+#: How long a loop takes to catch up after the machine stopped [s] (:func:`excusing`): the
+#: slowest arm of the live tests lags 0.15 s and answers 0.05 s late each way.
+RECOVERY_S = 0.5
 
 
 def pair_cycles(targets: dict[int, Array], ee: list[tuple[int, Array]],
@@ -50,6 +56,23 @@ def pair_cycles(targets: dict[int, Array], ee: list[tuple[int, Array]],
 def moved_cycles(tr: Tracking) -> NDArray[np.intp]:
     """Return the indices k whose target differs from cycle k+1's: where the target moved."""
     return np.nonzero(np.linalg.norm(np.diff(tr.target, axis=0), axis=1) > 1e-9)[0]
+
+
+def excusing(tr: Tracking, windows: Sequence[tuple[float, float]],
+             recovery_s: float = RECOVERY_S, period_s: float = 0.02) -> Tracking:
+    """Return tr without the cycles the machine's stalls touched.
+
+    ``windows``: (start, end) on the wall clock [s] (:class:`fikm_ros.bench.stalls.StallProbe`);
+    a cycle stamped from one period [s] before a stall's start (its error is read at the next
+    cycle) to recovery_s [s] after its end is left out: every process stopped, the target ran
+    ahead meanwhile, and the loop catches up.
+    """
+    s = tr.stamps.astype(float) * 1e-9
+    keep = np.ones(len(s), dtype=bool)
+    for a, b in windows:
+        keep &= (s < a - period_s) | (s > b + recovery_s)
+    return Tracking(tr.stamps[keep], tr.t[keep], tr.target[keep], tr.actual[keep],
+                    tr.error[keep])
 
 
 def window_metrics(tr: Tracking, q: Array, start: float, duration: float,
