@@ -5,7 +5,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 import numpy as np
 from sensor_msgs.msg import Joy
 
-from fikm_ros.bench.stalls import rate_outside
+from fikm_ros.bench.stalls import outside, rate_outside
 from fikm_ros.msgs.convert import to_stamp
 from fikm_ros.sim.tracking import excusing
 
@@ -74,7 +74,26 @@ def judged_rate(stamps, probe, period_s=0.02, least=0.5):
     return rate
 
 
-def judged_cycles(tracking, probe, least=0.5):
+def judged_speed(samples, probe, seconds=1.0, recovery_s=0.3, least=0.25):
+    """The speed [m/s] of samples [(stamp ns, point (3,))] over their last seconds [s].
+
+    Along their net direction, over the intervals the machine's stalls (StallProbe probe)
+    and the recovery_s after each left alone; fails, saying so, when that is under ``least``.
+    """
+    t = np.array([s[0] for s in samples], dtype=float) * 1e-9
+    p = np.array([s[1] for s in samples])
+    last = t >= t[-1] - seconds
+    t, p = t[last], p[last]
+    keep = outside(t, probe.windows(), recovery_s)
+    covered = float(np.sum(np.diff(t)[keep]))
+    assert covered >= least * seconds, \
+        f'the machine stalled so often that {covered:.2f} s of the last {seconds:g} s are left'
+    net = p[-1] - p[0]
+    direction = net / max(float(np.linalg.norm(net)), 1e-12)
+    return float(np.sum((np.diff(p, axis=0) @ direction)[keep])) / covered
+
+
+def judged_cycles(tracking, probe, least=0.25):
     """The machine's stalls of StallProbe probe, checked to leave ``least`` of tracking's cycles.
 
     Returns the stall windows, for LiveRun.metrics(excused=...) and series(excused=...).

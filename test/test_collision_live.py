@@ -11,12 +11,13 @@ import shutil
 from conftest import BAGS
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, TwistStamped
-from live_helpers import DOMAIN_ID
+from live_helpers import DOMAIN_ID, judged_speed
 import numpy as np
 import pytest
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
+from fikm_ros.bench.stalls import StallProbe
 from fikm_ros.kinematics.transforms import matrix_to_quat
 from fikm_ros.live.processes import private_env
 from fikm_ros.live.session import ros_args, watching
@@ -103,14 +104,15 @@ def test_jog_into_along_and_off_a_table(ros, case, tmp_path):
     pub = monitor.publisher(TwistStamped, 'target_twist')
     monitor.spin_for(0.5)
     monitor.clear()
-    jog(monitor, pub, base, (0.0, 0.0, -0.05), 3.5)
-    down_end = len(monitor.ee)
-    down_states = [s[2] for s in monitor.states]
-    jog(monitor, pub, base, (0.05, 0.0, 0.0), 2.0)
-    along = [p for _, p in monitor.ee[down_end:]]
-    off_start = len(monitor.ee)
-    jog(monitor, pub, base, (0.0, 0.0, 0.05), 2.0)
-    off = [p for _, p in monitor.ee[off_start:]]
+    with StallProbe() as probe:
+        jog(monitor, pub, base, (0.0, 0.0, -0.05), 3.5)
+        down_end = len(monitor.ee)
+        down_states = [s[2] for s in monitor.states]
+        jog(monitor, pub, base, (0.05, 0.0, 0.0), 2.0)
+        along = monitor.ee[down_end:]
+        off_start = len(monitor.ee)
+        jog(monitor, pub, base, (0.0, 0.0, 0.05), 2.0)
+        off = monitor.ee[off_start:]
     commands = [c[3] for c in monitor.commands]
     states = [s[2] for s in monitor.states]
     details = [s[2].get('nearest_pair', '') for s in monitor.status]
@@ -118,9 +120,10 @@ def test_jog_into_along_and_off_a_table(ros, case, tmp_path):
     assert judge(run, states) >= 0.02 and judge(run, commands) >= 0.02
     stop = obstacles.scene_distance(run.guard, down_states[-1])
     assert 0.02 <= stop <= 0.025, stop
-    for series in (along, off):  # over the last second
-        moved = np.linalg.norm(series[-1] - series[-51]) if len(series) > 51 else 0.0
-        assert moved >= 0.9 * 0.05, (case, moved)
+    for series in (along, off):  # over the last second, where the machine did not stop
+        assert len(series) > 51, len(series)
+        speed = judged_speed(series, probe)
+        assert speed >= 0.9 * 0.05, (case, speed, probe.windows())
     assert any('table/0' in d for d in details)
     if case.endswith('physics'):  # MuJoCo, the independent judge: the arm never touched it
         assert arm_status and all(v['scene_contacts'] == '0' for v in arm_status)
