@@ -103,3 +103,28 @@ def judged_cycles(tracking, probe, least=0.25):
     assert kept >= least * len(tracking.t), \
         f'{len(windows)} machine stalls left {kept} of {len(tracking.t)} cycles to judge'
     return windows
+
+
+def offline_alike(run, t, motion_end):
+    """ē [m] of the offline Run over the cycles at times t [s] from the motion's start.
+
+    The live cycles a stall left alone, each against the offline cycle at its time: an
+    average over some of a path's cycles is compared with one over the same part of it.
+    """
+    error = np.linalg.norm(run.desired - run.actual, axis=1)
+    dt = float(run.t[1] - run.t[0])
+    during = t[t <= motion_end + 1e-9]
+    k = np.clip(np.round(during / dt).astype(int), 0, len(error) - 1)
+    return float(np.mean(error[k]))
+
+
+def settled_after(t, error, motion_end, settle_s, tolerance=1e-3, least=5):
+    """Whether every cycle judged from settle_s [s] after the motion on is within tolerance.
+
+    The live form of converge_1mm <= settle_s, where stalls left some cycles out; fails,
+    saying so, when fewer than ``least`` cycles are left there to judge.
+    """
+    after = t >= motion_end + settle_s
+    assert after.sum() >= least, \
+        f'{int(after.sum())} cycles left to judge from {settle_s} s after the motion'
+    return bool(np.all(error[after] < tolerance)), float(np.max(error[after]))

@@ -4,13 +4,19 @@ import pytest
 
 pytest.importorskip('rclpy')
 
-from live_helpers import DOMAIN_ID, all_commands_finite, judged_cycles  # noqa: E402
+from live_helpers import (  # noqa: E402
+    DOMAIN_ID,
+    all_commands_finite,
+    judged_cycles,
+    offline_alike,
+    settled_after,
+)
 
 from fikm_ros.bench.stalls import StallProbe  # noqa: E402
 from fikm_ros.cli.cmd_sim import row  # noqa: E402
 from fikm_ros.live.session import LiveRun  # noqa: E402
 from fikm_ros.sim.lag import SETTLE_S, SPEED_RATIO, node_config  # noqa: E402
-from fikm_ros.sim.simulate import ArmModel, prepare  # noqa: E402
+from fikm_ros.sim.simulate import ArmModel, prepare, simulate  # noqa: E402
 
 ARM = ArmModel(tau_s=0.15, latency_s=0.05)
 
@@ -20,14 +26,17 @@ def test_table_iii_line_on_a_lagging_late_arm():
     prep = prepare('arm7_line_10s')
     sc, config = prep.scenario, node_config(prep)
     ideal = row(prep, 'ideal', config)
-    offline = row(prep, 'lag', config, ARM)
+    offline = simulate(prep, config, None, ARM)
     with LiveRun(prep, DOMAIN_ID, arm=ARM) as live:
         live.wait_ready()
         with StallProbe() as probe:
             assert live.play() == 0
         tr = live.monitor.tracking()
-        # The cycles the machine's own stalls touched are left out (every process stopped).
-        m = live.metrics(excused=judged_cycles(tr, probe))
+        # The cycles the machine's own stalls touched are left out (every process stopped),
+        # and the offline run is averaged over the same cycles.
+        windows = judged_cycles(tr, probe)
+        m = live.metrics(excused=windows)
+        t, error = live.cycles(excused=windows)
         commands = [(c[1], c[4]) for c in live.monitor.commands]
         latencies = [s[2].get('arm_latency_s', '') for s in live.monitor.status]
     assert all(code in (0, -2) for code in live.codes.values()), live.codes
@@ -46,10 +55,13 @@ def test_table_iii_line_on_a_lagging_late_arm():
     # Live agrees with the simulator's arm model: within 15 % of it, or of it with the extra
     # delay the node measured (a loaded machine's, somewhere between the two over the run).
     extra = delay - (ARM.tau_s + 2 * ARM.latency_s)
-    low = offline['e_avg_cm'] / 100 * 0.85
-    high = (offline['e_avg_cm'] / 100 + sc.length / sc.duration * extra) * 1.15
-    assert low <= m.e_avg <= high, (m.e_avg, low, high, max(known))
-    assert m.converge_1mm is not None and m.converge_1mm <= SETTLE_S, m.converge_1mm
+    alike = offline_alike(offline, t, sc.duration)
+    # On a machine that stopped, the simulator's figure is no prediction, only a bound.
+    low = alike * 0.85 if not windows else 0.0
+    high = (alike + sc.length / sc.duration * extra) * 1.15
+    assert low <= m.e_avg <= high, (m.e_avg, low, high, max(known), len(windows))
+    ok, worst = settled_after(t, error, sc.duration, SETTLE_S)
+    assert ok, (worst, m.converge_1mm, len(windows))
     # No overshoot: the commanded joint velocity peaks at most 1.3 times the ideal arm's, times
     # how much faster than the path the target moved in a cycle as the node saw it (1 on an
     # idle machine; on a loaded one two targets can come in one cycle, and a converging

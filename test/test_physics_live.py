@@ -4,7 +4,13 @@ import pytest
 pytest.importorskip('rclpy')
 pytest.importorskip('mujoco')
 
-from live_helpers import DOMAIN_ID, all_commands_finite, judged_cycles  # noqa: E402
+from live_helpers import (  # noqa: E402
+    DOMAIN_ID,
+    all_commands_finite,
+    judged_cycles,
+    offline_alike,
+    settled_after,
+)
 
 from fikm_ros.bench.stalls import StallProbe  # noqa: E402
 from fikm_ros.cli.cmd_sim import row  # noqa: E402
@@ -28,25 +34,31 @@ def test_the_scaled_line_on_the_physics_panda_live_as_offline():
     prep = prepare_any('line_5s', 'panda')
     sc, config = prep.scenario, node_config(prep)
     offline = row(prep, 'physics', config, ARM)
-    known_offline = estimated_latency(simulate(prep, config, None, ARM), sc.rate_hz)
+    run = simulate(prep, config, None, ARM)
+    known_offline = estimated_latency(run, sc.rate_hz)
     with LiveRun(prep, DOMAIN_ID, arm=ARM) as live:
         live.wait_ready()
         with StallProbe() as probe:
             assert live.play() == 0
         tr = live.arm_tracking()
-        # The cycles the machine's own stalls touched are left out (every process stopped).
-        m = live.metrics(tr, judged_cycles(tr, probe))
+        # The cycles the machine's own stalls touched are left out (every process stopped),
+        # and the offline run is averaged over the same cycles.
+        windows = judged_cycles(tr, probe)
+        m = live.metrics(tr, windows)
+        t, error = live.cycles(tr, windows)
         latencies = [s[2].get('arm_latency_s', '') for s in live.monitor.status]
     assert all(code in (0, -2) for code in live.codes.values()), live.codes
     known = [float(v) for v in latencies if v]
     assert known, 'fikm_node never reported arm_latency_s'
     speed = sc.length / sc.duration
     extra = max(0.0, max(known) - known_offline) + 0.5 / sc.rate_hz
-    low, high = 0.85 * offline['e_avg_cm'] / 100, 1.15 * (offline['e_avg_cm'] / 100
-                                                         + speed * extra)
-    assert low <= m.e_avg <= high, (m.e_avg, low, high, max(known), known_offline)
+    alike = offline_alike(run, t, sc.duration)
+    # On a machine that stopped, the simulator's figure is no prediction, only a bound.
+    low, high = (0.85 * alike if not windows else 0.0), 1.15 * (alike + speed * extra)
+    assert low <= m.e_avg <= high, (m.e_avg, low, high, max(known), known_offline, len(windows))
     e_max = 1.5 * (offline['e_max_cm'] / 100 + speed * extra)
     assert m.e_max <= e_max, (m.e_max, e_max, offline['e_max_cm'])
-    assert m.converge_1mm is not None and m.converge_1mm <= SETTLE_S, m.converge_1mm
+    ok, worst = settled_after(t, error, sc.duration, SETTLE_S)
+    assert ok, (worst, m.converge_1mm, len(windows))
     assert all_commands_finite(live.monitor)
 

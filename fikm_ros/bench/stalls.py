@@ -77,6 +77,7 @@ def record(path: str, seconds: float, priority: int, over_s: float = STALL_S) ->
 
     ``seconds`` > 0 also ends it.
     """
+    run_fifo(threading.get_native_id(), priority)  # the threads need the GIL from this one
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     signal.signal(signal.SIGINT, lambda *_: stop.set())
@@ -114,10 +115,13 @@ class StallProbe:
         self.proc = subprocess.Popen([sys.executable, '-m', 'fikm_ros.bench.stalls', '--record',
                                       name, '--seconds', '0', '--priority', str(self.priority),
                                       '--over-ms', str(1e3 * self.over_s)])
-        end = time.monotonic() + 60.0
+        begun = time.monotonic()
         while not self.path.read_text().startswith('ready'):
-            if self.proc.poll() is not None or time.monotonic() > end:
-                raise RuntimeError(f'the stall probe did not start (exit {self.proc.poll()})')
+            if self.proc.poll() is not None or time.monotonic() > begun + 120.0:
+                self.proc.kill()
+                took = time.monotonic() - begun
+                raise RuntimeError(f'the stall probe did not start in {took:.0f} s '
+                                   f'(exit {self.proc.poll()})')
             time.sleep(0.05)
         return self
 

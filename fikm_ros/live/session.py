@@ -135,9 +135,30 @@ class LiveRun:
         excused: the machine's stalls meanwhile, whose cycles are left out
         (:func:`fikm_ros.sim.tracking.excusing`).
         """
+        tr, q, start = self._judged(tr, excused)
+        return window_metrics(tr, q, start, self.prep.scenario.duration, self.settle_s)
+
+    def cycles(self, tr: Tracking | None = None,
+               excused: Sequence[tuple[float, float]] = ()) -> tuple[np.ndarray, np.ndarray]:
+        """Return the times [s] from the motion's start and errors [m] of the cycles kept.
+
+        From the motion's start to the last cycle seen (past :meth:`metrics`' window: the
+        hold goes on after it).
+        """
+        tr, _, start = self._judged(tr, excused)
+        t = tr.t - start
+        return t[t >= -1e-9], tr.error[t >= -1e-9]
+
+    def _judged(self, tr: Tracking | None,
+                excused: Sequence[tuple[float, float]]) -> tuple[Tracking, np.ndarray, float]:
+        """Return the cycles kept, their commands (K, n) and the motion's start [s]."""
         chain_task = 'xy' if self.prep.chain.task == 'xy' else 'xyz'
         if tr is None:
             tr = self.monitor.tracking(task_rows(chain_task))
+        # The motion starts at the first cycle whose target moved (not at LEAD_IN_S: the
+        # first targets can be lost while DDS discovery completes), stalled or not.
+        moved = moved_cycles(tr)
+        start = float(tr.t[moved[0]]) if moved.size else LEAD_IN_S
         tr = excusing(tr, excused)
         if len(tr.t) < 2:
             raise FikmError('no tracking cycles were seen')
@@ -154,11 +175,7 @@ class LiveRun:
         else:
             for j in range(q.shape[1]):
                 q[:, j] = np.interp(k, k[seen], q[seen, j])
-        # The motion starts at the first cycle whose target moved (not at LEAD_IN_S: the
-        # first targets can be lost while DDS discovery completes).
-        moved = moved_cycles(tr)
-        start = float(tr.t[moved[0]]) if moved.size else LEAD_IN_S
-        return window_metrics(tr, q, start, self.prep.scenario.duration, self.settle_s)
+        return tr, q, start
 
     def arm_tracking(self) -> Tracking:
         """Return target_k against the tip where the arm was when the simulator reads it.
