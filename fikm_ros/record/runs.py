@@ -64,7 +64,7 @@ def series(bag: Bag, rows: tuple[int, ...] | None = None,
         rows = (0, 1) if recorded_task(bag) == 'xy' else (0, 1, 2)
     targets = _positions(bag, 'target')
     ee = sorted(_positions(bag, 'ee_pose').items())
-    tr = excusing(pair_cycles(targets, ee, rows), excused)
+    tr = pair_cycles(targets, ee, rows)
     if len(tr.t) < 2:
         raise BagError(f'{bag.path}: no tracking cycles (topics {topic(bag, "target")} and '
                        f'{topic(bag, "ee_pose")} are needed)')
@@ -75,14 +75,15 @@ def series(bag: Bag, rows: tuple[int, ...] | None = None,
     stamps = (np.array(command_ns, dtype=np.int64) - command_ns[0]).astype(float) * 1e-9
     commands = np.array([list(c.position) for c in cmds])
     velocities = np.array([list(c.velocity) or [0.0] * len(c.position) for c in cmds])
-    moved = moved_cycles(tr)
+    moved = moved_cycles(tr)  # where the motion is, whatever the stalls
     start, end = (float(tr.t[moved[0]]), float(tr.t[moved[-1] + 1])) if moved.size else (
         0.0, 0.0)
+    start_ns = int(tr.stamps[moved[0]]) if moved.size else int(tr.stamps[0])
+    tr = excusing(tr, excused)
     by_stamp = dict(zip(command_ns, commands))
     q = np.array([by_stamp.get(int(s), commands[0]) for s in tr.stamps])
     keep = tr.t >= start
     metrics = compute_metrics(tr.t[keep] - start, tr.error[keep], q[keep], end - start)
-    start_ns = int(tr.stamps[moved[0]]) if moved.size else int(tr.stamps[0])
     return RunSeries(tracking=tr, command_stamps=stamps, commands=commands,
                      velocities=velocities, motion=(start, end),
                      command_ns=np.array(command_ns, dtype=np.int64), motion_start_ns=start_ns,
