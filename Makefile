@@ -61,7 +61,7 @@ typecheck: setup
 # besides, 4 of 51 failed).
 pytest: setup
 	$(BIN)/python -m pytest -q -n 2 -m 'not live or beside' test
-	$(BIN)/python -m pytest -q -m 'live and not beside' test
+	$(BIN)/python -m pytest -q -rs -m 'live and not beside' test
 
 # The unit layer only (no DDS, no bags): under a minute.
 test-unit: setup
