@@ -67,8 +67,8 @@ def too_little(what):
     """Skip the test: the machine's own stalls left too little of the run to judge.
 
     Not a failure of the code: a virtual machine whose host takes its CPUs back (about 100
-    ms at a time, several times a second under a 2-core load) stops every process of the
-    run; what is left cannot tell a slow node from a stopped machine. On an idle machine
+    ms at a time, several times a second under a 2-core load) stops the run's processes on
+    them; what is left cannot tell a slow node from a stopped machine. On an idle machine
     the probe sees none, and the test judges the whole run.
     """
     pytest.skip(f'the machine stalled: {what}')

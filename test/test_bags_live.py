@@ -73,7 +73,7 @@ def test_played_golden_inputs_track_like_the_recording(live_run):
 
     0.3 cm: live, a target can reach the node a cycle early or late (3.7 mm of this line).
     The cycles the machine's own stalls touched are left out (fikm_ros.sim.tracking.excusing):
-    every process stopped, and the target ran on meanwhile.
+    a CPU stopped, and the target ran on meanwhile.
     """
     path, probe = live_run
     live = series(read_bag(path))

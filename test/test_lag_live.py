@@ -32,7 +32,7 @@ def test_table_iii_line_on_a_lagging_late_arm():
         with StallProbe() as probe:
             assert live.play() == 0
         tr = live.monitor.tracking()
-        # The cycles the machine's own stalls touched are left out (every process stopped),
+        # The cycles the machine's own stalls touched are left out (its CPUs stopped),
         # and the offline run is averaged over the same cycles.
         windows = judged_cycles(tr, probe)
         m = live.metrics(excused=windows)

@@ -41,7 +41,7 @@ def test_the_scaled_line_on_the_physics_panda_live_as_offline():
         with StallProbe() as probe:
             assert live.play() == 0
         tr = live.arm_tracking()
-        # The cycles the machine's own stalls touched are left out (every process stopped),
+        # The cycles the machine's own stalls touched are left out (its CPUs stopped),
         # and the offline run is averaged over the same cycles.
         windows = judged_cycles(tr, probe)
         m = live.metrics(tr, windows)

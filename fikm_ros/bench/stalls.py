@@ -106,6 +106,7 @@ class StallProbe:
 
     def __init__(self, priority: int = 99, over_s: float = 0.02) -> None:
         self.priority, self.over_s = priority, over_s
+        self._final: list[tuple[float, float]] | None = None
 
     def __enter__(self) -> 'StallProbe':
         """Start the probe and wait until its threads watch."""
@@ -127,17 +128,21 @@ class StallProbe:
 
     def windows(self) -> list[tuple[float, float]]:
         """Return the stalls seen so far: (start, end) on the wall clock [s], in order."""
+        if self._final is not None:
+            return self._final
         rows = [line.split() for line in self.path.read_text().splitlines()[1:]]
         return sorted((float(r[1]), float(r[2])) for r in rows if len(r) == 3)
 
     def __exit__(self, *exc: object) -> None:
-        """Stop the probe; keep :meth:`windows` readable."""
+        """Stop the probe and remove its file; :meth:`windows` keeps what it saw."""
         self.proc.send_signal(signal.SIGTERM)
         try:
             self.proc.wait(10.0)
         except subprocess.TimeoutExpired:
             self.proc.kill()
             self.proc.wait()
+        self._final = self.windows()
+        self.path.unlink(missing_ok=True)
 
 
 def outside(stamps: Sequence[float], windows: Sequence[tuple[float, float]],

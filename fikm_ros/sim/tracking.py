@@ -64,8 +64,8 @@ def excusing(tr: Tracking, windows: Sequence[tuple[float, float]],
 
     ``windows``: (start, end) on the wall clock [s] (:class:`fikm_ros.bench.stalls.StallProbe`);
     a cycle stamped from one period [s] before a stall's start (its error is read at the next
-    cycle) to recovery_s [s] after its end is left out: every process stopped, the target ran
-    ahead meanwhile, and the loop catches up.
+    cycle) to recovery_s [s] after its end is left out: the processes on a CPU stopped, the
+    target ran ahead meanwhile, and the loop catches up.
     """
     s = tr.stamps.astype(float) * 1e-9
     keep = np.ones(len(s), dtype=bool)
