@@ -6,9 +6,10 @@ the time between its wake-ups [ms] and the stalls over 5 ms. A stall that a thre
 process taking the core: the whole machine stopped (on a virtual machine, the host took its
 CPUs back: the steal time of ``/proc/stat``), and no scheduling inside can prevent it.
 
-``--record FILE`` instead writes each stall as it happens, one thread pinned to each CPU,
-until stopped: :class:`StallProbe` runs it beside a live test, so that what the machine took
-is not held against the node (:func:`rate_outside`, :func:`fikm_ros.sim.tracking.excusing`).
+``--record FILE`` instead writes each stall as it happens, one thread pinned to each CPU
+waking every quarter of ``--over-ms``, until stopped: :class:`StallProbe` runs it beside a
+live test, so that what the machine took is not held against the node
+(:func:`rate_outside`, :func:`fikm_ros.sim.tracking.excusing`).
 """
 import argparse
 from collections.abc import Sequence
@@ -62,7 +63,7 @@ def _watch(cpu: int, priority: int, over_s: float, out: TextIO, lock: Any,
     run_fifo(tid, priority)
     last = time.monotonic()
     while not stop.is_set():
-        time.sleep(0.001)
+        time.sleep(over_s / 4)  # light beside the nodes it watches, fine enough for over_s
         now = time.monotonic()
         if now - last > over_s:
             end = time.time()
