@@ -218,3 +218,30 @@ def test_anticipate_s_takes_a_time_or_auto():
     for bad in ('soon', -0.1):
         with pytest.raises(ConfigError, match='anticipate_s'):
             teleop_config(coerce({**defaults, 'anticipate_s': bad}, defaults), chain)
+
+
+def test_joint_states_that_stall_leave_no_offset():
+    """Joint states that stop for 0.1 s every second along the line (the last one repeated,
+    the target too, as a loaded machine's stall gives them): settled within 1 mm 1.5 s
+    after the line, as without stalls. The repeated measurement looks at rest; integrated
+    by settle_gain while the goal moved, it left the tip 14.7 mm off."""
+    from dataclasses import replace
+
+    from fikm_ros.controller import Controller, Target
+    from fikm_ros.sim.lag import SETTLE_S
+    prep = prepare('arm7_line_10s')
+    sc, chain = prep.scenario, prep.chain
+    controller = Controller(chain, replace(node_config(prep), rate_hz=sc.rate_hz))
+    assert controller.settle.gain > 0
+    model = ArmModel(tau_s=0.15, latency_s=0.05).build(chain, prep.q0.astype(float))
+    kin, dt = Kinematics(chain), 1.0 / sc.rate_hz
+    stalled = lambda k: k % 50 >= 45  # noqa: E731 (the last 5 cycles of each second)
+    error = []
+    for k in range(int((sc.duration + SETTLE_S) * sc.rate_hz) + 1):
+        if not stalled(k):
+            q, goal = model.measured(k * dt), sc.desired(k * dt)
+        command = controller.step(q, Target(goal, prep.rotation)).command
+        model.arm.command(k * dt, chain.joint_names, list(command))
+        tip = kin.fk(model.measured((k + 1) * dt)).position
+        error.append(float(np.linalg.norm(sc.desired(k * dt) - tip)))
+    assert error[-1] < 1e-3, (error[-1], np.linalg.norm(controller.settle.shift))
