@@ -3,7 +3,9 @@
 Each test file is in one layer, marked here: ``live`` (real processes over DDS), ``bag``
 (recordings) or else ``unit``. ``make test-unit`` runs ``-m unit``.
 """
+import os
 from pathlib import Path
+import tempfile
 
 import pytest
 
@@ -17,7 +19,28 @@ def chain(request):
     """Each bundled robot in turn."""
     return load_robot(request.param)
 
+
 BAGS = Path(__file__).parent.parent / 'bags'
+
+
+@pytest.fixture(autouse=True, scope='session')
+def _files_in_pytests_folder(tmp_path_factory):
+    """The temporary files of the tests and of the processes they start (the nodes' logs,
+    ROS's own log files) under pytest's base folder, which keeps the last three runs: not
+    left in /tmp and ~/.ros/log, a folder for each process of every run."""
+    folder = tmp_path_factory.mktemp('tmp')
+    saved = {k: os.environ.get(k) for k in ('TMPDIR', 'ROS_LOG_DIR')}
+    os.environ['TMPDIR'] = str(folder)
+    os.environ['ROS_LOG_DIR'] = str(folder / 'ros_log')
+    tempfile.tempdir = None  # tempfile reads TMPDIR again
+    yield
+    for key, value in saved.items():
+        if value is None:
+            os.environ.pop(key, None)
+        else:
+            os.environ[key] = value
+    tempfile.tempdir = None
+
 
 #: The files of the live and bag layers; every other test file is a unit test.
 LIVE = {'test_live', 'test_bags_live', 'test_faults_live', 'test_lag_live', 'test_spin',

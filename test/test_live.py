@@ -56,6 +56,26 @@ def test_commands_at_50_hz(live):
     assert abs(rate - 50.0) <= 1.0, (rate, probe.windows())
 
 
+def test_sim_arm_markers_come_to_a_listener(live):
+    """sim_arm_node's ~/markers (built only while somebody listens): the arm as a line strip
+    from the base through the joints' origins to the tip, at the joints it publishes."""
+    from visualization_msgs.msg import Marker, MarkerArray
+
+    from fikm_ros.kinematics.fk import Kinematics
+    m = live.monitor
+    got = []
+    sub = m.create_subscription(MarkerArray, 'sim_arm_node/markers', got.append, 10)
+    try:
+        assert m.spin_until(lambda: len(got) >= 5, 30.0), f'{len(got)} MarkerArray in 30 s'
+    finally:
+        m.destroy_subscription(sub)
+    strip = got[-1].markers[0]
+    assert strip.type == Marker.LINE_STRIP and len(strip.points) == live.prep.chain.n + 2
+    tip = Kinematics(live.prep.chain).fk(np.array(m.states[-1][2])).position
+    end = strip.points[-1]
+    assert np.linalg.norm(np.array([end.x, end.y, end.z]) - tip) < 0.02, (end, tip)
+
+
 def test_pose_target_reached_within_2_s(live):
     """A reachable pose target is reached within 1 mm in 2 s."""
     m = live.monitor

@@ -140,7 +140,8 @@ class SimArmNode(Node):
         self._ticks += 1
         if self._ticks % 10 == 0 and self.pub_status.get_subscription_count() > 0:
             self.pub_status.publish(self._status())
-        if self.pub_markers is not None:
+        # built only for a listener (RViz): 5 % of a core at 100 Hz for nobody
+        if self.pub_markers is not None and self.pub_markers.get_subscription_count() > 0:
             self.pub_markers.publish(self._markers(self.arm.q, ns))
 
     def _status(self) -> DiagnosticStatus:
