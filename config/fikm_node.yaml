@@ -23,7 +23,7 @@ fikm_node:
     filters: true               # Eq. 26-27 low-pass filters
     gain_reading: relative      # Fig. 5 read as: relative (e / ten-cycle mean: scale-free) | average (the mean in metres on fixed peaks: paper mode) | relative-present | above-mean
     feedforward: false          # beyond the paper: the target's velocity (a twist's, or a pose stream's) as feed-forward
-    anticipate_s: 0.0           # with feedforward: aim this far ahead along the target's velocity [s]; about the arm's tau + 2 latency (0: off); auto: the arm's delay as measured on line (arm_latency_s, at most 0.5 s)
+    anticipate_s: 0.0           # with feedforward: aim this far ahead along the target's velocity [s]; about the arm's tau + 2 latency (0: off); auto: the arm's delay as measured on line (arm_latency_s + arm_lag_s, at most 0.5 s)
     # Beyond the paper, for arms that lag and answer late (README "Real arms").
     loop: commanded             # commanded: step from the last command, re-synced to the arm | measured: from the measured joints (the paper's)
     settle_gain: 2.0            # commanded: once converged and the arm at rest, its measured tip's error shifts the goal at this rate [1/s], so an arm that sags (a physics arm without gravity compensation) settles on the target (0: off)

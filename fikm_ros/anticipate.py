@@ -3,11 +3,11 @@
 Beyond the paper. An arm that lags and answers late is where it was commanded a delay ago;
 aiming the delay ahead along the target's velocity makes up for it (``anticipate_s``). The
 delay is the arm's: about tau + 2 latency for a first-order lag tau and a transport latency
-each way. With ``anticipate_s: auto`` it is measured instead of typed in: the
-cross-correlation of commanded and measured joint velocities
-(:class:`fikm_ros.latency.LatencyEstimator`) gives the delay the loop sees, transport both
-ways plus the arm's own lag, which is the lead wanted; bounded by :data:`AUTO_MAX_S`, and 0
-while it is unknown (until the arm has moved).
+each way. With ``anticipate_s: auto`` it is measured instead of typed in: the arm's latency
+(``arm_latency_s``) plus its fitted first-order lag (``arm_lag_s``), both fitted to the
+commanded and measured joint velocities (:class:`fikm_ros.latency.LatencyEstimator`), the
+delay the loop sees, which is the lead wanted; bounded by :data:`AUTO_MAX_S`, and 0 while
+it is unknown (until the arm has moved).
 """
 import math
 
@@ -21,9 +21,9 @@ AUTO = 'auto'
 AUTO_MAX_S = 0.5  #: the longest lead ``auto`` takes [s]
 #: ``auto``'s lead grows over at least this long [s]: the delay becomes known mid-motion
 #: (after about 1 s of it), and a lead that came in faster made the arm catch up faster
-#: than the ideal arm moves (0.5 s: 6 cells of the lag matrix over its speed bound; 1.5 s:
-#: none).
-AUTO_RAMP_S = 1.5
+#: than the ideal arm moves (0.5 s: 4 cells of the lag matrix over its speed bound; 1.0 s:
+#: none, and ē lower than over 1.5 s in 4 of the 5 scenarios).
+AUTO_RAMP_S = 1.0
 
 
 def check(setting: float | str) -> None:
@@ -54,15 +54,21 @@ class Anticipation:
     def lead(self, velocity: Array) -> Array:
         """Return the lead (m,) toward where the target moving at velocity (m,) will be.
 
-        The lead v·seconds grows over ``seconds``, not in one cycle (a target that starts to
-        move must not throw the arm ahead), and shrinks at once.
+        The lead v·seconds follows the wanted one over ``seconds``, not in one cycle: a
+        target that starts to move must not throw the arm ahead, and one that stops must not
+        pull the command back in a cycle (with the lead of an arm of tau 0.05 s and latency
+        0.05 s as ``auto`` measured it, 0.157 s, that took the 7-DOF line's peak joint speed
+        2 % over the lag matrix's bound as the line stopped). ``auto``'s grows over at
+        least AUTO_RAMP_S.
         """
         lead, want = self._lead, velocity * self.seconds
-        if float(want @ want) < float(lead @ lead):
-            lead[:] = want
-        else:
-            grow = self.seconds if self.latency is None else max(self.seconds, AUTO_RAMP_S)
-            lead += (want - lead) * min(1.0, self.dt / grow)
+        if self.seconds <= 0.0:
+            lead[:] = 0.0
+            return lead
+        over = self.seconds
+        if self.latency is not None and float(want @ want) >= float(lead @ lead):
+            over = max(self.seconds, AUTO_RAMP_S)
+        lead += (want - lead) * min(1.0, self.dt / over)
         return lead
 
     def forget(self) -> None:
@@ -77,5 +83,5 @@ class Anticipation:
         if self.latency is None:
             return
         self.latency.update(q_measured, command)
-        delay = self.latency.latency_s
+        delay = self.latency.delay_s
         self.seconds = min(delay, AUTO_MAX_S) if math.isfinite(delay) else 0.0

@@ -26,6 +26,7 @@ def warm() -> None:
     latency = LatencyEstimator(chain.n, 0.02)
     for k in range(3):
         latency.update(np.full(chain.n, 0.01 * k), np.full(chain.n, 0.01 * k))
+    latency.fit()
 
 
 if __name__ == '__main__':

@@ -72,8 +72,8 @@ def test_the_papers_loop_fails_on_a_lagging_arm():
     assert not line.ok['tracking'] and not line.ok['settling']
 
 
-def _latency(tau: float, latency: float, name: str = 'arm7_curve') -> float:
-    """Run fikm_node's Teleop on the arm model; return its arm_latency_s at the end."""
+def _fit(tau: float, latency: float, name: str = 'arm7_curve') -> tuple[float, float]:
+    """Run fikm_node's Teleop on the arm model; return its arm_latency_s, arm_lag_s at the end."""
     prep = prepare(name)
     params = {**default_parameters('fikm_node'), 'robot': prep.scenario.robot}
     teleop = Teleop(prep.chain, teleop_config(params, prep.chain))
@@ -87,16 +87,20 @@ def _latency(tau: float, latency: float, name: str = 'arm7_curve') -> float:
         out = teleop.cycle(t)
         if out.command is not None:
             arm.arm.command(t, list(names), list(out.command))
-    return out.arm_latency_s
+    return out.arm_latency_s, out.arm_lag_s
 
 
-def test_latency_estimate_measures_the_round_trip():
-    """An ideal arm answers within the cycle (0 s); a transport delay is found both ways."""
-    assert _latency(0.0, 0.0) == pytest.approx(0.0, abs=0.005)
-    assert _latency(0.0, 0.05) == pytest.approx(0.1, abs=0.005)
-    assert _latency(0.0, 0.1, 'arm7_line_10s') == pytest.approx(0.2, abs=0.01)
-    # A lag of tau adds up to tau: the delay the loop sees.
-    assert 0.1 + 0.05 * 0.5 <= _latency(0.05, 0.05) <= 0.1 + 0.05 + 0.01
+def test_latency_and_lag_are_fitted():
+    """An ideal arm answers within the cycle (0 s, no lag); a transport delay is found both
+    ways, and a first-order lag as its tau (the arm's 100 Hz ticks read at 50 Hz: a little
+    longer)."""
+    approx = pytest.approx
+    assert _fit(0.0, 0.0) == (approx(0.0, abs=0.005), approx(0.0, abs=0.005))
+    assert _fit(0.0, 0.05) == (approx(0.1, abs=0.005), approx(0.0, abs=0.01))
+    assert _fit(0.0, 0.1, 'arm7_line_10s')[0] == approx(0.2, abs=0.01)
+    for tau in (0.05, 0.15):
+        latency, lag = _fit(tau, 0.05)
+        assert latency == approx(0.1, abs=0.005) and tau <= lag <= 1.2 * tau, (tau, lag)
 
 
 def test_latency_unknown_without_motion():
@@ -167,32 +171,42 @@ def test_pose_stream_velocity_is_fed_forward():
     np.testing.assert_allclose(out.target.velocity, v, rtol=1e-9)
 
 
-def test_the_latency_kernel_reads_the_averages_as_the_formula_does():
-    """latency_of (compiled): the peak coefficient's lag, refined by a parabola; NaN unknown."""
+def test_the_fit_kernel_reads_the_averages_as_the_formula_does():
+    """fit_of (compiled): the lag of the least residual, tau from its coefficient; NaN
+    while a lag has not been seen in motion or the fit explains too little."""
     import math
 
-    from fikm_ros.latency import MIN_CORRELATION, latency_of
+    from fikm_ros.latency import MAX_LATENCY_S, MIN_FIT, fit_of
 
-    def formula(corr, energy, dt):
-        scale = np.sqrt(energy[:-1] * energy[-1])
-        if not np.all(scale > 0):
-            return math.nan
-        c = corr / scale
-        d = int(np.argmax(c))
-        if c[d] < MIN_CORRELATION:
-            return math.nan
-        offset = 0.0
-        if 0 < d < len(c) - 1 and c[d - 1] - 2 * c[d] + c[d + 1] < 0:
-            offset = 0.5 * (c[d - 1] - c[d + 1]) / (c[d - 1] - 2 * c[d] + c[d + 1])
-        return max(d + offset, 0.0) * dt
+    def formula(sums, dt):
+        size = sums.shape[1] - 1
+        if not sums[3, size] > 0 or not np.all(sums[3, :size] > 0):
+            return math.nan, math.nan
+        a = np.where(sums[0, :size] > 0, sums[1, :size] / np.where(sums[0, :size] > 0,
+                                                                   sums[0, :size], 1.0), 0.0)
+        residual = sums[2, :size] - a * sums[1, :size]
+        d = int(np.argmin(residual))
+        if 1.0 - residual[d] / sums[3, size] < MIN_FIT:
+            return math.nan, math.nan
+        tau = 0.0 if a[d] <= 0 else MAX_LATENCY_S if a[d] >= 1 else \
+            min(-dt / math.log(a[d]), MAX_LATENCY_S)
+        return d * dt, tau
     rng = np.random.default_rng(0)
+    known = 0
     for k in range(2000):
-        energy = rng.uniform(0.1, 1.0, 51)
-        corr = rng.uniform(-0.3, 0.9, 50) * np.sqrt(energy[:-1] * energy[-1])
+        xx, motion = rng.uniform(0.01, 1.0, 50), rng.uniform(0.5, 2.0)
+        a = rng.uniform(-0.2, 1.1, 50)
+        yy = a * a * xx + rng.uniform(0.0, 1.0, 50) * motion
+        sums = np.zeros((4, 51))
+        sums[0, :50], sums[1, :50], sums[2, :50] = xx, a * xx, yy
+        sums[3, :50], sums[3, 50] = rng.uniform(0.1, 1.0, 50), motion
         if k % 7 == 0:
-            energy[3] = 0.0  # a lag not yet seen in motion
-        want, got = formula(corr, energy, 0.02), latency_of(corr, energy, 0.02)
-        assert want == got or (math.isnan(want) and math.isnan(got)), (k, want, got)
+            sums[3, 3] = 0.0  # a lag not yet seen in motion
+        want, got = formula(sums, 0.02), fit_of(sums, 0.02)
+        assert all(w == g or (math.isnan(w) and math.isnan(g)) for w, g in zip(want, got)), \
+            (k, want, got)
+        known += not math.isnan(got[0])
+    assert 100 < known < 1900  # both answers were seen
 
 
 def test_anticipate_auto_meets_the_lag_matrix_and_tracks_closer():

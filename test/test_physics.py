@@ -151,14 +151,16 @@ def test_fikm_sim_on_physics(capsys):
 def test_the_lag_matrix_on_the_physics_panda_and_ur5(robot):
     """fikm lag --arm physics --robot: Table III's line at its three speeds and the half
     circle, scaled to the arm; every cell meets the targets with the node's defaults, and
-    the node's arm_latency_s is shown beside the fitted lag: transport plus part of it."""
+    the node's arm_latency_s is the transport both ways, its arm_lag_s most of the lag
+    fitted from a step response (the servo is of second order)."""
     from fikm_ros.sim.lag import matrix
     cells = matrix(physics=True, robot=robot)
     assert len(cells) == 12
     assert all(all(c.ok.values()) for c in cells), [c for c in cells if not all(c.ok.values())]
     for c in cells[1::3] + cells[2::3]:  # the physics arms, latency 0 and 0.05 s
         assert 0.03 < c.tau_s < 0.12, c
-        assert 2 * c.latency_s < c.arm_latency_s < 2 * c.latency_s + c.tau_s, c
+        assert abs(c.arm_latency_s - 2 * c.latency_s) < 0.005, c
+        assert 0.5 * c.tau_s < c.arm_lag_s < c.tau_s, c
 
 
 def test_scaled_scenarios_keep_table_iii_speeds():

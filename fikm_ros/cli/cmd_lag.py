@@ -10,7 +10,8 @@ from fikm_ros.sim.scaled import SOURCES
 from fikm_ros.sim.singularity import EXAMPLE_ROBOTS
 
 HEADERS = ['scenario', 'tau [s]', 'latency [s]', 'e_avg', 'bound', 'e_max', 'to 1mm [s]',
-           'bound [s]', 'speed', 'ideal', 'accel', 'limit', 'arm_latency_s', 'met']
+           'bound [s]', 'speed', 'ideal', 'accel', 'limit', 'arm_latency_s', 'arm_lag_s',
+           'met']
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -46,7 +47,7 @@ def _row(c: Cell) -> list[Any]:
     failed = [k for k, ok in c.ok.items() if not ok]
     return [c.scenario, c.tau_s, c.latency_s, c.e_avg * 100, c.e_avg_bound * 100,
             c.e_max * 100, c.settle_1mm, c.settle_bound, c.speed_peak, c.speed_peak_ideal,
-            c.accel_peak, c.accel_limit, c.arm_latency_s,
+            c.accel_peak, c.accel_limit, c.arm_latency_s, c.arm_lag_s,
             'yes' if not failed else 'NO: ' + ', '.join(failed)]
 
 
@@ -65,6 +66,7 @@ def run_lag(args: argparse.Namespace) -> int:
     else:
         print(table(HEADERS, [_row(c) for c in cells]))
         print('(errors in cm; speed: peak joint speed [rad/s]; accel: largest change of a '
-              'commanded joint velocity per cycle, x rate [rad/s²]; arm_latency_s: '
-              "fikm_node's estimate of the arm's delay at the end of the run [s])")
+              'commanded joint velocity per cycle, x rate [rad/s²]; arm_latency_s, arm_lag_s: '
+              "fikm_node's estimates of the arm's latency, both ways, and of its first-order "
+              "lag at the end of the run [s]; their sum is anticipate_s: auto's lead)")
     return 0 if all(all(c.ok.values()) for c in cells) else 1

@@ -140,7 +140,7 @@ def status(out: CycleOutput, name: str, hardware_id: str, cycle_time_us: float,
     msg.hardware_id = hardware_id
     values = {'detail': out.detail, 'error_m': _fmt(out.error_m), 'gain': _fmt(out.gain),
               'oscillating': str(out.oscillating).lower(),
-              'arm_latency_s': _fmt(out.arm_latency_s),
+              'arm_latency_s': _fmt(out.arm_latency_s), 'arm_lag_s': _fmt(out.arm_lag_s),
               'nearest_m': _fmt(out.nearest_m), 'nearest_pair': out.nearest_pair,
               'cycle_time_us': f'{cycle_time_us:.1f}',
               'commanding': str(out.command is not None).lower(), **(extra or {})}

@@ -62,6 +62,7 @@ class Diagnostics:
             'error_m': _fmt(out.error_m) if out else '',
             'gain': _fmt(out.gain) if out else '',
             'arm_latency_s': _fmt(out.arm_latency_s) if out else '',
+            'arm_lag_s': _fmt(out.arm_lag_s) if out else '',
             'nearest_m': _fmt(out.nearest_m) if out else '',  # the collision stage's
             'nearest_pair': out.nearest_pair if out else '',
         }

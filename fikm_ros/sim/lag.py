@@ -46,6 +46,7 @@ class Cell(NamedTuple):
     accel_peak: float  # largest change of a commanded velocity per cycle × rate [/s²]
     accel_limit: float  # the smallest of the joints' limits [/s²]
     arm_latency_s: float = float('nan')  # the node's estimate at the end (NaN: unknown)
+    arm_lag_s: float = float('nan')  # and of the arm's lag
 
     @property
     def ok(self) -> dict[str, bool]:
@@ -70,15 +71,20 @@ def physics_lag(prep: Prepared) -> float:
 
 
 def estimated_latency(run: Run, rate_hz: float) -> float:
-    """Return fikm_node's ``arm_latency_s`` at the end of run [s] (NaN: unknown).
+    """Return fikm_node's ``arm_latency_s`` at the end of run [s] (NaN: unknown)."""
+    return estimated_fit(run, rate_hz)[0]
 
-    The estimate of :class:`~fikm_ros.latency.LatencyEstimator`, fed the measured joints
-    and the commands of each cycle, as the node feeds it.
+
+def estimated_fit(run: Run, rate_hz: float) -> tuple[float, float]:
+    """Return fikm_node's ``arm_latency_s`` and ``arm_lag_s`` at the end of run [s].
+
+    The estimates of :class:`~fikm_ros.latency.LatencyEstimator`, fed the measured joints
+    and the commands of each cycle, as the node feeds it (NaN: unknown).
     """
     estimator = LatencyEstimator(run.q.shape[1], 1.0 / rate_hz)
     for q, command in zip(run.q, run.command):
         estimator.update(q, command)
-    return estimator.latency_s
+    return estimator.fit()
 
 
 def cells(name: str, taus: tuple[float, ...] = TAUS,
@@ -115,7 +121,7 @@ def cells(name: str, taus: tuple[float, ...] = TAUS,
                         ideal.e_avg + speed * delay, m.e_max, m.converge_1mm, settle,
                         m.joint_speed_peak, ideal.joint_speed_peak,
                         command_accel_peak(run.velocity, sc.rate_hz), limit,
-                        estimated_latency(run, sc.rate_hz)))
+                        *estimated_fit(run, sc.rate_hz)))
     return out
 
 

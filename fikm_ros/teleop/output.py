@@ -86,6 +86,7 @@ class CycleOutput(NamedTuple):
     error_m: float  # |task error| before the step, at the loop's joints (NaN without one)
     gain: float  # K_applied (NaN when not tracking)
     oscillating: bool
-    arm_latency_s: float = math.nan  # the arm's estimated latency (fikm_ros.latency) [s]
+    arm_latency_s: float = math.nan  # the arm's latency, both ways (fikm_ros.latency) [s]
     nearest_m: float = math.inf  # the nearest pair the collision stage checks [m]
     nearest_pair: str = ''  # which: 'link - link' or 'link - ns/id'
+    arm_lag_s: float = math.nan  # the arm's first-order lag tau (fikm_ros.latency) [s]
