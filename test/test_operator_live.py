@@ -89,20 +89,36 @@ def test_speed_scale_is_set_at_run_time_and_checked(live):
     assert not rate.successful and 'read-only' in rate.reason
 
 
+def _median_tip_speed(monitor, since_ns):
+    """The median speed [m/s] of the tip between the node's cycles stamped since since_ns.
+
+    Per cycle, on the cycles' own stamps (~/ee_pose): a loaded machine that starves the
+    test's publisher past twist_timeout_s brakes the arm for a moment, which a distance over
+    the stream's wall time counted (7.9 cm where 10 were asked, in a run under a 2-core
+    load); the median is the speed the arm was jogged at.
+    """
+    samples = [(t, p) for t, p in monitor.ee if t >= since_ns]
+    assert len(samples) >= 10, f'{len(samples)} ~/ee_pose samples while jogging'
+    t = np.array([s[0] for s in samples], dtype=float) * 1e-9
+    p = np.array([s[1] for s in samples])
+    return float(np.median(np.linalg.norm(np.diff(p, axis=0), axis=1) / np.diff(t)))
+
+
 def test_speed_scale_halves_the_spacemouse_twist(live):
-    """spacenav/twist (geometry_msgs/Twist, unstamped) at 0.1 m/s, at speed_scale 1 and 0.5."""
+    """spacenav/twist (geometry_msgs/Twist, unstamped) at 0.1 m/s: the tip at 0.1 m/s at
+    speed_scale 1, at half that at 0.5."""
     m = live.monitor
     pub = m.publisher(Twist, 'spacenav/twist')
-    moved = {}
+    speed = {}
     for scale in (1.0, 0.5):
         assert set_param(live, 'speed_scale', scale).successful
-        start = ee_now(m)
-        stream(m, pub, lambda: twist((0.1, 0.0, 0.0)), 1.0)
+        stream(m, pub, lambda: twist((0.1, 0.0, 0.0)), 0.3)  # up to speed
+        since = int(m.get_clock().now().nanoseconds)
+        stream(m, pub, lambda: twist((0.1, 0.0, 0.0)), 0.7)
+        speed[scale] = _median_tip_speed(m, since)
         stream(m, pub, lambda: twist((0.0, 0.0, 0.0)), 0.5)
-        moved[scale] = (ee_now(m) - start)[0]
-    assert moved[1.0] > 0.07, moved
-    assert moved[0.5] == pytest.approx(moved[1.0] / 2, rel=0.15), moved
-    assert set_param(live, 'speed_scale', 1.0).successful
+    assert speed[1.0] == pytest.approx(0.1, rel=0.15), speed
+    assert speed[0.5] == pytest.approx(speed[1.0] / 2, rel=0.15), speed
 
 
 def test_clutch_moves_by_half_the_device_and_re_engages_without_a_jump(live):
