@@ -18,12 +18,23 @@ def _run(period_s, tick, seconds, report=None):
     return ticker, errors
 
 
-def test_ticks_in_a_thread_at_the_rate():
-    """Over 1 s at 100 Hz, a real thread ticks about 100 times (90 or more on a loaded machine)."""
-    stamps = []
-    ticker, errors = _run(0.01, lambda: stamps.append(time.monotonic()), 1.0)
-    assert 90 <= len(stamps) <= 101, f'{len(stamps)} ticks in 1 s at 100 Hz'
+def test_ticks_in_a_thread_on_every_deadline_or_counts_it_missed():
+    """Over 1 s at 100 Hz a real thread ticks on each deadline, or counts it as missed: ticks
+    and misses add up to the deadlines that passed, however loaded the machine is (a thread
+    starved beside both cores' work ticked 79 times; the rate itself is judged live, with
+    the machine's stalls left out: test_live.py)."""
+    stamps, errors = [], []
+    ticker = Ticker(0.01, lambda: stamps.append(time.monotonic()), errors.append)
+    started = time.monotonic()
+    ticker.start()
+    time.sleep(1.0)
+    asked = int((time.monotonic() - started) / 0.01)  # deadlines passed when stop is asked
+    ticker.stop()
+    ended = int((time.monotonic() - started) / 0.01)  # and when the thread has ended
     assert ticker.ticks == len(stamps) and not errors
+    assert stamps and stamps[0] >= started + 0.01, 'the first tick came before its deadline'
+    assert asked - 2 <= ticker.ticks + ticker.missed <= ended, \
+        (ticker.ticks, ticker.missed, asked, ended)
 
 
 class FakeClock:
