@@ -27,7 +27,7 @@ MAX_SHIFT_M = 0.05  #: the largest shift [m]
 REST_RAD = 1e-4  #: a measured joint moving less than this a cycle is at rest [rad | m]
 NEAR_M = 0.05  #: only a measured error under this is an offset [m]
 REST_S = 0.3  #: the goal still this long before an error at rest is an offset [s]
-STILL_M = 1e-5  #: a goal moving less than this a cycle is at rest [m]
+STILL_M = 1e-5  #: a goal moving less than this a cycle is still [m]
 
 
 class Settle:

@@ -71,7 +71,8 @@ def too_little(what):
     them; what is left cannot tell a slow node from a stopped machine. On an idle machine
     the probe sees none, and the test judges the whole run.
     """
-    pytest.skip(f'the machine stalled: {what}')
+    test = os.environ.get('PYTEST_CURRENT_TEST', '').split(' ')[0]  # -rs names the helper
+    pytest.skip(f'{test}: the machine stalled: {what}')
 
 
 def judged_rate(stamps, probe, period_s=0.02, least=0.5):
