@@ -119,23 +119,47 @@ class LatencyEstimator:
         self._v_prev = np.zeros(n)
         self._last_q: Array | None = None
         self._last_command: Array | None = None
+        self._last_t: float | None = None  # the last cycle's time [s]
+        self._q_t: float | None = None  # the time of the last fresh joint state's cycle [s]
+        self._gap = 0  # cycles since the last fresh joint state
 
-    def update(self, q: Array | None, command: Array | None) -> None:
-        """Add a cycle: its measured joints q (n,) (None: none) and the command sent (n,)."""
+    def update(self, q: Array | None, command: Array | None, t: float | None = None) -> None:
+        """Add a cycle: measured joints q (n,) (None: none), command sent (n,), time t [s].
+
+        t None: one dt after the last. Joint states that stop for a moment (the arm's
+        process stalled: the very same q again, where it moved the cycle before) or a cycle
+        late by half a period or more (this one's) would read as an arm that stood, then
+        jumped: such cycles, and the first fresh one after, only move the ring on. Under a
+        2-core load, the machine's stalls had made the fit read 0.66 s of latency for 0.1.
+        """
         if q is None:
-            self._last_q = self._last_command = None
+            self._last_q = self._last_command = self._last_t = self._q_t = None
             self._v_prev[:] = 0.0
+            self._gap = 0
             return
         v_c = np.zeros(len(q)) if command is None or self._last_command is None else \
             (command - self._last_command) / self.dt
-        if self._last_q is not None:
-            v_m = (q - self._last_q) / self.dt
-            self._head = accumulate(self._history, self._head, self._sums, v_m,
-                                    self._v_prev, v_c, WEIGHT)
-            self._v_prev = v_m
-        else:
+        late = t is not None and self._last_t is not None and t - self._last_t > 1.5 * self.dt
+        self._last_command, self._last_t = command, t
+        last_q, self._last_q = self._last_q, q
+        if last_q is None:
             self._history[self._head] = v_c
-        self._last_q, self._last_command = q, command
+            self._gap, self._q_t = 0, t
+            return
+        if np.array_equal(q, last_q) and bool(self._gap or np.any(self._v_prev != 0.0)):
+            self._gap += 1  # no new joint state: the next velocity spans the gap
+            self._head = accumulate(self._history, self._head, self._sums, self._v_prev,
+                                    self._v_prev, v_c, 0.0)
+            return
+        span = self._gap + 1.0
+        if t is not None and self._q_t is not None:
+            span = max((t - self._q_t) / self.dt, 1.0)
+        v_m = (q - last_q) / (span * self.dt)
+        weight = 0.0 if late or self._gap else WEIGHT
+        self._head = accumulate(self._history, self._head, self._sums, v_m, self._v_prev,
+                                v_c, weight)
+        self._v_prev = v_m
+        self._gap, self._q_t = 0, t
 
     def fit(self) -> tuple[float, float]:
         """Return the estimated (latency, lag) [s], each NaN while unknown."""

@@ -72,8 +72,12 @@ def test_the_papers_loop_fails_on_a_lagging_arm():
     assert not line.ok['tracking'] and not line.ok['settling']
 
 
-def _fit(tau: float, latency: float, name: str = 'arm7_curve') -> tuple[float, float]:
-    """Run fikm_node's Teleop on the arm model; return its arm_latency_s, arm_lag_s at the end."""
+def _fit(tau: float, latency: float, name: str = 'arm7_curve',
+         stalled=lambda k: False) -> tuple[float, float]:
+    """Run fikm_node's Teleop on the arm model; return its arm_latency_s, arm_lag_s at the end.
+
+    stalled(k): no joint states arrive in cycle k (the arm's process stopped).
+    """
     prep = prepare(name)
     params = {**default_parameters('fikm_node'), 'robot': prep.scenario.robot}
     teleop = Teleop(prep.chain, teleop_config(params, prep.chain))
@@ -82,7 +86,8 @@ def _fit(tau: float, latency: float, name: str = 'arm7_curve') -> tuple[float, f
     dt = 1.0 / sc.rate_hz
     for k in range(int(sc.duration * sc.rate_hz)):
         t = k * dt
-        teleop.handle(JointStateIn(t, names, tuple(arm.measured(t))))
+        if not stalled(k):
+            teleop.handle(JointStateIn(t, names, tuple(arm.measured(t))))
         teleop.handle(PoseIn(t, 0.0, '', tuple(sc.desired(t)), (0.0, 0.0, 0.0, 1.0)))
         out = teleop.cycle(t)
         if out.command is not None:
@@ -101,6 +106,15 @@ def test_latency_and_lag_are_fitted():
     for tau in (0.05, 0.15):
         latency, lag = _fit(tau, 0.05)
         assert latency == approx(0.1, abs=0.005) and tau <= lag <= 1.2 * tau, (tau, lag)
+
+
+def test_joint_states_that_stall_do_not_move_the_fit():
+    """The joint states stopped for 0.1 s every second (the arm's process stalled): the
+    latency and the lag read as without the stops."""
+    stalls = lambda k: k % 50 >= 45  # noqa: E731
+    for tau in (0.05, 0.15):
+        latency, lag = _fit(tau, 0.05, 'arm7_line_10s', stalls)
+        assert latency == pytest.approx(0.1, abs=0.005) and tau <= lag <= 1.2 * tau, (tau, lag)
 
 
 def test_latency_unknown_without_motion():

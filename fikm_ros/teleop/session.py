@@ -83,7 +83,7 @@ class Teleop(InputHandlers):
         (with what was wrong) unless the joint states or a pause already stop the arm.
         """
         out, q = self._cycle(t)
-        self.latency.update(q, out.command)
+        self.latency.update(q, out.command, t)
         latency, lag = self.latency.fit()
         out = out._replace(arm_latency_s=latency, arm_lag_s=lag)
         recent = self._rejected is not None and t - self._rejected[0] <= \
