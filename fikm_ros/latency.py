@@ -148,18 +148,24 @@ class LatencyEstimator:
             return
         if np.array_equal(q, last_q) and bool(self._gap or np.any(self._v_prev != 0.0)):
             self._gap += 1  # no new joint state: the next velocity spans the gap
-            self._head = accumulate(self._history, self._head, self._sums, self._v_prev,
-                                    self._v_prev, v_c, 0.0)
+            self._push(v_c)
             return
         span = self._gap + 1.0
         if t is not None and self._q_t is not None:
             span = max((t - self._q_t) / self.dt, 1.0)
         v_m = (q - last_q) / (span * self.dt)
-        weight = 0.0 if late or self._gap else WEIGHT
-        self._head = accumulate(self._history, self._head, self._sums, v_m, self._v_prev,
-                                v_c, weight)
+        if late or self._gap:
+            self._push(v_c)
+        else:
+            self._head = accumulate(self._history, self._head, self._sums, v_m, self._v_prev,
+                                    v_c, WEIGHT)
         self._v_prev = v_m
         self._gap, self._q_t = 0, t
+
+    def _push(self, v_c: Array) -> None:
+        """Move the ring on by a cycle that is not fitted: only its command's velocity."""
+        self._head = (self._head + 1) % self._history.shape[0]
+        self._history[self._head] = v_c
 
     def fit(self) -> tuple[float, float]:
         """Return the estimated (latency, lag) [s], each NaN while unknown."""
@@ -168,15 +174,10 @@ class LatencyEstimator:
     @property
     def latency_s(self) -> float:
         """Return the estimated latency, transport both ways [s], NaN while unknown."""
-        return fit_of(self._sums, self.dt)[0]
-
-    @property
-    def lag_s(self) -> float:
-        """Return the estimated first-order lag tau [s], NaN while unknown."""
-        return fit_of(self._sums, self.dt)[1]
+        return self.fit()[0]
 
     @property
     def delay_s(self) -> float:
         """Return the delay the loop sees, latency plus lag [s], NaN while unknown."""
-        latency, lag = fit_of(self._sums, self.dt)
+        latency, lag = self.fit()
         return latency + lag
