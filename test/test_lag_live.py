@@ -36,7 +36,7 @@ def test_table_iii_line_on_a_lagging_late_arm():
         # and the offline run is averaged over the same cycles.
         windows = judged_cycles(tr, probe)
         m = live.metrics(excused=windows)
-        t, error, t0 = live.cycles(excused=windows)
+        t, error, stalls = live.cycles(excused=windows)
         commands = [(c[1], c[4]) for c in live.monitor.commands]
         latencies = [s[2].get('arm_latency_s', '') for s in live.monitor.status]
     assert all(code in (0, -2) for code in live.codes.values()), live.codes
@@ -60,7 +60,6 @@ def test_table_iii_line_on_a_lagging_late_arm():
     low = alike * 0.85 if not windows else 0.0
     high = (alike + sc.length / sc.duration * extra) * 1.15
     assert low <= m.e_avg <= high, (m.e_avg, low, high, max(known), len(windows))
-    stalls = [(a - t0, b - t0) for a, b in windows]  # on the times of t
     ok, worst = settled_after(t, error, sc.duration, SETTLE_S, stalls)
     assert ok, (worst, m.converge_1mm, len(windows))
     # No overshoot: the commanded joint velocity peaks at most 1.3 times the ideal arm's, times

@@ -45,7 +45,7 @@ def test_the_scaled_line_on_the_physics_panda_live_as_offline():
         # and the offline run is averaged over the same cycles.
         windows = judged_cycles(tr, probe)
         m = live.metrics(tr, windows)
-        t, error, t0 = live.cycles(tr, windows)
+        t, error, stalls = live.cycles(tr, windows)
         latencies = [s[2].get('arm_latency_s', '') for s in live.monitor.status]
     assert all(code in (0, -2) for code in live.codes.values()), live.codes
     known = [float(v) for v in latencies if v]
@@ -58,7 +58,6 @@ def test_the_scaled_line_on_the_physics_panda_live_as_offline():
     assert low <= m.e_avg <= high, (m.e_avg, low, high, max(known), known_offline, len(windows))
     e_max = 1.5 * (offline['e_max_cm'] / 100 + speed * extra)
     assert m.e_max <= e_max, (m.e_max, e_max, offline['e_max_cm'])
-    stalls = [(a - t0, b - t0) for a, b in windows]  # on the times of t
     ok, worst = settled_after(t, error, sc.duration, SETTLE_S, stalls)
     assert ok, (worst, m.converge_1mm, len(windows))
     assert all_commands_finite(live.monitor)

@@ -139,16 +139,17 @@ class LiveRun:
         return window_metrics(tr, q, start, self.prep.scenario.duration, self.settle_s)
 
     def cycles(self, tr: Tracking | None = None, excused: Sequence[tuple[float, float]] = ()
-               ) -> tuple[np.ndarray, np.ndarray, float]:
+               ) -> tuple[np.ndarray, np.ndarray, list[tuple[float, float]]]:
         """Return the times [s] from the motion's start and errors [m] of the cycles kept.
 
         From the motion's start to the last cycle seen (past :meth:`metrics`' window: the
-        hold goes on after it). The third: the motion's start on the wall clock [s].
+        hold goes on after it). The third: the excused stalls on those times [s].
         """
         tr, _, start = self._judged(tr, excused)
         t = tr.t - start
-        wall = float(tr.stamps[0]) * 1e-9 - float(tr.t[0]) + start
-        return t[t >= -1e-9], tr.error[t >= -1e-9], wall
+        wall = float(tr.stamps[0]) * 1e-9 - float(tr.t[0]) + start  # the start's wall clock
+        stalls = [(a - wall, b - wall) for a, b in excused]
+        return t[t >= -1e-9], tr.error[t >= -1e-9], stalls
 
     def _judged(self, tr: Tracking | None,
                 excused: Sequence[tuple[float, float]]) -> tuple[Tracking, np.ndarray, float]:
