@@ -53,15 +53,14 @@ lint: setup
 typecheck: setup
 	$(BIN)/mypy fikm_ros
 
-# The unit and bag layers on both cores (pytest-xdist), with the live tests that time nothing
-# (`beside` in test/conftest.py: the quick benchmark, the colcon build, signals); then the rest
-# of the live layer one test at a time: its tests time real processes, and two of them side
-# by side made each other miss (a browser on one core put a lagging arm's tracking 13 % over
-# its bound on the other; on two workers the layer took 287 s, but with both cores busy
-# besides, 4 of 51 failed).
+# One pass on both cores (pytest-xdist): one worker runs the live tests that judge time, one
+# after another from the start (the xdist group `timed` of test/conftest.py), the other the
+# unit and bag layers and the live tests that time nothing (`beside`: the quick benchmark,
+# the colcon build, signals, the UR5 in the browser). A timed test never runs beside another
+# live test: two of them side by side made each other miss (a browser on one core put a
+# lagging arm's tracking 13 % over its bound on the other).
 pytest: setup
-	$(BIN)/python -m pytest -q -n 2 -m 'not live or beside' test
-	$(BIN)/python -m pytest -q -rs -m 'live and not beside' test
+	$(BIN)/python -m pytest -q -rs -n 2 --dist loadgroup test
 
 # The unit layer only (no DDS, no bags): under a minute.
 test-unit: setup

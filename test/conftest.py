@@ -45,18 +45,31 @@ def _files_in_pytests_folder(tmp_path_factory):
 #: The files of the live and bag layers; every other test file is a unit test.
 LIVE = {'test_live', 'test_bags_live', 'test_faults_live', 'test_lag_live', 'test_spin',
         'test_colcon_build', 'test_bench', 'test_private_apis', 'test_arm_stack_live',
-        'test_two_hosts_live', 'test_view_live', 'test_operator_live', 'test_physics_live'}
+        'test_two_hosts_live', 'test_view_live', 'test_view_meshes_live', 'test_operator_live',
+        'test_physics_live', 'test_collision_live'}
 BAG = {'test_record', 'test_plain'}
 #: Live files whose tests judge nothing by time (each counts, exits or merely reports): make
-#: test runs them beside the unit and bag layers on two workers, the rest one at a time.
-BESIDE = {'test_bench', 'test_colcon_build', 'test_private_apis', 'test_spin'}
+#: test runs them beside the unit and bag layers, one at a time on either worker.
+BESIDE = {'test_bench', 'test_colcon_build', 'test_private_apis', 'test_spin',
+          'test_view_meshes_live'}
 
 
+@pytest.hookimpl(tryfirst=True)  # before pytest-xdist reads the xdist_group marks
 def pytest_collection_modifyitems(items):
-    """Mark each test with its layer, by its file."""
+    """Mark each test with its layer, by its file; put the timed live tests first, as one group.
+
+    The live tests that judge time (``live and not beside``) form one ``xdist_group``: under
+    ``--dist loadgroup`` one worker runs them one after another, from the start, while the
+    other takes the rest. A timed test thus never runs beside another that starts nodes or
+    a browser, only beside a unit test's computing (less than the two busy cores the live
+    layer is proven under), and each module's fixtures are set up once.
+    """
     for item in items:
         module = item.path.stem
         layer = 'live' if module in LIVE else 'bag' if module in BAG else 'unit'
         item.add_marker(getattr(pytest.mark, layer))
         if module in BESIDE:
             item.add_marker(pytest.mark.beside)
+        elif layer == 'live':
+            item.add_marker(pytest.mark.xdist_group('timed'))
+    items.sort(key=lambda item: item.get_closest_marker('xdist_group') is None)

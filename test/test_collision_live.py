@@ -28,8 +28,6 @@ from fikm_ros.record.replay import replay
 from fikm_ros.sim import obstacles
 from fikm_ros.sim.singularity import EXAMPLE_ROBOTS
 
-pytestmark = pytest.mark.live
-
 
 @pytest.fixture
 def ros():

@@ -1,4 +1,6 @@
 """fikm_node, sim_arm_node and target_player as real processes over DDS."""
+import time
+
 import numpy as np
 import pytest
 
@@ -206,12 +208,15 @@ def test_reordered_and_extra_joints(live):
         msg.header.stamp = pose_msg(m, (0, 0, 0)).header.stamp
         return msg
 
-    end = m.get_clock().now().nanoseconds + 8e9
-    while not got and m.get_clock().now().nanoseconds < end:
+    # 60 s only stops a wait that would never end: the node's start (3 s idle, over 8 s with
+    # both cores busy) is timed by the benchmark, not here
+    end = time.monotonic() + 60.0
+    while not got and time.monotonic() < end:
         states.publish(reordered())
         targets.publish(pose_msg(m, REACHABLE))
         m.spin_for(0.02)
-    assert got, live.procs.log('fikm_node_b')
+    assert got, (f'fikm_node_b sent no command in 60 s ({live.procs.alive()}): '
+                 + live.procs.log('fikm_node_b')[-1500:])
     cmd = dict(zip(got[-1].name, got[-1].position))
     step = np.array([cmd[n] for n in chain.joint_names]) - q
     assert np.all(np.abs(step) <= chain.velocity * 0.02 + 1e-9)

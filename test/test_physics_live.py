@@ -20,8 +20,7 @@ from fikm_ros.sim.scaled import prepare_any  # noqa: E402
 from fikm_ros.sim.simulate import ArmModel, simulate  # noqa: E402
 from fikm_ros.sim.singularity import EXAMPLE_ROBOTS  # noqa: E402
 
-pytestmark = [pytest.mark.live, pytest.mark.skipif(not EXAMPLE_ROBOTS.exists(),
-                                                   reason='example-robot-data')]
+pytestmark = pytest.mark.skipif(not EXAMPLE_ROBOTS.exists(), reason='example-robot-data')
 ARM = ArmModel(physics=True)
 
 

@@ -1,7 +1,8 @@
-"""fikm_view in a real browser (headless chromium): the arm drawn, live, and draggable."""
+"""fikm_view in a real browser (headless chromium): the arm drawn, live, and draggable.
+
+A manufacturer's meshes and ``fikm demo --view``: test_view_meshes_live.py.
+"""
 import os
-from pathlib import Path
-import sysconfig
 
 import numpy as np
 import pytest
@@ -19,7 +20,7 @@ from browser import (  # noqa: E402
     wait_text,
 )
 from geometry_msgs.msg import PoseStamped  # noqa: E402
-from live_helpers import DOMAIN_ID, SECOND_DOMAIN_ID, ee_now, pose_msg, stream  # noqa: E402
+from live_helpers import DOMAIN_ID, ee_now, pose_msg, stream  # noqa: E402
 
 from fikm_ros.kinematics.fk import Kinematics  # noqa: E402
 from fikm_ros.live.session import LiveRun, ros_args  # noqa: E402
@@ -27,13 +28,12 @@ from fikm_ros.robots import load_robot  # noqa: E402
 from fikm_ros.sim.simulate import prepare  # noqa: E402
 from fikm_ros.view.scene import camera  # noqa: E402
 
-PORT = 18000 + (os.getpid() % 300) * 3  # three ports a worker: the view, the UR5, the demo
+PORT = 18000 + (os.getpid() % 300) * 3  # three ports a worker: this view, the UR5's, the demo's
 URL = f'http://127.0.0.1:{PORT}/'
 SIZE = (1200, 800)
 ARM = load_robot('arm_7dof')
 REACH = max(ARM.reach_bound, 0.3)
 CAMERA, LOOK_AT = camera(REACH)
-ROBOTS = Path(sysconfig.get_paths()['purelib']) / 'cmeel.prefix'
 
 
 @pytest.fixture(scope='module')
@@ -146,43 +146,3 @@ def test_the_buttons_call_pause_resume_and_reset(live):
         m.status[-1][2].get('detail') if m.status else 'no status'
     wait_text(page, 'target set to the current pose')  # the service's answer shown
     wait_text(page, 'CONVERGED', 'TRACKING')
-
-
-def test_a_manufacturer_urdf_is_drawn_with_its_meshes(live, tmp_path):
-    """UR5 of example-robot-data: package:// meshes through AMENT_PREFIX_PATH, drawn."""
-    from fikm_ros.live.processes import Processes, private_env
-    env = private_env(DOMAIN_ID)
-    env['AMENT_PREFIX_PATH'] = str(ROBOTS)
-    port = PORT + 1
-    urdf = ROBOTS / 'share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf'
-    with Processes(env) as procs:
-        procs.start('fikm_view', ['fikm_view', *ros_args(
-            {'robot': str(urdf), 'base_link': 'base_link', 'tip_link': 'tool0',
-             'port': port})])
-        wait_http(f'http://127.0.0.1:{port}/')
-        page = open_page(live.browser, f'http://127.0.0.1:{port}/', SIZE)
-
-        def drawn(image):  # pixels that are not the white background
-            count = int((image.astype(int).sum(axis=2) < 600).sum())
-            return count > 3000, f'{count} drawn px'
-        # 180 s: with both cores busy, SwiftShader took over a minute for the first frame
-        # with the UR5's meshes
-        wait_picture(page, tmp_path / 'ur5.png', drawn, 'the UR5 drawn', timeout=180.0)
-        page.close()
-        log = procs.log('fikm_view')
-    assert 'drawn with meshes' in log, log
-
-
-def test_demo_view_prints_the_url_and_ends(tmp_path):
-    """fikm demo --view starts fikm_view beside the demo and prints where to look."""
-    import subprocess
-    import sys
-    domain = SECOND_DOMAIN_ID
-    port = PORT + 2
-    out = subprocess.run(
-        [str(Path(sys.executable).parent / 'fikm'), 'demo', '--scenario', 'planar2_step',
-         '--view', '--view-port', str(port), '--view-hold', '2', '--domain-id', str(domain)],
-        capture_output=True, text=True, timeout=120)
-    assert out.returncode == 0, out.stdout + out.stderr
-    assert f'fikm_view: open http://127.0.0.1:{port}/ in a browser' in out.stdout
-    assert f'the view stays at http://127.0.0.1:{port}/ for 2 s' in out.stdout
