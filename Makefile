@@ -31,7 +31,8 @@ $(STAMP): requirements.txt constraints.txt setup.py setup.cfg package.xml
 demo: setup
 	$(BIN)/fikm demo --scenario $(SCENARIO) $(if $(ROBOT),--robot $(ROBOT)) $(if $(ARM),--arm $(ARM)) $(if $(VIEW),--view)
 
-test: setup lint typecheck pytest
+# The type check runs inside pytest (test/test_typecheck.py), beside the live tests.
+test: setup lint pytest
 
 # The manual in doc/ (Sphinx and MyST, as rosdoc2), warnings as errors, into build/doc.
 docs: setup
