@@ -49,7 +49,8 @@ LIVE = {'test_live', 'test_bags_live', 'test_faults_live', 'test_lag_live', 'tes
         'test_physics_live', 'test_collision_live'}
 BAG = {'test_record', 'test_plain'}
 #: Live files whose tests judge nothing by time (each counts, exits or merely reports): make
-#: test runs them beside the unit and bag layers, one at a time on either worker.
+#: test runs them beside the unit and bag layers, on either worker. A test of another live
+#: file that judges no time is marked ``@pytest.mark.beside`` in its file.
 BESIDE = {'test_bench', 'test_colcon_build', 'test_private_apis', 'test_spin',
           'test_view_meshes_live'}
 
@@ -70,6 +71,6 @@ def pytest_collection_modifyitems(items):
         item.add_marker(getattr(pytest.mark, layer))
         if module in BESIDE:
             item.add_marker(pytest.mark.beside)
-        elif layer == 'live':
+        elif layer == 'live' and item.get_closest_marker('beside') is None:
             item.add_marker(pytest.mark.xdist_group('timed'))
     items.sort(key=lambda item: item.get_closest_marker('xdist_group') is None)

@@ -120,6 +120,7 @@ def test_unwritable_recording_keeps_control(tmp_path):
     assert 'recording failed' in run.procs.log('fikm_node')
 
 
+@pytest.mark.beside  # files and their replay: no time judged
 def test_split_recording_is_one_run(tmp_path, capsys):
     """record_split_s: splits that sort in order, each readable, the folder replayed exactly."""
     folder = tmp_path / 'splits'
