@@ -60,7 +60,10 @@ typecheck: setup
 # the colcon build, signals, the UR5 in the browser). A timed test never runs beside another
 # live test: two of them side by side made each other miss (a browser on one core put a
 # lagging arm's tracking 13 % over its bound on the other).
+# The package's bytecode first: with PYTHONDONTWRITEBYTECODE set (as on this machine), every
+# node the tests start would compile the sources it imports again (0.12 s of CPU each).
 pytest: setup
+	$(BIN)/python -m compileall -q fikm_ros > /dev/null
 	$(BIN)/python -m pytest -q -rs -n 2 --dist loadgroup test
 
 # The unit layer only (no DDS, no bags): under a minute.

@@ -1,6 +1,11 @@
 """Compile (or load from numba's cache) every kernel of the step: ``python -m fikm_ros.warm``.
 
-``make setup`` runs it once, so that no process compiles in its first cycle.
+``make setup`` runs it once, so that no process compiles in its first cycle: the step on a
+small robot in each mode, and, with example-robot-data, the Panda under fikm_node's own
+defaults with collision checking, jogged onto a table (ideal and lagging arm), which also
+loads the convergence loop, the collision stage and its damper, the rule generator's URDF
+path and a pose in a moving frame. (Without them, each first process of a fresh clone
+compiled the collision stage itself, seconds of a test's time.)
 """
 import numpy as np
 
@@ -27,6 +32,22 @@ def warm() -> None:
     for k in range(3):
         latency.update(np.full(chain.n, 0.01 * k), np.full(chain.n, 0.01 * k))
     latency.fit()
+    _warm_collisions()
+
+
+def _warm_collisions() -> None:
+    """The Panda with collision checking: fikm_node's defaults, jogged onto a table."""
+    from fikm_ros.sim import obstacles
+    from fikm_ros.sim.singularity import EXAMPLE_ROBOTS
+    if not EXAMPLE_ROBOTS.exists():  # a test dependency: not on every install
+        return
+    for lag in (False, True):
+        run = obstacles.setup('panda', lag=lag)
+        obstacles.add_table(run)
+        obstacles.jog(run, (0.0, 0.0, -obstacles.SPEED), 0.2)
+        obstacles.jog(run, (obstacles.SPEED, 0.0, 0.0), 0.1, judge=False)
+        chain = run.teleop.chain  # a pose given in the tip's frame, which moves
+        run.teleop.frames.to_base(chain.tip_frame, run.arm.q, np.zeros(3), np.eye(3))
 
 
 if __name__ == '__main__':
