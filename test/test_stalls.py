@@ -58,3 +58,14 @@ def test_excusing_leaves_out_the_cycles_from_before_a_stall_to_its_recovery():
     gone = sorted(set(range(100)) - set(out.error.astype(int)))
     assert gone == list(range(25, 41)), gone  # 0.485 s (a period before) to 0.805 s
     assert excusing(tr, []).t.size == 100
+
+
+def test_ready_is_the_first_line_when_stalls_come_at_once(tmp_path):
+    """The record's first line is 'ready' even when its threads see a stall at once (a
+    loaded machine wakes them late): StallProbe waits for that line, and found a stall
+    there instead, 120 s in a fresh clone's make test."""
+    path = tmp_path / 'stalls.txt'
+    stalls.record(str(path), 0.05, 0, over_s=1e-7)  # every wake-up a stall
+    lines = path.read_text().splitlines()
+    assert lines[0] == 'ready' and len(lines) > 2, lines[:3]
+    assert all(len(line.split()) == 3 for line in lines[1:]), lines[:3]

@@ -87,10 +87,11 @@ def record(path: str, seconds: float, priority: int, over_s: float = STALL_S) ->
     with open(path, 'w') as out:
         threads = [threading.Thread(target=_watch, args=(c, priority, over_s, out, lock, stop),
                                     daemon=True) for c in cpus]
-        for t in threads:
-            t.start()
-        out.write('ready\n')
-        out.flush()
+        with lock:  # 'ready' first: a thread's first wake-up, late on a loaded machine, waits
+            for t in threads:
+                t.start()
+            out.write('ready\n')
+            out.flush()
         stop.wait(seconds if seconds > 0 else None)
         stop.set()
         for t in threads:
