@@ -58,7 +58,7 @@ typecheck: setup
 # after another from the start (the xdist group `timed` of test/conftest.py), the other the
 # unit and bag layers and the live tests that time nothing (`beside`: the quick benchmark,
 # the colcon build, signals, the UR5 in the browser). A timed test never runs beside another
-# live test: two of them side by side made each other miss (a browser on one core put a
+# timed test: two of them side by side made each other miss (a browser on one core put a
 # lagging arm's tracking 13 % over its bound on the other).
 # The package's bytecode first: with PYTHONDONTWRITEBYTECODE set (as on this machine), every
 # node the tests start would compile the sources it imports again (0.12 s of CPU each).

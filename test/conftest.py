@@ -61,9 +61,9 @@ def pytest_collection_modifyitems(items):
 
     The live tests that judge time (``live and not beside``) form one ``xdist_group``: under
     ``--dist loadgroup`` one worker runs them one after another, from the start, while the
-    other takes the rest. A timed test thus never runs beside another that starts nodes or
-    a browser, only beside a unit test's computing (less than the two busy cores the live
-    layer is proven under), and each module's fixtures are set up once.
+    other takes the rest. A timed test thus never runs beside another timed test, only beside
+    a unit test's computing or a ``beside`` test's nodes and browser (less than the two busy
+    cores the live layer is run under), and each module's fixtures are set up once.
     """
     for item in items:
         module = item.path.stem
