@@ -17,7 +17,7 @@ _RUN = os.getppid() if 'PYTEST_XDIST_WORKER' in os.environ else os.getpid()
 #: xdist worker: odd for worker 0, even for worker 1.
 DOMAIN_ID = 1 + (_RUN % 49) * 2 + WORKER % 2
 #: A second private domain of this worker, for a test that starts a run of its own.
-SECOND_DOMAIN_ID = 100 + (_RUN % 49) * 2 + WORKER % 2
+SECOND_DOMAIN_ID = DOMAIN_ID + 99  # 100 to 198
 
 
 def pose_msg(monitor, position, frame='base_link', quat=(0.0, 0.0, 0.0, 1.0)):

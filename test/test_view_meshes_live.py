@@ -10,7 +10,6 @@ import os
 from pathlib import Path
 import subprocess
 import sys
-import sysconfig
 
 import pytest
 
@@ -21,18 +20,19 @@ from live_helpers import DOMAIN_ID, SECOND_DOMAIN_ID  # noqa: E402
 
 from fikm_ros.live.processes import Processes, private_env  # noqa: E402
 from fikm_ros.live.session import ros_args  # noqa: E402
+from fikm_ros.sim.singularity import EXAMPLE_ROBOTS  # noqa: E402
 
 PORT = 18900 + (os.getpid() % 300) * 2  # two ports a worker: the UR5's view, the demo's
 SIZE = (1200, 800)
-ROBOTS = Path(sysconfig.get_paths()['purelib']) / 'cmeel.prefix'
+PREFIX = EXAMPLE_ROBOTS.parents[2]  # the install prefix whose share/ holds the meshes
 
 
 def test_a_manufacturer_urdf_is_drawn_with_its_meshes(tmp_path):
     """UR5 of example-robot-data: package:// meshes through AMENT_PREFIX_PATH, drawn."""
     env = private_env(DOMAIN_ID)
-    env['AMENT_PREFIX_PATH'] = str(ROBOTS)
+    env['AMENT_PREFIX_PATH'] = str(PREFIX)
     port = PORT
-    urdf = ROBOTS / 'share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf'
+    urdf = EXAMPLE_ROBOTS / 'ur_description/urdf/ur5_robot.urdf'
     with Processes(env) as procs:
         procs.start('fikm_view', ['fikm_view', *ros_args(
             {'robot': str(urdf), 'base_link': 'base_link', 'tip_link': 'tool0',
