@@ -121,7 +121,8 @@ def test_jog_into_along_and_off_a_table(ros, case, tmp_path):
     for series in (along, off):  # over the last second, where the machine did not stop
         assert len(series) > 51, len(series)
         speed = judged_speed(series, probe)
-        assert speed >= 0.9 * 0.05, (case, speed, probe.windows())
+        said = sorted({s[1] for s in monitor.status if s[0] >= series[0][0]})
+        assert speed >= 0.9 * 0.05, (case, speed, probe.windows(), said)
     assert any('table/0' in d for d in details)
     if case.endswith('physics'):  # MuJoCo, the independent judge: the arm never touched it
         assert arm_status and all(v['scene_contacts'] == '0' for v in arm_status)

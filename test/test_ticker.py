@@ -156,3 +156,22 @@ def test_thread_priority_0_leaves_normal_scheduling_and_a_bad_one_is_named():
         == ('', os.SCHED_OTHER)
     why = _in_a_thread(lambda tid: realtime.run_fifo(tid, 100))  # FIFO's range is 1-99
     assert 'Invalid argument' in why or 'Operation not permitted' in why, why
+
+
+def test_normal_scheduling_lowers_the_thread_for_the_body_and_gives_its_policy_back():
+    """Building a robot under SCHED_FIFO held a loop of the same priority 110 ms: inside the
+    body the thread is normally scheduled; after it, even after an error, FIFO again."""
+    def body(tid):
+        why = realtime.run_fifo(tid, 20)
+        seen = []
+        with pytest.raises(RuntimeError):
+            with realtime.normal_scheduling():
+                seen.append(os.sched_getscheduler(tid))
+                raise RuntimeError('a broken URDF')
+        seen.append((os.sched_getscheduler(tid), os.sched_getparam(tid).sched_priority))
+        return why, seen
+    why, seen = _in_a_thread(body)
+    if os.geteuid() == 0:
+        assert why == '' and seen == [os.SCHED_OTHER, (os.SCHED_FIFO, 20)], seen
+    else:  # nothing to lower: the body runs as it is
+        assert seen == [os.SCHED_OTHER, (os.SCHED_OTHER, 0)], (why, seen)

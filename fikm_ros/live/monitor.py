@@ -1,5 +1,6 @@
 """A node that watches fikm_node from outside: its commands, status, target and pose."""
 from collections.abc import Callable
+import gc
 import time
 from typing import Any
 
@@ -85,16 +86,27 @@ class Monitor(Node):
 
     def stream(self, pub: Any, make: Callable[[], Any], seconds: float,
                rate: float = 50.0) -> int:
-        """Publish make() at rate [Hz] for seconds while spinning; return how many."""
+        """Publish make() at rate [Hz] for seconds while spinning; return how many.
+
+        Python's collector waits until the stream ends: a full collection in a test process
+        took up to 270 ms, over a twist stream's 100 ms timeout, so the node braked for an
+        input the stream never stopped sending (a device's driver has no such pauses).
+        """
         end = time.monotonic() + seconds
         due = time.monotonic()
         sent = 0
-        while (now := time.monotonic()) < end:
-            if now >= due:
-                pub.publish(make())
-                sent += 1
-                due += 1.0 / rate
-            self.spin_until(lambda: False, min(0.002, max(min(due, end) - now, 0.0)))
+        collecting = gc.isenabled()
+        gc.disable()
+        try:
+            while (now := time.monotonic()) < end:
+                if now >= due:
+                    pub.publish(make())
+                    sent += 1
+                    due += 1.0 / rate
+                self.spin_until(lambda: False, min(0.002, max(min(due, end) - now, 0.0)))
+        finally:
+            if collecting:
+                gc.enable()
         return sent
 
     def tracking(self, rows: tuple[int, ...] = (0, 1, 2)) -> Tracking:

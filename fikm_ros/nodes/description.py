@@ -16,6 +16,7 @@ from std_msgs.msg import String
 from fikm_ros.errors import FikmError
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.urdf import load_urdf
+from fikm_ros.nodes.realtime import normal_scheduling
 from fikm_ros.states import State
 from fikm_ros.teleop.output import WARN, CycleOutput
 
@@ -52,9 +53,10 @@ class RobotDescription:
         p = self.params
         self.offered = msg.data
         try:
-            chain = load_urdf(msg.data, p['base_link'], p['tip_link'], p['task'] or 'pose',
-                              from_string=True)
-            self._start(chain)
+            with normal_scheduling():  # the executor's thread runs the node's loop under FIFO
+                chain = load_urdf(msg.data, p['base_link'], p['tip_link'], p['task'] or 'pose',
+                                  from_string=True)
+                self._start(chain)
         except FikmError as exc:
             self.why = f'the description on {self.topic} was refused: {exc}'
             self.node.get_logger().error(self.why)

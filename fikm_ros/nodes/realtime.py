@@ -12,8 +12,19 @@ Linux lets a process do this with ``CAP_SYS_NICE`` (root) or an ``rtprio`` limit
 ``/etc/security/limits.conf``; without them the thread keeps normal scheduling, and the node
 says so. The kernel still throttles real-time threads to 95 % of a core
 (``/proc/sys/kernel/sched_rt_runtime_us``), so a runaway loop cannot lock the machine.
+
+Only the loop runs so: building the robot (its URDF, rule bases, collision shapes, MuJoCo
+model: about a second of CPU) under ``SCHED_FIFO`` held every normally scheduled process off
+its core for as long, and a loop of the same priority too. A thread sleeping 1 ms under
+priority 50 (``python -m fikm_ros.bench.stalls --priority 50``) waited up to 110 ms while
+sim_arm_node built the Panda under physics three times beside it under priority 50 (0.29 s
+of stalls in 14 s), 13 ms with the building under normal scheduling. The nodes switch after
+building, and :func:`normal_scheduling` covers a robot that arrives later.
 """
+from collections.abc import Iterator
+from contextlib import contextmanager
 import os
+import threading
 from typing import Any
 
 HOW = ('needs CAP_SYS_NICE or an rtprio limit, as ros2_control: '
@@ -57,3 +68,25 @@ def log_fifo(logger: Any, what: str, priority: int) -> None:
                        f'be late on a busy machine: {why}')
     elif priority > 0:
         logger.info(f'{what} runs under SCHED_FIFO, priority {priority}')
+
+
+@contextmanager
+def normal_scheduling() -> Iterator[None]:
+    """Run the body under normal scheduling, then give the calling thread its policy back.
+
+    For one-off work in a thread under SCHED_FIFO (a robot built when /robot_description
+    arrives): it then waits its turn like any other process instead of holding a core.
+    """
+    tid = threading.get_native_id()
+    try:
+        policy, param = os.sched_getscheduler(tid), os.sched_getparam(tid)
+    except (OSError, AttributeError):  # not Linux
+        policy = None
+    if policy is None or policy == os.SCHED_OTHER:
+        yield
+        return
+    os.sched_setscheduler(tid, os.SCHED_OTHER, os.sched_param(0))
+    try:
+        yield
+    finally:
+        os.sched_setscheduler(tid, policy, param)

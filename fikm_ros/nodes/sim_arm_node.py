@@ -50,8 +50,6 @@ class SimArmNode(Node):
             raise FikmError(f'rate_hz = {p["rate_hz"]} must be > 0')
         self.p = p
         self.dt = 1.0 / p['rate_hz']
-        # its threads under SCHED_FIFO: the executor spins the loop in this one
-        log_fifo(self.get_logger(), 'the arm loop', int(p['thread_priority']))
         self.target: PoseStamped | None = None
         self._last_tick: float | None = None
         self._ticks = 0
@@ -59,6 +57,9 @@ class SimArmNode(Node):
         self.description = RobotDescription(self, {**p, 'task': ''}, self._start)
         if self.description.topic is None:
             self._start(load_chain(p))
+        # its threads under SCHED_FIFO once the arm is built (fikm_ros.nodes.realtime): the
+        # executor spins the loop in this one
+        log_fifo(self.get_logger(), 'the arm loop', int(p['thread_priority']))
 
     def _start(self, chain: Chain) -> None:
         """Build the arm of chain and connect the topics."""
