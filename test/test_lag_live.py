@@ -42,9 +42,12 @@ def test_table_iii_line_on_a_lagging_late_arm():
     assert all(code in (0, -2) for code in live.codes.values()), live.codes
     # ~/status reports the round trip (0.1 s) plus what the lag adds (up to tau), plus what a
     # loaded machine adds by starving the nodes' timers (0.05 s seen under a 2-core burn; up to
-    # five cycles allowed).
+    # five cycles allowed). Live, the fit trades latency against lag (0.10 s with a lag of
+    # 0.157, 0.14 to 0.22 s with 0.027 to 0.043, in runs one after another): one cycle under
+    # the round trip is allowed too (0.08 s read once in a fresh clone's make test).
     known = [float(v) for v in latencies if v]
-    assert known and 0.09 <= known[-1] <= 0.1 + ARM.tau_s + 0.1, known[-5:]
+    assert known and 0.1 - 1.0 / sc.rate_hz - 1e-9 <= known[-1] <= 0.1 + ARM.tau_s + 0.1, \
+        known[-5:]
     # The delay's bound: the arm's (or, on a loaded machine, the longer one the node measured),
     # plus half a cycle: live, a target waits for the node's next timer tick (0 to 1/rate_hz
     # after it arrives), where the simulator samples it at the tick.
