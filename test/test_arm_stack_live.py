@@ -6,13 +6,15 @@ import sys
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
-from live_helpers import DOMAIN_ID, pose_msg, stream
+from live_helpers import DOMAIN_ID, pose_msg, stream, too_little
 import numpy as np
 from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
 
+from fikm_ros.bench.stalls import StallProbe
 from fikm_ros.live.processes import private_env
 from fikm_ros.live.session import LiveRun, ros_args
+from fikm_ros.msgs.convert import stamp_ns
 from fikm_ros.sim.simulate import prepare
 
 ORDER = ['joint7', 'joint3', 'joint1', 'joint2', 'joint4', 'joint6', 'joint5']
@@ -36,7 +38,8 @@ def test_controller_outputs_and_diagnostics():
         pub = m.publisher(PoseStamped, 'target_pose')
         goal = np.array([0.35, -0.5, 0.45])
         m.clear()
-        stream(m, pub, lambda: pose_msg(m, goal), 3.0)
+        with StallProbe() as probe:
+            stream(m, pub, lambda: pose_msg(m, goal), 3.0)
         commands = {tuple(c[3]): c for c in m.commands}
         log = run.procs.log('fikm_node')
     assert all(code in (0, -2) for code in run.codes.values()), run.codes
@@ -64,11 +67,21 @@ def test_controller_outputs_and_diagnostics():
     # cycles a loaded machine makes the timer miss (47.3 Hz seen beside a browser test on the
     # other core), more when the period's first cycle woke late and shortened its span (50.55
     # Hz seen with both cores busy; up to a cycle late: 52.1 Hz). The 1 kHz test and the
-    # benchmark hold the rate itself to 2 % and 0.5 % over 30 s and more.
+    # benchmark hold the rate itself to 2 % and 0.5 % over 30 s and more. A stall of the
+    # machine's in the period takes its cycles out too (37.9 Hz under two busy loops, where it
+    # stops 100 ms at a time): 50 Hz less for each second of them in the period; at its start
+    # it makes the first cycle later still (52.9 Hz with 0.045 s of them).
     period = PARAMS['diagnostics_period_s']
-    high = 50.0 * period / (period - 0.02)
+    end = stamp_ns(diagnostics[-1].header.stamp) * 1e-9
+    stalled = sum(max(0.0, min(b, end) - max(a, end - period - 0.02))
+                  for a, b in probe.windows())
+    if stalled > period / 2:
+        too_little(f'{stalled:.2f} s of the last diagnostics period of {period:g} s')
+    low = 40.0 - 50.0 * stalled / period
+    high = 50.0 * period / (period - 0.02 - stalled)
     rate = float(values['rate_hz'])
-    assert 40.0 < rate <= high, f'rate_hz {rate} of 40 to {high:.1f}'
+    assert low < rate <= high, \
+        f'rate_hz {rate} of {low:.1f} to {high:.1f}, {stalled:.3f} s of stalls in the period'
     assert float(values['joint_states_age_s']) < 0.1 and float(values['target_pose_age_s']) < 0.1
     assert float(values['cycle_time_p99_us']) > 0 and values['error_m'] and values['gain']
     # The cycle clock's skipped deadlines (its own thread, fikm_ros.nodes.ticker): counted.
