@@ -4,9 +4,11 @@ import subprocess
 from conftest import DATA
 from live_helpers import DOMAIN_ID
 import pytest
+import yaml
 
 from fikm_ros.cli.main import main
 from fikm_ros.live.processes import executable, private_env
+from fikm_ros.paths import config_dir, load_yaml
 
 NO_LIMITS = ('<robot name="x"><link name="base_link"/><link name="tool0"/>'
              '<joint name="j" type="revolute"><parent link="base_link"/><child link="tool0"/>'
@@ -21,11 +23,21 @@ def files(tmp_path):
     paths['malformed'].write_text('<robot name="x"><link name="base_link"/>')
     paths['no_limits'].write_text(NO_LIMITS)
     paths['dh_column'].write_text('joints:\n  - {a: 1.0, alfa: 0.0}\n')
+    paths['not_yaml'] = tmp_path / 'not_yaml.yaml'
+    paths['not_yaml'].write_text('joints:\n  - {a: 1.0, alpha: [0.0\n')
     return paths
 
 
 CASES = [('missing', 'cannot read'), ('malformed', 'malformed XML'),
-         ('no_limits', 'no <limit'), ('dh_column', 'alfa')]
+         ('no_limits', 'no <limit'), ('dh_column', 'alfa'), ('not_yaml', 'not valid YAML')]
+
+
+def test_yaml_is_read_as_safe_load_reads_it():
+    """libyaml's parser (fikm_ros.paths.load_yaml) gives every shipped YAML file's document."""
+    files = sorted(config_dir().rglob('*.yaml'))
+    assert len(files) > 10
+    for path in files:
+        assert load_yaml(path.read_text()) == yaml.safe_load(path.read_text()), path
 
 
 @pytest.mark.parametrize('kind, words', CASES)
@@ -93,3 +105,30 @@ def test_unparsable_ros_arguments_are_one_line(exe, bad, words):
     assert proc.returncode == 1 and 'Traceback' not in out, out
     lines = [line for line in out.splitlines() if line.strip()]
     assert len(lines) == 1 and 'bad ROS arguments' in lines[0] and words in lines[0], out
+
+
+BROKEN_YAML = 'objects:\n  - {type: box, size: [0.1, 0.2\n'
+
+
+def test_cli_scenario_file_not_yaml(tmp_path, capsys):
+    """fikm sim on a scenario file that is not YAML: exit 2, one line naming it and where."""
+    path = tmp_path / 'broken.yaml'
+    path.write_text(BROKEN_YAML)
+    assert main(['sim', '--scenario', str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count('\n') == 1 and 'not valid YAML' in err and 'line 3' in err, err
+    assert path.name in err
+
+
+@pytest.mark.parametrize('reader', ['scene', 'rules'])
+def test_scene_and_rule_files_not_yaml(tmp_path, reader):
+    """A collision scene or rule base file that is not YAML: a ConfigError of one line."""
+    from fikm_ros.collision.scene import load_scene_file
+    from fikm_ros.errors import ConfigError
+    from fikm_ros.fuzzy.rulebase import load_rulebases
+    path = tmp_path / 'broken.yaml'
+    path.write_text(BROKEN_YAML)
+    with pytest.raises(ConfigError) as caught:
+        (load_scene_file if reader == 'scene' else load_rulebases)(path)
+    text = str(caught.value)
+    assert '\n' not in text and 'not valid YAML' in text and 'line 3' in text, text

@@ -23,6 +23,7 @@ import yaml
 from fikm_ros.collision.shapes import primitive
 from fikm_ros.errors import ConfigError
 from fikm_ros.kinematics.transforms import Array
+from fikm_ros.paths import load_yaml, yaml_problem
 
 CUBE, SPHERE, CYLINDER = 1, 2, 3  #: visualization_msgs/Marker types
 ADD, DELETE, DELETEALL = 0, 2, 3  #: and actions (MODIFY is ADD)
@@ -159,9 +160,12 @@ def load_scene_file(path: str | Path) -> list[dict[str, Any]]:
     Raises ConfigError naming the file when it cannot be read or has no ``objects`` list.
     """
     try:
-        data = yaml.safe_load(Path(path).read_text())
-    except (OSError, yaml.YAMLError) as exc:
+        data = load_yaml(Path(path).read_text())
+    except OSError as exc:
         raise ConfigError(f'collision_scene_file {path}: cannot read ({exc})') from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f'collision_scene_file {path}: not valid YAML '
+                          f'({yaml_problem(exc)})') from None
     objects = data.get('objects') if isinstance(data, dict) else None
     if not isinstance(objects, list) or not all(isinstance(o, dict) for o in objects):
         raise ConfigError(f'collision_scene_file {path}: needs a list "objects:" of '

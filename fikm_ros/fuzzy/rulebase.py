@@ -9,6 +9,7 @@ import yaml
 from fikm_ros.errors import ConfigError
 from fikm_ros.fuzzy.membership import infer, memberships
 from fikm_ros.kinematics.transforms import Array
+from fikm_ros.paths import load_yaml, yaml_problem
 
 
 @dataclass(frozen=True)
@@ -111,9 +112,12 @@ def save_rulebases(path: str | Path, rulebases: dict[str, RuleBase]) -> None:
 def load_rulebases(path: str | Path) -> dict[str, RuleBase]:
     """Read named rule bases written by :func:`save_rulebases`."""
     try:
-        data = yaml.safe_load(Path(path).read_text())
-    except (OSError, yaml.YAMLError) as exc:
+        data = load_yaml(Path(path).read_text())
+    except OSError as exc:
         raise ConfigError(f'{path}: cannot read rule base file ({exc})') from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f'{path}: rule base file not valid YAML ({yaml_problem(exc)})') \
+            from None
     if not isinstance(data, dict):
         raise ConfigError(f'{path}: a rule base file is a mapping of name to rule base')
     return {str(k): RuleBase.from_dict(v, f'{path}: {k}') for k, v in data.items()}

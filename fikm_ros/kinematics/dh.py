@@ -9,6 +9,7 @@ import yaml
 from fikm_ros.errors import RobotFileError
 from fikm_ros.kinematics.chain import PRISMATIC, REVOLUTE, Chain, Joint
 from fikm_ros.kinematics.transforms import Array, rot_x, rot_z, translation, xyz_rpy
+from fikm_ros.paths import load_yaml, yaml_problem
 
 #: Columns of a DH row. a, d [m]; alpha, theta [rad]; limits [rad] or [m]; velocity [/s].
 DH_COLUMNS = {'name', 'type', 'a', 'alpha', 'd', 'theta', 'lower', 'upper', 'velocity',
@@ -30,11 +31,11 @@ def load_dh(path: str | Path) -> Chain:
     """
     path = Path(path)
     try:
-        data = yaml.safe_load(path.read_text())
+        data = load_yaml(path.read_text())
     except OSError as exc:
         raise RobotFileError(f'{path}: cannot read robot file ({exc.strerror})') from None
     except yaml.YAMLError as exc:
-        raise RobotFileError(f'{path}: not valid YAML ({exc})') from None
+        raise RobotFileError(f'{path}: not valid YAML ({yaml_problem(exc)})') from None
     if not isinstance(data, dict) or not isinstance(data.get('joints'), list) or not (
             data['joints']):
         raise RobotFileError(f'{path}: a DH robot file needs a non-empty list "joints"')

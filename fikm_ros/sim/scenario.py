@@ -8,7 +8,7 @@ import yaml
 
 from fikm_ros.errors import ConfigError
 from fikm_ros.kinematics.transforms import Array
-from fikm_ros.paths import config_dir
+from fikm_ros.paths import config_dir, load_yaml, yaml_problem
 
 PAPER_KEYS = ('e_max_cm', 'e_avg_cm', 'e_ss_cm')
 
@@ -74,7 +74,10 @@ def load_scenario(name: str, start_position: Array | None = None) -> Scenario:
         config_dir() / 'scenarios' / f'{name}.yaml')
     if not path.exists():
         raise ConfigError(f'no scenario {name!r}: use one of {", ".join(scenario_names())}')
-    data = yaml.safe_load(path.read_text())
+    try:
+        data = load_yaml(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ConfigError(f'{path}: not valid YAML ({yaml_problem(exc)})') from None
     try:
         return _parse(path.stem, data, start_position)
     except (KeyError, TypeError, ValueError) as exc:

@@ -6,15 +6,13 @@ import math
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from fikm_ros.controller import ControllerConfig
 from fikm_ros.errors import ConfigError
 from fikm_ros.gain import GainConfig
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.urdf import load_urdf
 from fikm_ros.mapping import MODES
-from fikm_ros.paths import config_dir
+from fikm_ros.paths import config_dir, load_yaml
 from fikm_ros.robots import load_robot
 from fikm_ros.teleop.joy import ANGULAR, LINEAR, JoyConfig
 from fikm_ros.teleop.output import TeleopConfig
@@ -35,7 +33,7 @@ def flatten(tree: dict[str, Any], prefix: str = '') -> dict[str, Any]:
 def default_parameters(node: str = 'fikm_node', path: Path | None = None) -> dict[str, Any]:
     """Return the documented defaults of node's parameters, flattened."""
     path = path or config_dir() / f'{node}.yaml'
-    data = yaml.safe_load(path.read_text())
+    data = load_yaml(path.read_text())
     return flatten(data[node]['ros__parameters'])
 
 
