@@ -18,6 +18,8 @@ fikm_node:
     thread_priority: 50         # the cycle's thread under SCHED_FIFO at this priority, as ros2_control's controller_manager (needs CAP_SYS_NICE or an rtprio limit, else a warning); 0: normal scheduling
     mode: indirect              # indirect (Eq. 28-30) | direct (Eq. 14-15) | indirect-rules | dls | pinv | transpose
     iterations: 50              # mode indirect, beyond the paper: iterate the mapping up to this many times a cycle on the arm's model, within the joint limits, to converge (fikm_ros/converge.py); 1: the paper's one step a cycle with the adaptive gain
+    wrist_band_rad: 0.2         # with iterations, the pose task: the hand's orientation may trail the target's by up to this [rad] where turning it exactly would take a joint faster than wrist_speed, as near a wrist singularity (the wrist then passes through it instead of spinning round it; fikm_ros/converge.py); 0: exact every cycle
+    wrist_speed: 0.5            # [rad/s] that bound
     adaptive_gain: true         # Sec. II-F gain (Table I)
     oscillation_suppression: true   # Fig. 6
     filters: true               # Eq. 26-27 low-pass filters

@@ -155,7 +155,8 @@ class Controller:
         step, _, held = converge(q, goal, np.ascontiguousarray(rotation, dtype=float),
                                  cfg.iterations, TOLERANCE, *self._limits, self.dt,
                                  cfg.position_limits, cfg.velocity_limits, cfg.limit_margin,
-                                 *self.kinematics.arrays, self._m)
+                                 *self.kinematics.arrays, self._m, cfg.wrist_band,
+                                 cfg.wrist_speed)
         return step, held
 
     def _where(self, target: Target) -> Array:

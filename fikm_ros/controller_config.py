@@ -62,6 +62,11 @@ class ControllerConfig:
             and the arm is at rest, its measured tip's error is integrated into the goal at
             this rate [1/s], so an arm that sags or sticks short of its command settles on
             the target (:mod:`fikm_ros.settle`).
+        wrist_band: With iterations, the pose task (0: off, exact every cycle): the hand's
+            orientation may trail the target's by up to this [rad] where turning it
+            exactly takes a joint faster than ``wrist_speed`` [rad/s], as near a wrist
+            singularity (:mod:`fikm_ros.converge`).
+        wrist_speed: That bound [rad/s].
 
     """
 
@@ -85,6 +90,8 @@ class ControllerConfig:
     fused: bool = True
     iterations: int = 1
     settle_gain: float = 0.0
+    wrist_band: float = 0.2
+    wrist_speed: float = 0.5
 
     def validate(self) -> None:
         """Raise ConfigError naming the first bad value."""
@@ -103,6 +110,10 @@ class ControllerConfig:
         if self.loop not in LOOPS:
             raise ConfigError(f'loop {self.loop!r}: use one of {", ".join(LOOPS)}')
         check_anticipate(self.anticipate_s)
+        if not 0 <= self.wrist_band <= math.pi:
+            raise ConfigError(f'wrist_band = {self.wrist_band!r} must be in [0, pi] (0: off)')
+        if not 0 < self.wrist_speed < math.inf:
+            raise ConfigError(f'wrist_speed = {self.wrist_speed!r} must be > 0')
         if not 0 <= self.settle_gain < math.inf:
             raise ConfigError(f'settle_gain = {self.settle_gain!r} must be >= 0 (0: off)')
         if not self.max_lead_s >= 0:

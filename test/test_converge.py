@@ -1,4 +1,6 @@
 """FIKM iterated within the cycle (converge.py): it reaches the target, inside the limits."""
+import re
+
 import numpy as np
 import pytest
 
@@ -10,11 +12,12 @@ from fikm_ros.robots import load_robot
 from fikm_ros.teleop.params import default_parameters, teleop_config
 
 
-def _solve(chain, q0, goal, rotation, dt, position=True, velocity=True, iterations=50):
+def _solve(chain, q0, goal, rotation, dt, position=True, velocity=True, iterations=50,
+           band=0.0, wrist_speed=0.5):
     kin = Kinematics(chain)
     return converge(q0, goal, rotation, iterations, 1e-9, chain.lower, chain.upper,
                     chain.velocity, dt, position, velocity, 0.01, *kin.arrays,
-                    kin.jacobian(q0, chain.task)[1].shape[0])
+                    kin.jacobian(q0, chain.task)[1].shape[0], band, wrist_speed)
 
 
 @pytest.mark.parametrize('robot', ['arm_7dof', 'puma560', 'planar_4dof'])
@@ -84,3 +87,34 @@ def test_the_node_default_converges_where_the_paper_step_lags():
 def test_iterations_must_be_a_whole_number():
     with pytest.raises(Exception, match='iterations = 0 must be a whole number >= 1'):
         ControllerConfig(iterations=0).validate()
+
+
+def test_the_wrist_band_leaves_a_slow_step_exact():
+    """With the band on, a pose step whose joints stay under wrist_speed is the exact one, to
+    the bit; one that needs a fast hand turn on the PUMA's wrist keeps every joint under it
+    while the position stays within 0.01 mm."""
+    chain = load_robot('puma560')
+    kin = Kinematics(chain)
+    rng = np.random.default_rng(5)
+    for _ in range(5):
+        q0 = chain.home + rng.uniform(-0.3, 0.3, chain.n)
+        goal = kin.fk(q0 + rng.uniform(-0.004, 0.004, chain.n))  # <= 0.2 rad/s at 50 Hz
+        exact = _solve(chain, q0, goal.position, goal.rotation, 0.02)
+        banded = _solve(chain, q0, goal.position, goal.rotation, 0.02, band=0.2)
+        assert np.array_equal(exact[0], banded[0])
+    q0 = np.array([0.35, 0.67, -2.09, 0.14, -0.02, 0.47])  # q5 near 0: joints 4 and 6 aligned
+    pose = kin.fk(q0)
+    turn = axis_angle_matrix(np.array([1.0, 0.0, 0.0]), 0.01) @ pose.rotation
+    exact, _, _ = _solve(chain, q0, pose.position, turn, 0.02)
+    banded, _, _ = _solve(chain, q0, pose.position, turn, 0.02, band=0.2)
+    assert np.max(np.abs(exact)) > 0.5 * 0.02  # the exact turn races joints 4 and 6
+    assert np.max(np.abs(banded)) <= 0.5 * 0.02 + 1e-12
+    assert np.linalg.norm(kin.fk(q0 + banded).position - pose.position) < 1e-5  # 0.01 mm
+
+
+@pytest.mark.parametrize('field, value, words', [
+    ('wrist_band', -0.1, 'wrist_band = -0.1 must be in [0, pi]'),
+    ('wrist_speed', 0.0, 'wrist_speed = 0.0 must be > 0')])
+def test_bad_wrist_settings_are_named(field, value, words):
+    with pytest.raises(Exception, match=re.escape(words)):
+        ControllerConfig(task='pose', **{field: value}).validate()

@@ -86,12 +86,9 @@ def test_converged_fikm_tracks_as_close_as_dls_on_every_path_the_arm_can_follow(
 
 
 def test_converged_fikm_settles_within_0_3_s_after_each_path(rows):
-    """Within 1 mm at most 0.3 s after the path, on every path but the PUMA's wrist line
-    (the README's figure: its wrist turns over at the singularity and ends at a joint
-    limit)."""
+    """Within 1 mm at most 0.3 s after the path, on every path (the PUMA's wrist line too:
+    its wrist passes through the singularity, not round it to a joint limit)."""
     for path in PATHS:
-        if (path.robot, path.name) == ('puma560', 'wrist line'):
-            continue
         settle = _row(rows, path.robot, path.name, CONVERGED, 'on')['settle_1mm_s']
         assert settle is not None and settle <= 0.3, (path.robot, path.name, settle)
 
@@ -106,9 +103,13 @@ def test_converged_fikm_gets_through_the_base_closer_than_every_baseline(rows, p
 
 
 @pytest.mark.parametrize('robot', ['puma560', 'ur5'])
-def test_converged_fikm_along_a_wrist_line_is_no_further_off_than_one_step(rows, robot):
-    """Along the wrist lines its e_max is no worse than one FIKM step a cycle (its joint
-    speed is: the README says by how much)."""
-    ours = _row(rows, robot, 'wrist line', CONVERGED, 'on')
-    step = _row(rows, robot, 'wrist line', 'fikm', 'on')
-    assert ours['e_max_cm'] <= step['e_max_cm'], (ours, step)
+def test_converged_fikm_along_a_wrist_line_is_no_faster_nor_further_off_than_one_step(
+        rows, robot):
+    """Along the wrist lines its peak joint speed and its e_max are no worse than one FIKM
+    step a cycle's (the wrist band: its orientation trails there, by at most 0.2 rad)."""
+    for limits in ('off', 'on'):
+        ours = _row(rows, robot, 'wrist line', CONVERGED, limits)
+        step = _row(rows, robot, 'wrist line', 'fikm', limits)
+        assert ours['joint_speed_peak'] <= step['joint_speed_peak'], (ours, step)
+        assert ours['e_max_cm'] <= step['e_max_cm'], (ours, step)
+        assert ours['orientation_max_deg'] <= math.degrees(0.2) + 1e-6, ours

@@ -39,6 +39,8 @@ RANGES: dict[str, tuple[float, float, str]] = {
     'max_error_m': (0.0, 10.0, 'must be in [0, 10] (0: off)'),
     'stall_cycles': (0, 100000, 'must be >= 0 (0: off)'),
     'iterations': (1, 1000, 'must be in [1, 1000]'),
+    'wrist_band_rad': (0.0, 3.14159, 'must be in [0, pi] (0: off)'),
+    'wrist_speed': (1e-6, 100.0, 'must be > 0'),
     'collision_detection_distance': (1e-6, 10.0, 'must be > 0'),
     'scene_min_distance': (1e-6, 10.0, 'must be > 0'),
     'self_min_distance': (1e-6, 10.0, 'must be > 0'),

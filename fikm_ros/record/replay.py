@@ -33,7 +33,7 @@ from fikm_ros.teleop.session import Teleop
 #: recorded without them (the loop of those versions).
 BEFORE = {'loop': 'measured', 'acceleration_limits': [], 'gain_reading': 'relative',
           'iterations': 1, 'twist_timeout_s': 0.0, 'preset': '', 'collision': 'false',
-          'settle_gain': 0.0}
+          'settle_gain': 0.0, 'wrist_band_rad': 0.0}
 
 #: Roles whose messages a replay regenerates and compares exactly.
 EXACT = tuple(r for r in CYCLE_OUTPUTS if ROLES[r].recorded)  # commands, views

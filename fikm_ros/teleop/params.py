@@ -90,7 +90,8 @@ def teleop_config(p: dict[str, Any], chain: Chain) -> TeleopConfig:
         max_error=float(p['max_error_m']) or None, stall_cycles=int(p['stall_cycles']) or None,
         loop=str(p['loop']), max_lead_s=float(p['max_lead_s']),
         acceleration=acceleration_limits(p['acceleration_limits'], chain.n),
-        iterations=int(p['iterations']), settle_gain=float(p['settle_gain']))
+        iterations=int(p['iterations']), settle_gain=float(p['settle_gain']),
+        wrist_band=float(p['wrist_band_rad']), wrist_speed=float(p['wrist_speed']))
     joy = JoyConfig(
         axis_linear=tuple(int(p[f'joy.axis_linear.{a}']) for a in LINEAR),  # type: ignore
         axis_angular=tuple(int(p[f'joy.axis_angular.{a}']) for a in ANGULAR),  # type: ignore
