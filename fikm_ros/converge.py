@@ -232,10 +232,10 @@ def converge(q0: Array, goal_p: Array, goal_r: Array, iterations: int, tolerance
     qb, more, held_b = solve(qa, goal_p, goal_r, iterations, tolerance, lower, upper,
                              position, margin, lo, hi, pos, rot, axis, z_axis, prismatic,
                              tip_pos, tip_rot, m, 0.0, LEAD_WEIGHT, 0.0)
-    fast = False
+    saturated = False
     for j in range(n):
-        fast = fast or abs(qb[j] - qa[j]) >= turn * (1.0 - 1e-9)
-    if fast:  # a joint needs all the speed it has: near a wrist singularity, damped
+        saturated = saturated or abs(qb[j] - qa[j]) >= turn * (1.0 - 1e-9)
+    if saturated:  # a joint needs all the speed it has: near a wrist singularity, damped
         qb, more, held_b = solve(qa, goal_p, goal_r, iterations, tolerance, lower, upper,
                                  position, margin, lo, hi, pos, rot, axis, z_axis,
                                  prismatic, tip_pos, tip_rot, m, 0.0, DAMPED_WEIGHT, DAMPING)
