@@ -217,9 +217,18 @@ def test_reordered_and_extra_joints(live):
         m.spin_for(0.02)
     assert got, (f'fikm_node_b sent no command in 60 s ({live.procs.alive()}): '
                  + live.procs.log('fikm_node_b')[-1500:])
-    cmd = dict(zip(got[-1].name, got[-1].position))
-    step = np.array([cmd[n] for n in chain.joint_names]) - q
-    assert np.all(np.abs(step) <= chain.velocity * 0.02 + 1e-9)
+    # The first command is one cycle from the measured joints; a stall of the machine can
+    # bring the next ones in the same spin, each a cycle on from the one before (the
+    # commanded loop), so each is judged against its predecessor.
+    sent = [dict(zip(c.name, c.position)) for c in got]
+    assert all(set(c) == set(chain.joint_names) for c in sent), [list(c) for c in sent]
+    before = q
+    for k, cmd in enumerate(sent):
+        now = np.array([cmd[n] for n in chain.joint_names])
+        step = now - before
+        assert np.all(np.abs(step) <= chain.velocity * 0.02 + 1e-9), \
+            f'command {k + 1} of {len(sent)}: step {np.round(step, 4)} over vmax dt'
+        before = now
     live.procs.stop('fikm_node_b')
 
 
