@@ -87,6 +87,18 @@ def judged_rate(stamps, probe, period_s=0.02, least=0.5):
     return rate
 
 
+def gaps_outside(stamps, probe, period_s=0.02):
+    """Say where stamps (K,) [s] left gaps of over 1.5 periods that no stall of probe explains:
+    each gap's length [ms] and its end, relative to the first stamp [s] (for a failure's line).
+    """
+    t = np.asarray(stamps, dtype=float)
+    keep = outside(t, probe.windows(), period_s)
+    gaps = np.diff(t)
+    far = np.flatnonzero(keep & (gaps > 1.5 * period_s))
+    said = ', '.join(f'{1e3 * gaps[k]:.0f} ms at {t[k + 1] - t[0]:.2f} s' for k in far[:6])
+    return f'{len(far)} unexplained gaps' + (f' ({said})' if said else '')
+
+
 def judged_speed(samples, probe, seconds=1.0, recovery_s=0.3, least=0.25):
     """The speed [m/s] of samples [(stamp ns, point (3,))] over their last seconds [s].
 
@@ -136,16 +148,39 @@ def settled_after(t, error, motion_end, settle_s, stalls=(), tolerance=1e-3, lea
     """Whether every cycle judged from settle_s [s] after the motion on is within tolerance.
 
     The live form of converge_1mm <= settle_s, where stalls left some cycles out. ``stalls``:
-    their (start, end) [s] on the times of t; each in the settling, or within RECOVERY_S
-    before it, moves the deadline on by its length and RECOVERY_S (the loop was stopped,
-    then catches up). Returns whether, and the largest error then [m]; skips, saying so,
-    when fewer than ``least`` cycles are left to judge.
+    their (start, end) [s] on the times of t, one per CPU that saw it (so often twice). Each
+    with the RECOVERY_S after it is a span the loop was stopped, then caught up: the deadline
+    is settle_s of time outside every span from the motion's end (a span inside the settling
+    moves it on by its length, once, however many CPUs saw it), and a cycle in a span is not
+    judged. Returns whether, and the largest error then [m]; skips, saying so, when fewer than
+    ``least`` cycles are left to judge.
     """
-    deadline = settle_s
-    for a, b in sorted(stalls):
-        if b > motion_end - RECOVERY_S and a < motion_end + deadline:
-            deadline += b - a + RECOVERY_S
-    after = t >= motion_end + deadline
+    spans: list[list[float]] = []
+    for a, b in sorted(stalls):  # their union, each with its recovery
+        if spans and a <= spans[-1][1]:
+            spans[-1][1] = max(spans[-1][1], b + RECOVERY_S)
+        else:
+            spans.append([a, b + RECOVERY_S])
+    at, left = motion_end, settle_s  # walk settle_s of unstalled time on from the motion's end
+    for a, b in spans:
+        if b <= at:
+            continue
+        if a >= at + left:
+            break
+        left -= max(0.0, a - at)
+        at = b
+    deadline = at + left
+    after = (t >= deadline) & outside_spans(t, spans)
     if after.sum() < least:
-        too_little(f'{int(after.sum())} cycles left from {deadline:.2f} s after the motion')
+        too_little(f'{int(after.sum())} cycles left from {deadline - motion_end:.2f} s after '
+                   f'the motion ({len(spans)} stalls with their recovery)')
     return bool(np.all(error[after] < tolerance)), float(np.max(error[after]))
+
+
+def outside_spans(t, spans):
+    """Which of the times t (K,) [s] are in none of the spans [(start, end)] [s]."""
+    t = np.asarray(t, dtype=float)
+    keep = np.ones(len(t), dtype=bool)
+    for a, b in spans:
+        keep &= (t < a) | (t > b)
+    return keep

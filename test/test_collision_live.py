@@ -122,7 +122,11 @@ def test_jog_into_along_and_off_a_table(ros, case, tmp_path):
         assert len(series) > 51, len(series)
         speed = judged_speed(series, probe)
         said = sorted({s[1] for s in monitor.status if s[0] >= series[0][0]})
-        assert speed >= 0.9 * 0.05, (case, speed, probe.windows(), said)
+        gap, at = monitor.longest_send_gap()
+        assert speed >= 0.9 * 0.05, (
+            f'{case}: {100 * speed:.2f} cm/s outside {len(probe.windows())} stalls, asked 4.5; '
+            f"states {said}; the test's longest pause in sending the twists {1e3 * gap:.0f} ms "
+            f'(timeout 100), {at - series[-1][0] * 1e-9:.2f} s from the end')
     assert any('table/0' in d for d in details)
     if case.endswith('physics'):  # MuJoCo, the independent judge: the arm never touched it
         assert arm_status and all(v['scene_contacts'] == '0' for v in arm_status)

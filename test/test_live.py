@@ -1,4 +1,5 @@
 """fikm_node, sim_arm_node and target_player as real processes over DDS."""
+import threading
 import time
 
 import numpy as np
@@ -11,6 +12,7 @@ from live_helpers import (  # noqa: E402
     DOMAIN_ID,
     all_commands_finite,
     ee_now,
+    gaps_outside,
     joy_msg,
     judged_rate,
     pose_msg,
@@ -43,19 +45,55 @@ def test_commands_at_50_hz(live):
     """While tracking, joint_commands come at 50 Hz within 2 % over 5 s.
 
     Where the machine itself did not stop (StallProbe beside the run): a stall of the
-    virtual machine stops every process, and a 50 Hz loop loses its ticks in it.
+    virtual machine stops every process, and a 50 Hz loop loses its ticks in it. (The probe
+    started after a first stream once took over the target's 0.5 s timeout: the node held,
+    and a holding node commands nothing.)
     """
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    from fikm_ros.msgs.convert import status_values
     m = live.monitor
+    missed: list[int] = []  # the node's own count of deadlines skipped, on /diagnostics
+    diagnostics = m.create_subscription(DiagnosticArray, '/diagnostics', lambda a: missed.extend(
+        int(status_values(s).get('missed_deadlines', -1)) for s in a.status
+        if s.name.startswith('fikm_node')), 10)
     pub = m.publisher(PoseStamped, 'target_pose')
     here = ee_now(m) if m.ee else REACHABLE
-    stream(m, pub, lambda: pose_msg(m, here), 1.0)
-    with StallProbe() as probe:
+    with StallProbe() as probe:  # first: its start takes the test's thread (0.5 s loaded)
+        stream(m, pub, lambda: pose_msg(m, here), 1.0)
         m.clear()
+        cleared = m.get_clock().now().nanoseconds
         stream(m, pub, lambda: pose_msg(m, here), 5.0)
-    stamps = np.array(sorted(c[1] for c in m.commands)) * 1e-9
-    assert stamps[-1] - stamps[0] >= 4.5, stamps[-1] - stamps[0]  # commands all along
+    # Those stamped since (a command taken late from the queue may be older).
+    stamps = np.array(sorted(c[1] for c in m.commands if c[1] >= cleared)) * 1e-9
+    span = stamps[-1] - stamps[0] if len(stamps) else 0.0
+    assert span >= 4.5, f'commands over {span:.2f} s of the 5 s stream; states {m.status[-1:]}'
     rate = judged_rate(stamps, probe)
-    assert abs(rate - 50.0) <= 1.0, (rate, probe.windows())
+    states = sorted({s[1] for s in m.status})
+    sent_gap, sent_at = m.longest_send_gap()
+    m.destroy_subscription(diagnostics)
+    assert abs(rate - 50.0) <= 1.0, (
+        f"{rate:.2f} Hz outside {len(probe.windows())} stalls, asked 50 +- 1; the commands' "
+        f"{gaps_outside(stamps, probe)}; states {states}; the test's longest pause in "
+        f"sending {1e3 * sent_gap:.0f} ms at {sent_at - stamps[0]:.2f} s; the node's missed "
+        f'deadlines {missed}')
+
+
+def test_the_monitor_listens_under_sched_fifo(live):
+    """As root (CI), the monitor's DDS threads run SCHED_FIFO below the nodes' loops (so a busy
+    machine never starves what the tests hear), and only those threads."""
+    import os
+
+    from fikm_ros.live.monitor import PRIORITY
+    from fikm_ros.nodes.realtime import process_threads, thread_name
+    names = {tid: thread_name(tid) for tid in process_threads()}
+    dds = [tid for tid, name in names.items() if name.startswith('dds.')]
+    assert dds, names
+    expected = (os.SCHED_FIFO, PRIORITY) if os.geteuid() == 0 else (os.SCHED_OTHER, 0)
+    assert all((os.sched_getscheduler(t), os.sched_getparam(t).sched_priority) == expected
+               for t in dds), [(names[t], os.sched_getscheduler(t)) for t in dds]
+    main = threading.main_thread().native_id
+    assert os.sched_getscheduler(main) == os.SCHED_OTHER  # the test's own work: normal
 
 
 def test_sim_arm_markers_come_to_a_listener(live):

@@ -3,10 +3,11 @@ import os
 import signal
 import time
 
+from live_helpers import settled_after
 import numpy as np
 
 from fikm_ros.bench import stalls
-from fikm_ros.sim.tracking import Tracking, excusing
+from fikm_ros.sim.tracking import RECOVERY_S, Tracking, excusing
 
 
 def test_wake_gaps_cover_the_time_in_steps_of_about_the_sleep():
@@ -69,3 +70,20 @@ def test_ready_is_the_first_line_when_stalls_come_at_once(tmp_path):
     lines = path.read_text().splitlines()
     assert lines[0] == 'ready' and len(lines) > 2, lines[:3]
     assert all(len(line.split()) == 3 for line in lines[1:]), lines[:3]
+
+
+def test_settling_counts_a_stall_seen_by_both_cpus_once():
+    """live_helpers.settled_after: the deadline moves on by a stall inside the settling and its
+    recovery once, though both CPUs' threads saw it; a later stall only leaves its own cycles
+    (and recovery's) out; an error over 1 mm outside them fails."""
+    t = np.arange(0.0, 9.0, 0.02)  # the motion ends at 5 s; 4 s of hold
+    error = np.where(t < 5.0 + 1.5 + 0.1 + RECOVERY_S, 0.01, 0.0)  # settled only after
+    stall = (5.5, 5.6)
+    late = [(7.0, 7.1), (7.0, 7.1), (7.9, 8.0), (7.9, 8.0)]  # each seen by both CPUs
+    error[(t > 7.0) & (t < 7.1 + RECOVERY_S)] = 0.02  # the loop caught up after a stall
+    ok, worst = settled_after(t, error, 5.0, 1.5, [stall, stall, *late])
+    assert ok and worst == 0.0, worst
+    ok, worst = settled_after(t, error, 5.0, 1.5, [stall])  # the later stalls not excused
+    assert not ok and worst == 0.02
+    error[t > 8.6] = 0.002
+    assert not settled_after(t, error, 5.0, 1.5, [stall, stall, *late])[0]

@@ -175,3 +175,25 @@ def test_normal_scheduling_lowers_the_thread_for_the_body_and_gives_its_policy_b
         assert why == '' and seen == [os.SCHED_OTHER, (os.SCHED_FIFO, 20)], seen
     else:  # nothing to lower: the body runs as it is
         assert seen == [os.SCHED_OTHER, (os.SCHED_OTHER, 0)], (why, seen)
+
+
+def test_fifo_raises_the_thread_for_the_body_and_gives_its_policy_back():
+    """The monitor streams an operator's inputs under SCHED_FIFO (as root), normal after, even
+    after an error; a thread already under FIFO keeps its priority."""
+    def body(tid):
+        seen = []
+        with pytest.raises(RuntimeError):
+            with realtime.fifo(30):
+                seen.append((os.sched_getscheduler(tid), os.sched_getparam(tid).sched_priority))
+                raise RuntimeError('a bad message')
+        seen.append(os.sched_getscheduler(tid))
+        realtime.run_fifo(tid, 20)
+        with realtime.fifo(30):
+            seen.append(os.sched_getparam(tid).sched_priority)
+        return seen
+    seen = _in_a_thread(body)
+    if os.geteuid() == 0:
+        assert seen == [(os.SCHED_FIFO, 30), os.SCHED_OTHER, 20], seen
+    else:
+        assert seen == [(os.SCHED_OTHER, 0), os.SCHED_OTHER, 0], seen
+

@@ -12,21 +12,37 @@ from sensor_msgs.msg import JointState
 
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.msgs.convert import stamp_ns, status_values
+from fikm_ros.nodes.realtime import dds_threads_fifo, fifo
 from fikm_ros.sim.tracking import Tracking, pair_cycles
+
+#: The monitor's DDS threads, and its thread while it streams inputs, run under SCHED_FIFO at
+#: this priority where Linux allows it: below the nodes' loops (``thread_priority`` 50), which
+#: it never delays, above every normally scheduled process. On a machine whose two cores were
+#: held by busy loops and the nodes, a test streaming twists under normal scheduling paused
+#: for over 100 ms (the node's twist timeout), and the node braked for an input an operator's
+#: device would not have stopped sending.
+PRIORITY = 40
 
 
 class Monitor(Node):
     """Collects what fikm_node (named ``node``) publishes, with receive times [ns]."""
 
-    def __init__(self, node: str = 'fikm_node', name: str = 'fikm_monitor') -> None:
-        """Subscribe joint_commands, joint_states and node's ~/ee_pose, ~/target, ~/status."""
+    def __init__(self, node: str = 'fikm_node', name: str = 'fikm_monitor',
+                 priority: int = PRIORITY) -> None:
+        """Subscribe joint_commands, joint_states and node's ~/ee_pose, ~/target, ~/status.
+
+        priority: of the DDS threads and of :meth:`stream` (SCHED_FIFO; 0: normal scheduling).
+        """
         super().__init__(name)
+        self.priority = priority
+        dds_threads_fifo(priority)  # where not allowed: normal scheduling, as the nodes'
         self.commands: list[tuple[int, int, list[str], Array, Array]] = []
         self.states: list[tuple[int, list[str], Array]] = []
         self.state_stamps: list[int] = []  # of the joint states, as self.states [ns]
         self.ee: list[tuple[int, Array]] = []
         self.targets: dict[int, Array] = {}
         self.status: list[tuple[int, str, dict[str, str]]] = []
+        self.sent: list[float] = []  # when stream() published, wall clock [s]
         self.command_subscription = self.create_subscription(JointState, 'joint_commands',
                                                              self._on_command, 100)
         self.state_subscription = self.create_subscription(JointState, 'joint_states',
@@ -66,7 +82,8 @@ class Monitor(Node):
 
     def clear(self) -> None:
         """Forget everything collected so far."""
-        for store in (self.commands, self.states, self.state_stamps, self.ee, self.status):
+        for store in (self.commands, self.states, self.state_stamps, self.ee, self.status,
+                      self.sent):
             store.clear()
         self.targets.clear()
 
@@ -98,16 +115,29 @@ class Monitor(Node):
         collecting = gc.isenabled()
         gc.disable()
         try:
-            while (now := time.monotonic()) < end:
-                if now >= due:
-                    pub.publish(make())
-                    sent += 1
-                    due += 1.0 / rate
-                self.spin_until(lambda: False, min(0.002, max(min(due, end) - now, 0.0)))
+            with fifo(self.priority):  # as a device's driver: never starved by busy processes
+                while (now := time.monotonic()) < end:
+                    if now >= due:
+                        pub.publish(make())
+                        self.sent.append(time.time())
+                        sent += 1
+                        due += 1.0 / rate
+                    self.spin_until(lambda: False, min(0.002, max(min(due, end) - now, 0.0)))
         finally:
             if collecting:
                 gc.enable()
         return sent
+
+    def longest_send_gap(self) -> tuple[float, float]:
+        """Return the longest interval between stream()'s publishes since clear() [s].
+
+        With the time it ended (wall clock) [s]; (0, 0) before two publishes.
+        """
+        if len(self.sent) < 2:
+            return 0.0, 0.0
+        gaps = np.diff(self.sent)
+        k = int(np.argmax(gaps))
+        return float(gaps[k]), self.sent[k + 1]
 
     def tracking(self, rows: tuple[int, ...] = (0, 1, 2)) -> Tracking:
         """Return target_k against ee_{k+1} over the cycles seen."""

@@ -54,6 +54,48 @@ def process_threads() -> list[int]:
         return []
 
 
+def thread_name(thread_id: int) -> str:
+    """Return a thread's name as Linux keeps it (its ``comm``; '' where unknown)."""
+    try:
+        with open(f'/proc/self/task/{thread_id}/comm') as comm:
+            return comm.read().strip()
+    except OSError:
+        return ''
+
+
+def dds_threads_fifo(priority: int) -> str:
+    """Put this process's DDS threads (Fast DDS names them ``dds.*``) under SCHED_FIFO.
+
+    For a process that only listens and streams beside the nodes (the tests' and the demo's
+    monitor): its receiving threads then never wait behind normally scheduled work, so what
+    the nodes publish is taken as it comes. Return '' when done, else why not (as
+    :func:`run_fifo`).
+    """
+    whys = [run_fifo(tid, priority) for tid in process_threads()
+            if thread_name(tid).startswith('dds.')]
+    return next((w for w in whys if w), '')
+
+
+@contextmanager
+def fifo(priority: int) -> Iterator[None]:
+    """Run the body with the calling thread under SCHED_FIFO at priority, then as before.
+
+    Where Linux does not allow it (or priority is 0), the body runs as the thread was.
+    """
+    tid = threading.get_native_id()
+    try:
+        policy, param = os.sched_getscheduler(tid), os.sched_getparam(tid)
+    except (OSError, AttributeError):  # not Linux
+        policy = None
+    if policy is None or policy == os.SCHED_FIFO or run_fifo(tid, priority) or priority <= 0:
+        yield
+        return
+    try:
+        yield
+    finally:
+        os.sched_setscheduler(tid, policy, param)
+
+
 def log_fifo(logger: Any, what: str, priority: int) -> None:
     """Put every thread of this process under SCHED_FIFO (:func:`run_fifo`); log the outcome.
 
