@@ -9,9 +9,14 @@ import tempfile
 
 import pytest
 
+from fikm_ros.live.processes import PROFILE_VARIABLE, private_env
 from fikm_ros.robots import bundled_robots, load_robot
 
 DATA = Path(__file__).parent / 'data'
+#: Fast DDS's discovery profile of fikm's launchers (config/fastdds_discovery.xml) for every
+#: process of the run, this one and those it starts: a node started beside another one is
+#: heard in 0.2 s, not after up to 3 s.
+os.environ.setdefault(PROFILE_VARIABLE, private_env(0)[PROFILE_VARIABLE])
 
 
 @pytest.fixture(params=bundled_robots())

@@ -12,7 +12,7 @@ from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
 
 from fikm_ros.bench.stalls import StallProbe
-from fikm_ros.live.processes import private_env
+from fikm_ros.live.processes import join_domain, private_env
 from fikm_ros.live.session import LiveRun, ros_args
 from fikm_ros.msgs.convert import stamp_ns
 from fikm_ros.sim.simulate import prepare
@@ -165,8 +165,7 @@ def test_a_fault_in_the_cycle_holds_and_the_node_runs_on():
 
     from fikm_ros.live.monitor import Monitor
 
-    env = private_env(DOMAIN_ID)
-    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+    env = join_domain(DOMAIN_ID)
     log = Path(os.environ.get('TMPDIR', '/tmp')) / f'faulty_node_{os.getpid()}.log'
     rclpy.init()
     monitor = Monitor()

@@ -1,5 +1,4 @@
 """Faults and load with real processes: the arm simulator restarted, 1 kHz inputs for 30 s."""
-import os
 from pathlib import Path
 import signal
 import subprocess
@@ -12,7 +11,7 @@ import rclpy
 
 from fikm_ros.bench.stalls import StallProbe, outside
 from fikm_ros.live.monitor import Monitor
-from fikm_ros.live.processes import Processes, private_env
+from fikm_ros.live.processes import Processes, join_domain
 from fikm_ros.live.session import LiveRun, ros_args
 from fikm_ros.record.bag import read_bag
 from fikm_ros.sim.simulate import prepare
@@ -61,8 +60,7 @@ def test_sim_arm_restart_holds_then_resumes_without_jump():
 
 def test_1khz_inputs_for_30_s(tmp_path):
     """1 kHz target_pose and joint_states for 30 s: 50 Hz within 2 %, flat memory, all recorded."""
-    env = private_env(DOMAIN_ID)
-    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+    env = join_domain(DOMAIN_ID)
     path = tmp_path / 'load.mcap'
     rclpy.init()
     monitor = Monitor()

@@ -8,6 +8,12 @@ import sys
 import tempfile
 
 from fikm_ros.errors import ConfigError
+from fikm_ros.paths import share_dir
+
+#: Fast DDS's profile of fikm's launchers: a participant heard in 0.2 s, not up to 3 (its file).
+PROFILE_VARIABLE = 'FASTRTPS_DEFAULT_PROFILES_FILE'
+#: What a process that joins a private domain takes into its own environment.
+DOMAIN_VARIABLES = ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE', PROFILE_VARIABLE)
 
 
 def executable(name: str) -> str:
@@ -20,11 +26,27 @@ def executable(name: str) -> str:
 
 
 def private_env(domain_id: int) -> dict[str, str]:
-    """Return the environment with its own ROS_DOMAIN_ID, discovery on this host only."""
+    """Return the environment with its own ROS_DOMAIN_ID, discovery on this host only.
+
+    With Fast DDS's profile of config/fastdds_discovery.xml where none is set.
+    """
     env = dict(os.environ)
     env['ROS_DOMAIN_ID'] = str(domain_id)
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     env['PYTHONUNBUFFERED'] = '1'
+    profile = share_dir() / 'config' / 'fastdds_discovery.xml'
+    if profile.is_file():  # a user's own profile stays
+        env.setdefault(PROFILE_VARIABLE, str(profile))
+    return env
+
+
+def join_domain(domain_id: int) -> dict[str, str]:
+    """Put this process on the private domain (before its rclpy.init); return private_env.
+
+    Fast DDS reads its profile once, at a process's first participant: the first call wins.
+    """
+    env = private_env(domain_id)
+    os.environ.update({k: env[k] for k in DOMAIN_VARIABLES if k in env})
     return env
 
 

@@ -5,7 +5,6 @@ Used by ``fikm demo`` and the integration tests. Imports rclpy.
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-import os
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +13,7 @@ import rclpy
 from fikm_ros.errors import FikmError
 from fikm_ros.kinematics.fk import Kinematics, task_rows
 from fikm_ros.live.monitor import Monitor
-from fikm_ros.live.processes import Processes, private_env
+from fikm_ros.live.processes import Processes, join_domain
 from fikm_ros.sim.metrics import Metrics
 from fikm_ros.sim.simulate import IDEAL, ArmModel, Prepared
 from fikm_ros.sim.tracking import Tracking, excusing, moved_cycles, window_metrics
@@ -29,8 +28,7 @@ def watching(domain_id: int) -> Iterator[tuple[Monitor, Processes]]:
 
     rclpy is started for it and shut down after, and every process started is stopped.
     """
-    env = private_env(domain_id)
-    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+    env = join_domain(domain_id)
     rclpy.init()
     monitor = Monitor()
     try:
@@ -63,8 +61,7 @@ class LiveRun:
 
     def __enter__(self) -> 'LiveRun':
         """Start rclpy in this process on the domain, the arm and the IK node."""
-        env = private_env(self.domain_id)
-        os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+        env = join_domain(self.domain_id)
         rclpy.init()
         self.monitor = Monitor()
         self.procs = Processes(env, self.log_dir)
