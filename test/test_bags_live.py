@@ -83,7 +83,7 @@ def test_played_golden_inputs_track_like_the_recording(live_run):
 
 
 def test_sigkill_leaves_a_recoverable_file(tmp_path, capsys):
-    """Killed outright after 10 s, the recording loses at most the last second."""
+    """Killed outright after 6 s, the recording loses at most the last second."""
     path = tmp_path / 'killed.mcap'
     with LiveRun(prepare('arm7_line_5s'), DOMAIN_ID, {'record_path': str(path)}) as run:
         run.wait_ready()
@@ -91,7 +91,7 @@ def test_sigkill_leaves_a_recoverable_file(tmp_path, capsys):
         pub = m.publisher(PoseStamped, 'target_pose')
         start = np.array([0.2, -0.6, 0.6])
         t0 = time.monotonic()
-        stream(m, pub, lambda: pose_msg(m, start + 0.01 * np.sin(time.monotonic() - t0)), 10.0)
+        stream(m, pub, lambda: pose_msg(m, start + 0.01 * np.sin(time.monotonic() - t0)), 6.0)
         killed_ns = int(m.get_clock().now().nanoseconds)
         run.procs.stop('fikm_node', signal.SIGKILL)
     assert main(['bag', 'info', str(path)]) == 0  # what is there, and that it is cut
@@ -104,7 +104,7 @@ def test_sigkill_leaves_a_recoverable_file(tmp_path, capsys):
     last = max(msg.log_time for msg in bag.messages)
     first = min(msg.log_time for msg in bag.messages)
     assert killed_ns - last <= 1.0e9, (killed_ns - last) * 1e-9
-    assert last - first > 8.5e9
+    assert last - first > 4.5e9
 
 
 def test_unwritable_recording_keeps_control(tmp_path):

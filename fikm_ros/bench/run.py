@@ -62,6 +62,10 @@ def bench_replay() -> dict[str, Any]:
             'matches': r.matches and first.matches}
 
 
+#: --quick's live runs [s]: each part runs and reports (make test), the figures are make bench's.
+QUICK_S = 1.5
+
+
 def run_bench(quick: bool, live: bool = True, domain: int | None = None) -> dict[str, Any]:
     """Run everything; quick uses fewer samples and shorter live runs; domain: ROS_DOMAIN_ID."""
     n = 300 if quick else 3000
@@ -92,7 +96,7 @@ def run_bench(quick: bool, live: bool = True, domain: int | None = None) -> dict
         domain = 1 + os.getpid() % 100 if domain is None else domain
         for rate, seconds in ((50.0, 10.0), (500.0, 10.0), (1000.0, 60.0)):
             say(f'live loop at {rate:g} Hz over DDS ...')
-            out['live'].append(bench_live(rate, 3.0 if quick else seconds, domain,
+            out['live'].append(bench_live(rate, QUICK_S if quick else seconds, domain,
                                           listen=rate < 1000))
         from fikm_ros.bench.startup import bench_first_command
         say('start-up to the first command, arm_7dof and the Panda with collisions ...')
@@ -105,12 +109,12 @@ def run_bench(quick: bool, live: bool = True, domain: int | None = None) -> dict
             domain, chain_to_urdf(load_robot('arm_7dof')))
         from fikm_ros.bench.physics import bench_physics_node
         say('sim_arm_node on the physics Panda ...')
-        out['physics_node'] = bench_physics_node(3.0 if quick else 10.0, domain)
+        out['physics_node'] = bench_physics_node(QUICK_S if quick else 10.0, domain)
         say('fikm_node on the Panda with three boxes, live at 50 Hz ...')
-        out['collisions']['live'] = bench_live_collisions(3.0 if quick else 10.0, domain)
+        out['collisions']['live'] = bench_live_collisions(QUICK_S if quick else 10.0, domain)
         from fikm_ros.bench.view import bench_view
         say('fikm_view with a browser watching ...')
-        out['view'] = bench_view(4.0 if quick else 10.0, domain)
+        out['view'] = bench_view(QUICK_S if quick else 10.0, domain)
     out['targets'] = targets(out)
     return out
 
