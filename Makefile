@@ -54,18 +54,17 @@ lint: setup
 typecheck: setup
 	$(BIN)/mypy fikm_ros
 
-# One pass on both cores (pytest-xdist), three workers: one runs the live tests that judge
-# time, one after another from the start (the xdist group `timed` of test/conftest.py), the
-# other two the unit and bag layers and the live tests that time nothing (`beside`: the quick
-# benchmark, the colcon build, signals, the browser). The timed tests mostly wait on their
-# nodes' cycles, so two workers compute beside them. A timed
-# test never runs beside another timed test: two of them side by side made each other miss (a
-# browser on one core put a lagging arm's tracking 13 % over its bound on the other).
+# One pass on both cores (pytest-xdist): one worker runs the live tests that judge time, one
+# after another from the start (the xdist group `timed` of test/conftest.py), the other the
+# unit and bag layers and the live tests that time nothing (`beside`: the quick benchmark,
+# the colcon build, signals, the UR5 in the browser). A timed test never runs beside another
+# timed test: two of them side by side made each other miss (a browser on one core put a
+# lagging arm's tracking 13 % over its bound on the other).
 # The package's bytecode first: with PYTHONDONTWRITEBYTECODE set (as on this machine), every
 # node the tests start would compile the sources it imports again (0.12 s of CPU each).
 pytest: setup
 	$(BIN)/python -m compileall -q fikm_ros > /dev/null
-	$(BIN)/python -m pytest -q -rs -n 3 --dist loadgroup test
+	$(BIN)/python -m pytest -q -rs -n 2 --dist loadgroup test
 
 # The unit layer only (no DDS, no bags): under a minute.
 test-unit: setup

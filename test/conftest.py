@@ -57,10 +57,7 @@ BAG = {'test_record', 'test_plain'}
 #: test runs them beside the unit and bag layers, on either worker. A test of another live
 #: file that judges no time is marked ``@pytest.mark.beside`` in its file.
 BESIDE = {'test_bench', 'test_colcon_build', 'test_private_apis', 'test_spin',
-          'test_view_meshes_live', 'test_view_live'}
-#: Beside files whose tests share one costly module fixture (a browser on a live run): each
-#: such file is a group of its own, on one worker, so that the fixture is set up once.
-SHARED = {'test_view_live'}
+          'test_view_meshes_live'}
 
 
 @pytest.hookimpl(tryfirst=True)  # before pytest-xdist reads the xdist_group marks
@@ -69,9 +66,9 @@ def pytest_collection_modifyitems(items):
 
     The live tests that judge time (``live and not beside``) form one ``xdist_group``: under
     ``--dist loadgroup`` one worker runs them one after another, from the start, while the
-    others take the rest. A timed test thus never runs beside another timed test, only beside
-    the unit tests' computing and the ``beside`` tests' nodes and browsers (no more than the
-    two busy cores the live layer is run under), and each module's fixtures are set up once.
+    other takes the rest. A timed test thus never runs beside another timed test, only beside
+    a unit test's computing or a ``beside`` test's nodes and browser (less than the two busy
+    cores the live layer is run under), and each module's fixtures are set up once.
     """
     for item in items:
         module = item.path.stem
@@ -79,11 +76,6 @@ def pytest_collection_modifyitems(items):
         item.add_marker(getattr(pytest.mark, layer))
         if module in BESIDE:
             item.add_marker(pytest.mark.beside)
-            if module in SHARED:
-                item.add_marker(pytest.mark.xdist_group(module))
         elif layer == 'live' and item.get_closest_marker('beside') is None:
             item.add_marker(pytest.mark.xdist_group('timed'))
-    def order(item):  # the timed group first, then the other groups, then the rest
-        group = item.get_closest_marker('xdist_group')
-        return (group is None, group is not None and group.args[0] != 'timed')
-    items.sort(key=order)
+    items.sort(key=lambda item: item.get_closest_marker('xdist_group') is None)

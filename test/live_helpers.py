@@ -14,9 +14,8 @@ from fikm_ros.sim.tracking import RECOVERY_S, excusing
 WORKER = int(os.environ.get('PYTEST_XDIST_WORKER', 'gw0')[2:])
 _RUN = os.getppid() if 'PYTEST_XDIST_WORKER' in os.environ else os.getpid()
 #: This test run's private DDS domain (tests started by another run never hear it), one per
-#: xdist worker (make test runs three: 1 to 99, worker k at k modulo 3).
-WORKERS = 3
-DOMAIN_ID = 1 + (_RUN % 33) * WORKERS + WORKER % WORKERS
+#: xdist worker: odd for worker 0, even for worker 1.
+DOMAIN_ID = 1 + (_RUN % 49) * 2 + WORKER % 2
 #: A second private domain of this worker, for a test that starts a run of its own.
 SECOND_DOMAIN_ID = DOMAIN_ID + 99  # 100 to 198
 
