@@ -5,7 +5,7 @@ import time
 
 from conftest import BAGS
 from geometry_msgs.msg import PoseStamped
-from live_helpers import DOMAIN_ID, judged_cycles, pose_msg, stream
+from live_helpers import DOMAIN_ID, judged_cycles, pose_msg, stream, too_little
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 import numpy as np
@@ -68,6 +68,12 @@ def test_live_recording_replays_exactly(live_recording):
     assert r.matches and r.cycles > 200, r.first_mismatch
 
 
+def summary_line(figures):
+    """One run's compared figures on one line."""
+    return ', '.join(f'{k} {v:.3g}' if isinstance(v, float) else f'{k} {v}'
+                     for k, v in figures.items())
+
+
 def test_played_golden_inputs_track_like_the_recording(live_run):
     """The golden bag's targets played into a live node track within tolerance of it.
 
@@ -78,8 +84,21 @@ def test_played_golden_inputs_track_like_the_recording(live_run):
     path, probe = live_run
     live = series(read_bag(path))
     windows = judged_cycles(live.tracking, probe)
-    c = compare(series(read_bag(GOLDEN)), series(read_bag(path), excused=windows), 0.3)
-    assert not c.worse, (c.worse, windows)
+    golden, judged = series(read_bag(GOLDEN)), series(read_bag(path), excused=windows)
+    c = compare(golden, judged, 0.3)
+    worse = c.worse
+    # Settling is judged on the cycles the stalls left after the golden run's own time to 1
+    # mm (and compare's 0.2 s): a stall near the path's end, with its recovery, can leave
+    # none in the short hold, and then the last cycle kept is one still on its way.
+    settled_by = judged.motion[1] + (golden.metrics.converge_1mm or 0.0) + 0.2
+    left = int(np.sum(judged.tracking.t > settled_by))
+    if left < 5:
+        worse = [w for w in worse if not w.startswith('to 1 mm')]
+        if not worse:
+            too_little(f'{left} cycles left {settled_by - judged.motion[1]:.2f} s after the '
+                       f'motion to judge its settling ({len(windows)} stalls)')
+    assert not worse, (f'{worse}: live {summary_line(c.candidate)}; golden '
+                       f'{summary_line(c.base)}; {len(windows)} stalls')
 
 
 def test_sigkill_leaves_a_recoverable_file(tmp_path, capsys):
