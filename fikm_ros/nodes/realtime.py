@@ -21,7 +21,7 @@ sim_arm_node built the Panda under physics three times beside it under priority 
 of stalls in 14 s), 13 ms with the building under normal scheduling. The nodes switch after
 building, and :func:`normal_scheduling` covers a robot that arrives later.
 """
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 import os
 import threading
@@ -82,18 +82,9 @@ def fifo(priority: int) -> Iterator[None]:
 
     Where Linux does not allow it (or priority is 0), the body runs as the thread was.
     """
-    tid = threading.get_native_id()
-    try:
-        policy, param = os.sched_getscheduler(tid), os.sched_getparam(tid)
-    except (OSError, AttributeError):  # not Linux
-        policy = None
-    if policy is None or policy == os.SCHED_FIFO or run_fifo(tid, priority) or priority <= 0:
+    with _switched(lambda tid, policy: policy != os.SCHED_FIFO and priority > 0
+                   and not run_fifo(tid, priority)):
         yield
-        return
-    try:
-        yield
-    finally:
-        os.sched_setscheduler(tid, policy, param)
 
 
 def log_fifo(logger: Any, what: str, priority: int) -> None:
@@ -119,15 +110,31 @@ def normal_scheduling() -> Iterator[None]:
     For one-off work in a thread under SCHED_FIFO (a robot built when /robot_description
     arrives): it then waits its turn like any other process instead of holding a core.
     """
+    def lower(tid: int, policy: int) -> bool:
+        if policy == os.SCHED_OTHER:
+            return False
+        os.sched_setscheduler(tid, os.SCHED_OTHER, os.sched_param(0))
+        return True
+    with _switched(lower):
+        yield
+
+
+@contextmanager
+def _switched(switch: Callable[[int, int], bool]) -> Iterator[None]:
+    """Run the body after switch(tid, policy) of the calling thread (Linux only).
+
+    Where it switched (returned True), the thread gets its policy and priority back after the
+    body, even after an error.
+    """
     tid = threading.get_native_id()
     try:
         policy, param = os.sched_getscheduler(tid), os.sched_getparam(tid)
     except (OSError, AttributeError):  # not Linux
-        policy = None
-    if policy is None or policy == os.SCHED_OTHER:
         yield
         return
-    os.sched_setscheduler(tid, os.SCHED_OTHER, os.sched_param(0))
+    if not switch(tid, policy):
+        yield
+        return
     try:
         yield
     finally:
