@@ -82,7 +82,14 @@ def test_controller_outputs_and_diagnostics():
     rate = float(values['rate_hz'])
     assert low < rate <= high, \
         f'rate_hz {rate} of {low:.1f} to {high:.1f}, {stalled:.3f} s of stalls in the period'
-    assert float(values['joint_states_age_s']) < 0.1 and float(values['target_pose_age_s']) < 0.1
+    # The inputs' ages when the last diagnostics went out: under 0.1 s (both come at 50 Hz),
+    # more by a stall of the machine's just before (0.1098 s seen with 33 stalls in the run).
+    ages = float(values['joint_states_age_s']), float(values['target_pose_age_s'])
+    recent = sum(max(0.0, min(b, end) - max(a, end - 0.2)) for a, b in probe.windows())
+    assert max(ages) < 0.1 + recent, \
+        (f'joint_states {ages[0]:.4f} s and target_pose {ages[1]:.4f} s old at the last '
+         f'diagnostics: limit {0.1 + recent:.3f} s with {recent:.3f} s of stalls in the 0.2 s '
+         'before')
     assert float(values['cycle_time_p99_us']) > 0 and values['error_m'] and values['gain']
     # The cycle clock's skipped deadlines (its own thread, fikm_ros.nodes.ticker): counted.
     assert int(values['missed_deadlines']) >= int(values['missed_in_a_row']) >= 0, values
