@@ -1,29 +1,42 @@
 """Publish target_pose and joint_states at RATE Hz each for SECONDS; print the counts sent.
 
-Usage: python load_publisher.py RATE SECONDS (a helper process of the load test).
+Usage: python load_publisher.py RATE SECONDS POSE_READERS STATE_READERS (a helper process
+of the load test): it starts once its writers have matched that many readers each. Prints
+'sent POSES STATES FIRST LAST', the last two the stamps [ns] of the first and last sent.
 """
 import sys
 import time
 
 from geometry_msgs.msg import PoseStamped
 import rclpy
+from rclpy.duration import Duration
 from sensor_msgs.msg import JointState
 
 from fikm_ros.msgs.convert import to_stamp
+from fikm_ros.nodes.events import Matched
 
 
 def main() -> None:
-    """Publish until done, then print 'sent POSES STATES'."""
+    """Publish until done, then print what was sent (the module's line)."""
     rate, seconds = float(sys.argv[1]), float(sys.argv[2])
+    readers = int(sys.argv[3]), int(sys.argv[4])
     rclpy.init()
     node = rclpy.create_node('load_publisher')
-    poses = node.create_publisher(PoseStamped, 'target_pose', 1000)
-    states = node.create_publisher(JointState, 'joint_states', 1000)
+    # Each writer's own match, not the ROS graph's count: under load the graph knew of the
+    # node's subscription before the writer had matched its reader, and what was published
+    # in between was lost (219 of 29124 poses once); and the count of every reader, or the
+    # test's own joint_states reader stands for the node's (6 of 30000 lost).
+    matched = Matched(), Matched()
+    poses = node.create_publisher(PoseStamped, 'target_pose', 1000,
+                                  event_callbacks=matched[0].callbacks())
+    states = node.create_publisher(JointState, 'joint_states', 1000,
+                                   event_callbacks=matched[1].callbacks())
     names = [f'joint{k}' for k in range(1, 8)]
-    while poses.get_subscription_count() == 0 or states.get_subscription_count() == 0:
+    pubs = poses, states
+    while any(m.count < k for m, k in zip(matched, readers)):
         rclpy.spin_once(node, timeout_sec=0.05)
-    time.sleep(1.0)
     sent = [0, 0]
+    first = last = 0
     start = time.monotonic()
     k = 0
     while (now := time.monotonic()) - start < seconds:
@@ -31,7 +44,9 @@ def main() -> None:
         if now < due:
             time.sleep(min(due - now, 0.001))
             continue
-        stamp = to_stamp(int(node.get_clock().now().nanoseconds))
+        last = int(node.get_clock().now().nanoseconds)
+        first = first or last
+        stamp = to_stamp(last)
         js = JointState(name=names, position=[0.05] * 7)
         js.header.stamp = stamp
         states.publish(js)
@@ -43,8 +58,9 @@ def main() -> None:
         sent[0] += 1
         sent[1] += 1
         k += 1
-    time.sleep(1.0)
-    print(f'sent {sent[0]} {sent[1]}', flush=True)
+    for publisher in pubs:  # delivered before this process and its writers go
+        publisher.wait_for_all_acked(Duration(seconds=30))
+    print(f'sent {sent[0]} {sent[1]} {first} {last}', flush=True)
     node.destroy_node()
     rclpy.try_shutdown()
 

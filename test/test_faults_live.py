@@ -7,14 +7,18 @@ import sys
 from geometry_msgs.msg import PoseStamped
 from live_helpers import DOMAIN_ID, ee_now, judged_rate, pose_msg, stream
 import numpy as np
+import pytest
 import rclpy
 
 from fikm_ros.bench.stalls import StallProbe, outside
 from fikm_ros.live.monitor import Monitor
 from fikm_ros.live.processes import Processes, join_domain
 from fikm_ros.live.session import LiveRun, ros_args
-from fikm_ros.record.bag import read_bag
+from fikm_ros.msgs.convert import stamp_ns
+from fikm_ros.record.bag import decode_plain, read_bag
 from fikm_ros.sim.simulate import prepare
+
+HERE = Path(__file__).parent
 
 
 def rss_kib(pid):
@@ -68,10 +72,10 @@ def test_1khz_inputs_for_30_s(tmp_path):
         with Processes(env) as procs:
             node = procs.start('fikm_node', ['fikm_node', '--ros-args', '-p',
                                              f'record_path:={path}'])
-            with StallProbe() as probe:
-                load = subprocess.Popen([sys.executable, str(Path(__file__).parent /
-                                                             'load_publisher.py'), '1000', '30'],
-                                        env=env, stdout=subprocess.PIPE, text=True)
+            with StallProbe() as probe:  # the readers: the node's; the node's and the monitor's
+                load = subprocess.Popen([sys.executable, str(HERE / 'load_publisher.py'), '1000',
+                                         '30', '1', '2'], env=env, stdout=subprocess.PIPE,
+                                        text=True)
                 assert monitor.spin_until(lambda: len(monitor.commands) > 50, 60.0), \
                     f'{len(monitor.commands)} commands in 60 s'
                 monitor.destroy_subscription(monitor.state_subscription)  # keep this one light
@@ -86,7 +90,7 @@ def test_1khz_inputs_for_30_s(tmp_path):
         monitor.destroy_node()
         rclpy.try_shutdown()
     assert memory[1] - memory[0] < 20_000, memory  # KiB
-    sent_poses, sent_states = (int(v) for v in out.split()[1:3])
+    sent_poses, sent_states, first_ns, last_ns = (int(v) for v in out.split()[1:5])
     assert sent_poses > 25_000
     bag = read_bag(path)  # SIGTERM left a finished file
     poses = np.array([m.log_time for m in bag.on('/target_pose')]) * 1e-9
@@ -97,5 +101,11 @@ def test_1khz_inputs_for_30_s(tmp_path):
     assert abs(rate - 50.0) <= 1.0, (rate, probe.windows())
     gaps = np.diff(loaded)[outside(loaded, probe.windows(), 0.02)]
     assert np.max(gaps) < 0.1, (np.max(gaps), probe.windows())
-    assert len(poses) == sent_poses
-    assert len(bag.on('/joint_states')) == sent_states
+    for topic, sent in (('/target_pose', sent_poses), ('/joint_states', sent_states)):
+        got = bag.on(topic)
+        if len(got) != sent:  # where they went missing: at the start, the end, or between
+            stamps = [stamp_ns(decode_plain(m).header.stamp) for m in (got[0], got[-1])]
+            pytest.fail(f'{topic}: {sent - len(got)} of {sent} sent not recorded; the recorded '
+                        f'stamped from {(stamps[0] - first_ns) * 1e-9:.3f} s after the first '
+                        f'sent to {(last_ns - stamps[1]) * 1e-9:.3f} s before the last; '
+                        f'{len(probe.windows())} stalls')

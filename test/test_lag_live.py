@@ -7,9 +7,11 @@ pytest.importorskip('rclpy')
 from live_helpers import (  # noqa: E402
     DOMAIN_ID,
     all_commands_finite,
+    clear_of,
     judged_cycles,
     offline_alike,
     settled_after,
+    too_little,
 )
 
 from fikm_ros.bench.stalls import StallProbe  # noqa: E402
@@ -19,6 +21,9 @@ from fikm_ros.sim.lag import SETTLE_S, SPEED_RATIO, node_config  # noqa: E402
 from fikm_ros.sim.simulate import ArmModel, prepare, simulate  # noqa: E402
 
 ARM = ArmModel(tau_s=0.15, latency_s=0.05)
+#: How long a stall spoils the latency fit after it [s]: its averages weigh a cycle of motion
+#: 0.05 (fikm_ros.latency.WEIGHT), so 75 cycles later what the stall gave weighs 2 %.
+LATENCY_MEMORY_S = 1.5
 
 
 def test_table_iii_line_on_a_lagging_late_arm():
@@ -38,16 +43,25 @@ def test_table_iii_line_on_a_lagging_late_arm():
         m = live.metrics(excused=windows)
         t, error, stalls = live.cycles(excused=windows)
         commands = [(c[1], c[4]) for c in live.monitor.commands]
-        latencies = [s[2].get('arm_latency_s', '') for s in live.monitor.status]
+        latencies = [(s[0] * 1e-9, s[2].get('arm_latency_s', '')) for s in live.monitor.status]
     assert all(code in (0, -2) for code in live.codes.values()), live.codes
     # ~/status reports the round trip (0.1 s) plus what the lag adds (up to tau), plus what a
     # loaded machine adds by starving the nodes' timers (0.05 s seen under a 2-core burn; up to
     # five cycles allowed). Live, the fit trades latency against lag (0.10 s with a lag of
     # 0.157, 0.14 to 0.22 s with 0.027 to 0.043, in runs one after another): one cycle under
-    # the round trip is allowed too (0.08 s read once in a fresh clone's make test).
-    known = [float(v) for v in latencies if v]
-    assert known and 0.1 - 1.0 / sc.rate_hz - 1e-9 <= known[-1] <= 0.1 + ARM.tau_s + 0.1, \
-        known[-5:]
+    # the round trip is allowed too (0.08 s read once in a fresh clone's make test). The fit
+    # averages the last second or so of motion: a stall in it spoils it (0.0 read once, 0.58
+    # before, with 17 stalls in the run), so the reading judged is the last one clear of them.
+    stamped = [(t, float(v)) for t, v in latencies if v]
+    known = [v for _, v in stamped]
+    assert known, 'no arm_latency_s reported'
+    clear = clear_of([t for t, _ in stamped], probe.windows(), LATENCY_MEMORY_S)
+    if not clear.any():
+        too_little(f'every arm_latency_s came within {LATENCY_MEMORY_S} s after one of '
+                   f'{len(probe.windows())} stalls')
+    judged = known[int(np.flatnonzero(clear)[-1])]
+    assert 0.1 - 1.0 / sc.rate_hz - 1e-9 <= judged <= 0.1 + ARM.tau_s + 0.1, \
+        (judged, known[-5:], len(probe.windows()))
     # The delay's bound: the arm's (or, on a loaded machine, the longer one the node measured),
     # plus half a cycle: live, a target waits for the node's next timer tick (0 to 1/rate_hz
     # after it arrives), where the simulator samples it at the tick.
