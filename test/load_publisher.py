@@ -12,8 +12,10 @@ import rclpy
 from rclpy.duration import Duration
 from sensor_msgs.msg import JointState
 
+from fikm_ros.live.monitor import PRIORITY
 from fikm_ros.msgs.convert import to_stamp
 from fikm_ros.nodes.events import Matched
+from fikm_ros.nodes.realtime import dds_threads_fifo, fifo
 
 
 def main() -> None:
@@ -31,11 +33,25 @@ def main() -> None:
                                   event_callbacks=matched[0].callbacks())
     states = node.create_publisher(JointState, 'joint_states', 1000,
                                    event_callbacks=matched[1].callbacks())
-    names = [f'joint{k}' for k in range(1, 8)]
     pubs = poses, states
     while any(m.count < k for m, k in zip(matched, readers)):
         rclpy.spin_once(node, timeout_sec=0.05)
     sent = [0, 0]
+    # A device's driver at 1 kHz: under SCHED_FIFO as the test's monitor (below the nodes),
+    # or busy processes starve it (19,203 poses sent in 30 s beside three busy loops).
+    dds_threads_fifo(PRIORITY)
+    with fifo(PRIORITY):
+        first, last = publish(node, poses, states, rate, seconds, sent)
+    for publisher in pubs:  # delivered before this process and its writers go
+        publisher.wait_for_all_acked(Duration(seconds=30))
+    print(f'sent {sent[0]} {sent[1]} {first} {last}', flush=True)
+    node.destroy_node()
+    rclpy.try_shutdown()
+
+
+def publish(node, poses, states, rate, seconds, sent):
+    """Publish both at rate [Hz] for seconds; count into sent; return the first, last stamps."""
+    names = [f'joint{k}' for k in range(1, 8)]
     first = last = 0
     start = time.monotonic()
     k = 0
@@ -58,11 +74,7 @@ def main() -> None:
         sent[0] += 1
         sent[1] += 1
         k += 1
-    for publisher in pubs:  # delivered before this process and its writers go
-        publisher.wait_for_all_acked(Duration(seconds=30))
-    print(f'sent {sent[0]} {sent[1]} {first} {last}', flush=True)
-    node.destroy_node()
-    rclpy.try_shutdown()
+    return first, last
 
 
 if __name__ == '__main__':
