@@ -43,15 +43,18 @@ def test_table_iii_line_on_a_lagging_late_arm():
         m = live.metrics(excused=windows)
         t, error, stalls = live.cycles(excused=windows)
         commands = [(c[1], c[4]) for c in live.monitor.commands]
-        latencies = [(s[0] * 1e-9, s[2].get('arm_latency_s', '')) for s in live.monitor.status]
+        latencies = [(s[0] * 1e-9, s[2].get('arm_latency_s', '')) for s in live.monitor.status
+                     if s[1] == 'TRACKING']  # the fit moves only with the arm
     assert all(code in (0, -2) for code in live.codes.values()), live.codes
     # ~/status reports the round trip (0.1 s) plus what the lag adds (up to tau), plus what a
     # loaded machine adds by starving the nodes' timers (0.05 s seen under a 2-core burn; up to
     # five cycles allowed). Live, the fit trades latency against lag (0.10 s with a lag of
     # 0.157, 0.14 to 0.22 s with 0.027 to 0.043, in runs one after another): one cycle under
     # the round trip is allowed too (0.08 s read once in a fresh clone's make test). The fit
-    # averages the last second or so of motion: a stall in it spoils it (0.0 read once, 0.58
-    # before, with 17 stalls in the run), so the reading judged is the last one clear of them.
+    # averages the last second or so of motion, and holds at rest: a stall in it spoils it
+    # (0.0 read once, 0.58 before, with 17 stalls in the run; 0.0 at rest again, with the
+    # stall in the motion's last second), so the reading judged is the last one in motion
+    # clear of the stalls.
     stamped = [(t, float(v)) for t, v in latencies if v]
     known = [v for _, v in stamped]
     assert known, 'no arm_latency_s reported'
