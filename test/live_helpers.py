@@ -118,16 +118,6 @@ def judged_speed(samples, probe, seconds=1.0, recovery_s=0.3, least=0.25):
     return float(np.sum((np.diff(p, axis=0) @ direction)[keep])) / covered
 
 
-def clear_of(stamps, windows, after_s):
-    """Which stamps (K,) [s] no stall of windows [(start, end) s] came before by after_s or less
-    (nor contains): a figure a loop averages over its last after_s is the machine's there."""
-    t = np.asarray(stamps, dtype=float)
-    keep = np.ones(len(t), dtype=bool)
-    for a, b in windows:
-        keep &= ~((t >= a) & (t <= b + after_s))
-    return keep
-
-
 def judged_cycles(tracking, probe, least=0.25):
     """The machine's stalls of StallProbe probe, checked to leave ``least`` of tracking's cycles.
 

@@ -11,7 +11,7 @@ import numpy as np
 from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
 
-from fikm_ros.bench.stalls import StallProbe
+from fikm_ros.bench.stalls import StallProbe, stalled_in
 from fikm_ros.live.processes import join_domain, private_env
 from fikm_ros.live.session import LiveRun, ros_args
 from fikm_ros.msgs.convert import stamp_ns
@@ -73,8 +73,7 @@ def test_controller_outputs_and_diagnostics():
     # it makes the first cycle later still (52.9 Hz with 0.045 s of them).
     period = PARAMS['diagnostics_period_s']
     end = stamp_ns(diagnostics[-1].header.stamp) * 1e-9
-    stalled = sum(max(0.0, min(b, end) - max(a, end - period - 0.02))
-                  for a, b in probe.windows())
+    stalled = stalled_in(probe.windows(), end - period - 0.02, end)
     if stalled > period / 2:
         too_little(f'{stalled:.2f} s of the last diagnostics period of {period:g} s')
     low = 40.0 - 50.0 * stalled / period
@@ -85,7 +84,7 @@ def test_controller_outputs_and_diagnostics():
     # The inputs' ages when the last diagnostics went out: under 0.1 s (both come at 50 Hz),
     # more by a stall of the machine's just before (0.1098 s seen with 33 stalls in the run).
     ages = float(values['joint_states_age_s']), float(values['target_pose_age_s'])
-    recent = sum(max(0.0, min(b, end) - max(a, end - 0.2)) for a, b in probe.windows())
+    recent = stalled_in(probe.windows(), end - 0.2, end)
     assert max(ages) < 0.1 + recent, \
         (f'joint_states {ages[0]:.4f} s and target_pose {ages[1]:.4f} s old at the last '
          f'diagnostics: limit {0.1 + recent:.3f} s with {recent:.3f} s of stalls in the 0.2 s '

@@ -72,16 +72,34 @@ def test_the_papers_loop_fails_on_a_lagging_arm():
     assert not line.ok['tracking'] and not line.ok['settling']
 
 
+class _Jittered(Ticked):
+    """The arm ticking at 100 Hz, each tick up to jitter_s early or late (a loaded timer)."""
+
+    def __init__(self, arm: SimArm, jitter_s: float) -> None:
+        super().__init__(arm, 100.0)
+        self.jitter = np.random.default_rng(3).uniform(-jitter_s, jitter_s, 100_000)
+
+    def measured(self, t: float) -> np.ndarray:
+        while (self._ticks + 0.5) * self.tick + self.jitter[self._ticks] < t:
+            self._published = self.arm.advance((self._ticks + 0.5) * self.tick
+                                               + self.jitter[self._ticks])
+            self._ticks += 1
+        return self._published
+
+
 def _fit(tau: float, latency: float, name: str = 'arm7_curve',
-         stalled=lambda k: False) -> tuple[float, float]:
+         stalled=lambda k: False, jitter_s: float = 0.0) -> tuple[float, float]:
     """Run fikm_node's Teleop on the arm model; return its arm_latency_s, arm_lag_s at the end.
 
-    stalled(k): no joint states arrive in cycle k (the arm's process stopped).
+    stalled(k): no joint states arrive in cycle k (the arm's process stopped); jitter_s: the
+    arm's ticks come up to that early or late.
     """
     prep = prepare(name)
     params = {**default_parameters('fikm_node'), 'robot': prep.scenario.robot}
     teleop = Teleop(prep.chain, teleop_config(params, prep.chain))
     arm = ArmModel(tau, latency).build(prep.chain, prep.q0)
+    if jitter_s:
+        arm = _Jittered(arm.arm, jitter_s)
     names, sc = tuple(prep.chain.joint_names), prep.scenario
     dt = 1.0 / sc.rate_hz
     for k in range(int(sc.duration * sc.rate_hz)):
@@ -115,6 +133,18 @@ def test_joint_states_that_stall_do_not_move_the_fit():
     for tau in (0.05, 0.15):
         latency, lag = _fit(tau, 0.05, 'arm7_line_10s', stalls)
         assert latency == pytest.approx(0.1, abs=0.005) and tau <= lag <= 1.2 * tau, (tau, lag)
+
+
+def test_an_arm_whose_ticks_jitter_is_fitted_as_one_that_does_not():
+    """The arm's ticks 0.5 ms early or late at random (a timer on a loaded machine), its
+    latency 0.05 s five ticks: the latency reads as on a steady timer, the lag within 15 %
+    (the joints sampled a little early or late look noisier). When a tick published the
+    joints of the tick at or before 0.05 s ago, the delay jumped by a tick at random: here the
+    fit read 0.14 and 0.22 s of latency with no lag, live on a loaded machine 0.02 to 0.98."""
+    for tau in (0.05, 0.15):
+        latency, lag = _fit(tau, 0.05, 'arm7_line_10s', jitter_s=0.0005)
+        assert latency == pytest.approx(0.1, abs=0.005) and 0.85 * tau <= lag <= 1.2 * tau, \
+            (tau, lag)
 
 
 def test_latency_unknown_without_motion():

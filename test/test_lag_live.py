@@ -7,14 +7,13 @@ pytest.importorskip('rclpy')
 from live_helpers import (  # noqa: E402
     DOMAIN_ID,
     all_commands_finite,
-    clear_of,
     judged_cycles,
     offline_alike,
     settled_after,
     too_little,
 )
 
-from fikm_ros.bench.stalls import StallProbe  # noqa: E402
+from fikm_ros.bench.stalls import StallProbe, points_outside  # noqa: E402
 from fikm_ros.cli.cmd_sim import row  # noqa: E402
 from fikm_ros.live.session import LiveRun  # noqa: E402
 from fikm_ros.sim.lag import SETTLE_S, SPEED_RATIO, node_config  # noqa: E402
@@ -46,24 +45,24 @@ def test_table_iii_line_on_a_lagging_late_arm():
         latencies = [(s[0] * 1e-9, s[2].get('arm_latency_s', '')) for s in live.monitor.status
                      if s[1] == 'TRACKING']  # the fit moves only with the arm
     assert all(code in (0, -2) for code in live.codes.values()), live.codes
-    # ~/status reports the round trip (0.1 s) plus what the lag adds (up to tau), plus what a
-    # loaded machine adds by starving the nodes' timers (0.05 s seen under a 2-core burn; up to
-    # five cycles allowed). Live, the fit trades latency against lag (0.10 s with a lag of
-    # 0.157, 0.14 to 0.22 s with 0.027 to 0.043, in runs one after another): one cycle under
-    # the round trip is allowed too (0.08 s read once in a fresh clone's make test). The fit
-    # averages the last second or so of motion, and holds at rest: a stall in it spoils it
-    # (0.0 read once, 0.58 before, with 17 stalls in the run; 0.0 at rest again, with the
-    # stall in the motion's last second), so the reading judged is the last one in motion
-    # clear of the stalls.
+    # ~/status reports the round trip (0.1 s), plus what a loaded machine adds by starving the
+    # nodes' timers (0.10 to 0.14 s read beside two busy loops; up to five cycles allowed), or
+    # one cycle less (0.08 s read once). Until sim_arm_node interpolated the joints it
+    # publishes (fikm_ros.sim.arm.SimArm.advance), a tick that came a little early published
+    # the joints of a tick before, and the fit traded latency against lag: 0.02 to 0.98 s
+    # read under load. The fit averages the last second or so of motion, and holds at rest:
+    # a stall in it spoils it (0.0 read once, 0.58 before, with 17 stalls in the run; 0.0
+    # at rest again, with the stall in the motion's last second), so the reading judged is
+    # the last one in motion clear of the stalls.
     stamped = [(t, float(v)) for t, v in latencies if v]
     known = [v for _, v in stamped]
     assert known, 'no arm_latency_s reported'
-    clear = clear_of([t for t, _ in stamped], probe.windows(), LATENCY_MEMORY_S)
+    clear = points_outside([t for t, _ in stamped], probe.windows(), LATENCY_MEMORY_S)
     if not clear.any():
         too_little(f'every arm_latency_s came within {LATENCY_MEMORY_S} s after one of '
                    f'{len(probe.windows())} stalls')
     judged = known[int(np.flatnonzero(clear)[-1])]
-    assert 0.1 - 1.0 / sc.rate_hz - 1e-9 <= judged <= 0.1 + ARM.tau_s + 0.1, \
+    assert 0.1 - 1.0 / sc.rate_hz - 1e-9 <= judged <= 0.1 + 5.0 / sc.rate_hz + 1e-9, \
         (judged, known[-5:], len(probe.windows()))
     # The delay's bound: the arm's (or, on a loaded machine, the longer one the node measured),
     # plus half a cycle: live, a target waits for the node's next timer tick (0 to 1/rate_hz

@@ -5,6 +5,7 @@ import time
 
 from live_helpers import settled_after
 import numpy as np
+import pytest
 
 from fikm_ros.bench import stalls
 from fikm_ros.sim.tracking import RECOVERY_S, Tracking, excusing
@@ -38,6 +39,16 @@ def test_a_probe_stopped_for_200_ms_records_that_stall():
     seen = [(a, b) for a, b in windows if abs(a - stopped) < 0.05 and 0.15 < b - a < 0.35]
     assert seen, (stopped, windows)
     assert probe.proc.returncode == 0, probe.proc.returncode
+
+
+def test_points_outside_and_stalled_in_measure_the_windows():
+    """A stamp inside a window, or within pad_s after its end, is not outside it; the time
+    the windows cover of a span is their overlap with it."""
+    windows = [(1.0, 1.1), (2.0, 2.5)]
+    keep = stalls.points_outside([0.9, 1.05, 1.3, 1.7, 2.2, 3.1], windows, 0.5)
+    assert keep.tolist() == [True, False, False, True, False, True]
+    assert stalls.stalled_in(windows, 1.05, 2.1) == pytest.approx(0.15)
+    assert stalls.stalled_in(windows, 3.0, 4.0) == 0.0
 
 
 def test_rate_outside_leaves_out_the_ticks_a_stall_took():

@@ -160,6 +160,27 @@ def outside(stamps: Sequence[float], windows: Sequence[tuple[float, float]],
     return keep
 
 
+def points_outside(stamps: Sequence[float], windows: Sequence[tuple[float, float]],
+                   pad_s: float = 0.0) -> np.ndarray:
+    """Return which stamps (K,) [s] lie in no window [s] (from its start to its end plus pad_s).
+
+    A figure a loop averages over its last pad_s is the machine's at such a stamp.
+    """
+    t = np.asarray(stamps, dtype=float)
+    keep = np.ones(len(t), dtype=bool)
+    for a, b in windows:
+        keep &= (t < a) | (t > b + pad_s)
+    return keep
+
+
+def stalled_in(windows: Sequence[tuple[float, float]], start: float, end: float) -> float:
+    """Return how long the windows [s] cover of the span from start to end [s].
+
+    Windows that overlap count the time they share twice.
+    """
+    return sum(max(0.0, min(b, end) - max(a, start)) for a, b in windows)
+
+
 def rate_outside(stamps: Sequence[float], windows: Sequence[tuple[float, float]],
                  period_s: float) -> tuple[float, float, int]:
     """Return the rate [Hz] of stamps (K,) [s] over the intervals no stall touched.

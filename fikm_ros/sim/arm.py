@@ -87,7 +87,12 @@ class SimArm:
     def advance(self, t: float) -> Array:
         """Move the joints to time t [s] (a tick) and return the joints it publishes (n,).
 
-        Those are the joints of ``latency_s`` before t (of the start, before any tick).
+        Those are the joints of ``latency_s`` before t (of the start, before any tick): the
+        tick's at or before then for the ideal arm, which jumps; for the lag and physics,
+        whose joints move smoothly, interpolated between the ticks around then. Taking the
+        tick before made the delay jump by a tick wherever latency_s is a multiple of it
+        (0.05 s at 100 Hz): a timer that ticks a little early or late flips the choice, and
+        the joints seemed to move by half a cycle's motion, then by one and a half.
         """
         last = t if self._t is None else self._t
         while self._pending and self._pending[0][0] <= t + EPS_S:
@@ -97,11 +102,20 @@ class SimArm:
             self._act(when)
         self._move(t - last)
         self._t = t
-        self._history.append((t, self.q.copy(), self.qd.copy(), self.effort.copy()))
-        while len(self._history) > 1 and self._history[1][0] <= t - self.latency_s + EPS_S:
-            self._history.popleft()
-        self.published = (self._history[0][2], self._history[0][3])
-        return self._history[0][1].copy()
+        history = self._history
+        history.append((t, self.q.copy(), self.qd.copy(), self.effort.copy()))
+        at = t - self.latency_s
+        while len(history) > 1 and history[1][0] <= at + EPS_S:
+            history.popleft()
+        t0, q0, qd0, effort0 = history[0]
+        if len(history) == 1 or t0 == -math.inf or at <= t0 + EPS_S or \
+                self.dynamics == 'ideal':
+            self.published = (qd0, effort0)
+            return q0.copy()
+        t1, q1, qd1, effort1 = history[1]
+        w = (at - t0) / (t1 - t0)
+        self.published = (qd0 + (qd1 - qd0) * w, effort0 + (effort1 - effort0) * w)
+        return q0 + (q1 - q0) * w
 
     def _act(self, t: float) -> None:
         """Make the commands due by t [s] the target (ideal: the joints are there)."""
