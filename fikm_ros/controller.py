@@ -17,7 +17,7 @@ from fikm_ros.gain import AdaptiveGain, GainConfig
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Kinematics, Pose, task_error, task_rows
 from fikm_ros.kinematics.transforms import Array, axis_angle_matrix
-from fikm_ros.lean import STATE_CODES, LeanStep
+from fikm_ros.lean import LeanResult, LeanStep
 from fikm_ros.limits import limit_step
 from fikm_ros.loop import COMMANDED, CommandState, max_lead
 from fikm_ros.mapping import ZERO, make_mapping, method_spec
@@ -36,7 +36,6 @@ from fikm_ros.states import State
 TRACKING, CONVERGED = State.TRACKING, State.CONVERGED
 UNREACHABLE, JOINT_LIMIT, OBSTACLE = State.UNREACHABLE, State.JOINT_LIMIT, State.OBSTACLE
 FLOAT = np.dtype(float)
-STATES = tuple(State(name) for name in STATE_CODES)  #: lean_step's state codes
 __all__ = ['CONVERGED', 'JOINT_LIMIT', 'OBSTACLE', 'TRACKING', 'UNREACHABLE', 'Controller',
            'ControllerConfig', 'StepResult', 'Target']  # ControllerConfig: controller_config.py
 
@@ -214,22 +213,22 @@ class Controller:
         self.settle.forget()
         self.anticipation.forget()
 
-    def _lean_step(self, q_measured: Array, target: Target) -> StepResult:
-        """The step of :meth:`step` in one compiled call (:mod:`fikm_ros.lean`)."""
-        assert self._lean is not None
-        q, goal = q_measured, target.position
-        if type(q) is not np.ndarray or q.dtype != FLOAT:  # as lean_step is compiled for
-            q = np.asarray(q, dtype=float)
-        if type(goal) is not np.ndarray or goal.dtype != FLOAT:
-            goal = np.asarray(goal, dtype=float)
-        (command, velocity, d_theta, error, norm, k, osc, code, position, rotation, start,
-         self.command.resynced) = self._lean.step(self.command, q, goal)
-        return StepResult(command, velocity, d_theta, error, norm, k, osc, STATES[code],
-                          Pose(position, rotation), start)
+    def step(self, q_measured: Array, target: Target) -> StepResult | LeanResult:
+        """Run one cycle (:meth:`_step`); with ``anticipate_s: auto`` also measure the delay.
 
-    def step(self, q_measured: Array, target: Target) -> StepResult:
-        """Run one cycle (:meth:`_step`); with ``anticipate_s: auto`` also measure the delay."""
-        result = self._step(q_measured, target)
+        Where the step is one mapping, and no feed-forward, it is one compiled call
+        (:mod:`fikm_ros.lean`), whose result has the same fields.
+        """
+        lean = self._lean
+        if lean is not None and (target.velocity is None or not self.config.feedforward):
+            q, goal = q_measured, target.position
+            if type(q) is not np.ndarray or q.dtype != FLOAT:  # as lean_step is compiled for
+                q = np.asarray(q, dtype=float)
+            if type(goal) is not np.ndarray or goal.dtype != FLOAT:
+                goal = np.asarray(goal, dtype=float)
+            result: StepResult | LeanResult = lean.step(self.command, q, goal)
+        else:
+            result = self._step(q_measured, target)
         if self.anticipation.latency is not None:
             self.anticipation.observe(np.asarray(q_measured, dtype=float), result.command)
         return result
@@ -243,8 +242,6 @@ class Controller:
         for the closed-form FIKM everything after the error is one call, :func:`fikm_cycle`.
         """
         cfg, m = self.config, self._m
-        if self._lean is not None and (not cfg.feedforward or target.velocity is None):
-            return self._lean_step(q_measured, target)
         q = self.command.start(np.asarray(q_measured, dtype=float))
         aim = target.position
         if self.settle.gain:  # the goal shifted by the measured offset at rest (settle.py)

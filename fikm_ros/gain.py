@@ -5,7 +5,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from fikm_ros.compiled import kernel
+from fikm_ros.compiled import inlined
 from fikm_ros.errors import ConfigError
 from fikm_ros.kinematics.transforms import Array
 
@@ -81,7 +81,7 @@ class GainOutput(NamedTuple):
     oscillating: bool
 
 
-@kernel
+@inlined
 def k_fuzzy(errors: Array, error: float, oscillating: bool, code: int, peaks: Array) -> float:
     """Table I's K by the S/M/B memberships of Fig. 5 and oscillation (Fig. 6).
 
@@ -122,7 +122,7 @@ def k_fuzzy(errors: Array, error: float, oscillating: bool, code: int, peaks: Ar
     return mu_s * TABLE_I[row, 0] + mu_m * TABLE_I[row, 1] + mu_b * TABLE_I[row, 2]
 
 
-@kernel
+@inlined
 def oscillating(changes: Array) -> bool:
     """Fig. 6: ON when some dθ_j changed sign 4 or more times in the last ten cycles.
 
@@ -138,7 +138,7 @@ def oscillating(changes: Array) -> bool:
     return False
 
 
-@kernel
+@inlined
 def gain_apply(errors: Array, k_applied: Array, dr_previous: Array, changes: Array, dr: Array,
                code: int, peaks: Array, detect: bool,
                filters: bool) -> tuple[Array, float, bool]:
@@ -148,22 +148,30 @@ def gain_apply(errors: Array, k_applied: Array, dr_previous: Array, changes: Arr
     state in place: errors (HISTORY,), k_applied (1,), dr_previous (m,).
     Returns the dr fed to the mapping (m,), K_applied and whether oscillation is ON.
     """
-    error = math.sqrt(np.sum(dr * dr))
+    m = dr.shape[0]
+    total = 0.0  # element by element, as np.sum adds: no temporary arrays
+    for i in range(m):
+        total += dr[i] * dr[i]
+    error = math.sqrt(total)
     osc = detect and oscillating(changes)
     k = k_fuzzy(errors, error, osc, code, peaks) if code else 1.0
-    errors[:-1] = errors[1:].copy()
+    for i in range(errors.shape[0] - 1):
+        errors[i] = errors[i + 1]
     errors[-1] = error
+    out = np.empty(m)
     if filters:
         k_applied[0] = k / 3.0 + 2.0 * k_applied[0] / 3.0  # Eq. 26
-        out = k_applied[0] * dr / 3.0 + 2.0 * dr_previous / 3.0  # Eq. 27
+        for i in range(m):
+            out[i] = k_applied[0] * dr[i] / 3.0 + 2.0 * dr_previous[i] / 3.0  # Eq. 27
     else:
         k_applied[0] = k
-        out = k * dr
+        for i in range(m):
+            out[i] = k * dr[i]
     dr_previous[:] = out
     return out, k_applied[0], osc
 
 
-@kernel
+@inlined
 def gain_record(last_step: Array, changes: Array, d_theta: Array) -> None:
     """Remember this cycle's joint step dθ (n,) for oscillation detection (Fig. 6).
 

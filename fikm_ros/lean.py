@@ -1,80 +1,89 @@
 """The whole step of the closed-form FIKM in one compiled call, on packed state (issue 25).
 
-Each array handed to a compiled kernel costs about 0.1 µs to pass, more than most of the
+Each array handed to a compiled kernel costs about 0.15 µs to pass, more than most of the
 arithmetic it feeds: :meth:`Controller.step <fikm_ros.controller.Controller.step>` made
 three calls with 40 arguments between them. Here the same kernels run in one call
-(:func:`lean_step`), on a few flat buffers that hold everything the step reads and keeps:
+(:func:`lean_step`) with five arguments, on two flat buffers that hold everything the step
+reads and keeps:
 
-- ``kin``: the chain's fixed origins and axes (:class:`fikm_ros.kinematics.fk.Kinematics`),
-  ``flags`` its boolean arrays;
-- ``state``: the Sec. II-F gain history and filters, the limits, the constants;
-- ``counts``: the gain's sign changes and the step's switches;
-- ``command``, ``velocity``, ``virtual``: the loop's (:class:`fikm_ros.loop.CommandState`),
-  updated in place;
-- ``out``: a new buffer each step, which the step's results are views of.
+- ``f`` (floats): the chain's fixed origins and axes
+  (:class:`fikm_ros.kinematics.fk.Kinematics`); the Sec. II-F gain history and filters, the
+  limits, the constants; the loop's command, velocity and joints
+  (:class:`fikm_ros.loop.CommandState`), updated in place;
+- ``ints``: the chain's joint kinds, the gain's sign changes and the step's switches;
+- ``out``: a new buffer each step, which the step's results are read from
+  (:class:`LeanResult`, on access: a field nobody reads costs nothing).
 
-The gain's arrays and the velocity limit are views of ``state``, so that everything else
-(:meth:`AdaptiveGain.reset <fikm_ros.gain.AdaptiveGain.reset>`, the speed scale) still works
-on them. The arithmetic is that of the kernels :meth:`Controller.step` composes, in the same
-order: a replay stays bit for bit what it was.
+The gain's arrays, the velocity limit and the loop's arrays are views of ``f``, so that
+everything else (:meth:`AdaptiveGain.reset <fikm_ros.gain.AdaptiveGain.reset>`, the speed
+scale, :meth:`CommandState.brake <fikm_ros.loop.CommandState.brake>`) still works on them; an
+array they replace is copied in before the next step. The arithmetic is that of the kernels
+:meth:`Controller.step` composes, in the same order: a replay stays bit for bit what it was.
 
 It covers the steps whose cycle is one mapping: FIKM in closed form, one iteration, no
 collision stage, no settling, no stall detector, a position task, and no feed-forward in the
 cycle: the paper's loop, and the loop for a lagging arm (``Controller._lean``).
 """
-from typing import Any
+from typing import Any, Iterator
 
 import numpy as np
 
+from fikm_ros.collision.guard import FREE, Report
 from fikm_ros.compiled import kernel
 from fikm_ros.gain import HISTORY, AdaptiveGain
-from fikm_ros.kinematics.fk import Kinematics
+from fikm_ros.kinematics.fk import Kinematics, Pose, unpacked
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.loop import COMMANDED, CommandState, resync
 from fikm_ros.stages import fikm_cycle, fikm_cycle_tracked, position_error
+from fikm_ros.states import State
 
 #: out's scalars after its arrays: |dr|, K_applied, oscillating, at a position limit,
-#: |J dθ|, braking, resynced, the state's code (:data:`STATE_CODES`).
+#: |J dθ|, braking, resynced, the state's code (:data:`STATES`).
 SCALARS = 8
-#: The state codes lean_step returns, in the controller's names.
-STATE_CODES = ('TRACKING', 'CONVERGED', 'JOINT_LIMIT', 'UNREACHABLE')
-#: counts after the sign changes (n,): code, detect, filters, position, velocity,
-#: commanded, tracked, m, whether the loop has a command yet.
+#: The states lean_step returns, by code.
+STATES = (State.TRACKING, State.CONVERGED, State.JOINT_LIMIT, State.UNREACHABLE)
+#: ints after the joint kinds (2n) and the sign changes (n): code, detect, filters,
+#: position, velocity, commanded, tracked, m, whether the loop has a command yet.
 SWITCHES = 9
-#: state after its arrays: dt, limit margin, max_error, converged tolerance.
+#: f's constants after the state's arrays: dt, limit margin, max_error, converged tolerance.
 CONSTANTS = 4
 
 
+def sizes(n: int, m: int) -> tuple[int, ...]:
+    """Return the sizes of f's parts, in order.
+
+    The kinematics, the gain's five arrays, the five limits, ff, J, the constants, and the
+    loop's command, velocity and joints.
+    """
+    return (15 * n + 12, HISTORY, 1, m, n, 3, n, n, n, n, n, n, m * n, CONSTANTS, n, n, n)
+
+
 @kernel
-def lean_step(q_measured: Array, goal: Array, kin: Array, flags: Array, state: Array,
-              counts: Array, command: Array, velocity: Array, virtual: Array,
-              out: Array) -> None:
+def lean_step(q_measured: Array, goal: Array, f: Array, ints: Array, out: Array) -> None:
     """One step: start -> error and J (Eq. 1) -> gain -> Eq. 28-30 -> limits -> command.
 
-    q_measured (n,), goal (3,) [m]; the buffers as the module says. Writes out: command,
+    q_measured (n,), goal (3,) [m]; f, ints as the module says. Writes out: command,
     velocity, step, start (n,) each, error (m,), tip position (3,), rotation (9,), then the
     :data:`SCALARS`.
     """
     n = q_measured.shape[0]
-    s = counts[n:]
+    s = ints[3 * n:]
     m = s[7]
-    pos, rot = kin[:3 * n].reshape((n, 3)), kin[3 * n:12 * n].reshape((n, 3, 3))
-    axis, tip_pos, tip_rot = kin[12 * n:15 * n].reshape((n, 3)), kin[15 * n:15 * n + 3], \
-        kin[15 * n + 3:15 * n + 12].reshape((3, 3))
-    z_axis, prismatic = flags[:n], flags[n:]
-    o = HISTORY
-    errors, k_applied = state[:o], state[o:o + 1]
-    dr_previous, last_step = state[o + 1:o + 1 + m], state[o + 1 + m:o + 1 + m + n]
-    o += 1 + m + n
-    peaks = state[o:o + 3]
-    o += 3
-    lower, upper, vmax, amax = state[o:o + n], state[o + n:o + 2 * n], \
-        state[o + 2 * n:o + 3 * n], state[o + 3 * n:o + 4 * n]
-    max_lead, ff, jac = state[o + 4 * n:o + 5 * n], state[o + 5 * n:o + 6 * n], \
-        state[o + 6 * n:o + 6 * n + m * n].reshape((m, n))
-    o += 6 * n + m * n
-    dt, margin, max_error, tolerance = state[o], state[o + 1], state[o + 2], state[o + 3]
-    changes = counts[:n]
+    o = 15 * n + 12
+    pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot = unpacked(f[:o], ints[:2 * n])
+    changes = ints[2 * n:3 * n]
+    errors, k_applied = f[o:o + HISTORY], f[o + HISTORY:o + HISTORY + 1]
+    o += HISTORY + 1
+    dr_previous, last_step, peaks = f[o:o + m], f[o + m:o + m + n], f[o + m + n:o + m + n + 3]
+    o += m + n + 3
+    lower, upper, vmax, amax, max_lead = f[o:o + n], f[o + n:o + 2 * n], \
+        f[o + 2 * n:o + 3 * n], f[o + 3 * n:o + 4 * n], f[o + 4 * n:o + 5 * n]
+    o += 5 * n
+    ff, jac = f[o:o + n], f[o + n:o + n + m * n].reshape((m, n))
+    o += n + m * n
+    dt, margin, max_error, tolerance = f[o], f[o + 1], f[o + 2], f[o + 3]
+    o += CONSTANTS
+    command, velocity, virtual = f[o:o + n], f[o + n:o + 2 * n], f[o + 2 * n:o + 3 * n]
     q = out[3 * n:4 * n]  # the start
     resynced = False
     if s[5] and s[8]:  # commanded, with a command: from it, within max_lead of the arm
@@ -119,6 +128,77 @@ def lean_step(q_measured: Array, goal: Array, kin: Array, flags: Array, state: A
     out[t + 4], out[t + 5], out[t + 6], out[t + 7] = moved, braking, resynced, code
 
 
+class LeanResult:
+    """The controller's StepResult, read off one lean step's buffer on access.
+
+    The same fields (command, velocity, d_theta, error (n,) or (m,) arrays; error_norm, gain,
+    oscillating, state, pose, start, collision), each a view of the buffer or a number made
+    when read; iterating gives them in StepResult's order.
+    """
+
+    __slots__ = ('_out', '_n', '_m', 'start')
+    collision: Report = FREE
+
+    def __init__(self, out: Array, n: int, m: int, start: Array) -> None:
+        """Read out (a lean step's) for n joints and m task rows; start: see StepResult."""
+        self._out, self._n, self._m, self.start = out, n, m, start
+
+    @property
+    def command(self) -> Array:
+        """The joint position command (n,)."""
+        return self._out[:self._n]
+
+    @property
+    def velocity(self) -> Array:
+        """The command's joint velocity (n,) [/s]."""
+        return self._out[self._n:2 * self._n]
+
+    @property
+    def d_theta(self) -> Array:
+        """The applied joint step (n,)."""
+        return self._out[2 * self._n:3 * self._n]
+
+    @property
+    def error(self) -> Array:
+        """The task error before the step (m,)."""
+        return self._out[4 * self._n:4 * self._n + self._m]
+
+    def _scalar(self, k: int) -> float:
+        return float(self._out[4 * self._n + self._m + 12 + k])
+
+    @property
+    def error_norm(self) -> float:
+        """|error| [m]."""
+        return self._scalar(0)
+
+    @property
+    def gain(self) -> float:
+        """K_applied."""
+        return self._scalar(1)
+
+    @property
+    def oscillating(self) -> bool:
+        """Whether the gain saw the error oscillate."""
+        return bool(self._scalar(2))
+
+    @property
+    def state(self) -> State:
+        """TRACKING, CONVERGED, JOINT_LIMIT or UNREACHABLE."""
+        return STATES[int(self._scalar(7))]
+
+    @property
+    def pose(self) -> Pose:
+        """The end-effector pose at the joints the step started from."""
+        t = 4 * self._n + self._m
+        return Pose(self._out[t:t + 3], self._out[t + 3:t + 12].reshape(3, 3))
+
+    def __iter__(self) -> Iterator[Any]:
+        """Yield the fields in StepResult's order."""
+        yield from (self.command, self.velocity, self.d_theta, self.error, self.error_norm,
+                    self.gain, self.oscillating, self.state, self.pose, self.start,
+                    self.collision)
+
+
 class LeanStep:
     """The packed buffers of one controller, and the views its objects keep of them."""
 
@@ -126,57 +206,49 @@ class LeanStep:
                  limits: tuple[Array, Array, Array], amax: Array, m: int, dt: float,
                  margin: float, max_error: float, tolerance: float, switches: tuple[
                      int, bool, bool, bool, bool, bool]) -> None:
-        """Pack; afterwards gain's arrays and limits[2] are views of the state buffer.
+        """Pack; afterwards gain's arrays, limits[2] and command's arrays are views of f.
 
         switches: the gain's code, oscillation detection, filters, position and velocity
         limits, acceleration limits (tracked).
         """
-        pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot = kinematics.arrays
-        n = pos.shape[0]
+        floats, kinds = kinematics.packed
+        n = kinematics.chain.n
         self.n, self.m = n, m
-        self.kin = np.concatenate([a.ravel() for a in (pos, rot, axis, tip_pos, tip_rot)])
-        self.flags: Any = np.concatenate([z_axis, prismatic]).astype(np.bool_)
         g = gain
-        parts = [g.errors, g.k_applied, g.dr_previous, g.last_step, g.peaks, *limits, amax,
+        parts = [floats, g.errors, g.k_applied, g.dr_previous, g.last_step, g.peaks, *limits, amax,
                  command.max_lead, np.zeros(n), np.zeros(m * n),
-                 np.array([dt, margin, max_error, tolerance])]
-        self.state = np.concatenate([np.asarray(p, dtype=float).ravel() for p in parts])
+                 np.array([dt, margin, max_error, tolerance]), np.zeros(n), command.velocity,
+                 np.zeros(n)]
+        self.f = np.concatenate([np.asarray(p, dtype=float).ravel() for p in parts])
         views, o = [], 0
-        for size in (HISTORY, 1, m, n, 3, n, n, n):
-            views.append(self.state[o:o + size])
+        for size in sizes(n, m):
+            views.append(self.f[o:o + size])
             o += size
-        g.errors, g.k_applied, g.dr_previous, g.last_step, g.peaks = views[:5]
-        self.limits = (views[5], views[6], views[7])
+        g.errors, g.k_applied, g.dr_previous, g.last_step, g.peaks = views[1:6]
+        self.limits = (views[6], views[7], views[8])
+        self.loop = (views[14], views[15], views[16])  # command, velocity, virtual
+        command.velocity = views[15]
         code, detect, filters, position, velocity, tracked = switches
-        self.counts: Any = np.concatenate([g.changes, [code, detect, filters, position, velocity,
-                                                  command.loop == COMMANDED, tracked, m, 0]]
-                                     ).astype(np.int64)
-        g.changes = self.counts[:n]
+        self.ints: Any = np.concatenate([kinds, g.changes, [
+            code, detect, filters, position, velocity, command.loop == COMMANDED, tracked, m,
+            0]]).astype(np.int64)
+        g.changes = self.ints[2 * n:3 * n]
         self.size = 4 * n + m + 12 + SCALARS
 
-    def step(self, cs: CommandState, q_measured: Array, goal: Array) -> tuple[Any, ...]:
-        """Run lean_step; return what it wrote, in the order of the controller's StepResult.
-
-        command, velocity, step (n,) each, error (m,), |dr|, K_applied, oscillating, the
-        state's code (:data:`STATE_CODES`), tip position (3,), rotation (3, 3), start (n,: the
-        q_measured array itself when the step started from it), resynced; the arrays views
-        of one new buffer. cs: the loop's command, updated in place.
-        """
-        if cs.virtual is None or cs.command is None:  # none yet (or forgotten)
-            cs.virtual, cs.command = np.empty(self.n), np.empty(self.n)
-            self.counts[self.n + 8] = 0
-        else:
-            self.counts[self.n + 8] = 1
-            if cs.virtual is cs.command:  # one array (a step of CommandState.send): two
-                cs.virtual = cs.command.copy()
-        measured = not (self.counts[self.n + 5] and self.counts[self.n + 8])
+    def step(self, cs: CommandState, q_measured: Array, goal: Array) -> LeanResult:
+        """Run lean_step from q_measured (n,) toward goal (3,) [m]; cs: the loop, in place."""
+        command, velocity, virtual = self.loop
+        n, ints = self.n, self.ints
+        if cs.command is not command or cs.virtual is not virtual or \
+                cs.velocity is not velocity:  # replaced or forgotten: copied in
+            velocity[:] = cs.velocity
+            has = cs.command is not None and cs.virtual is not None
+            if has:
+                virtual[:] = cs.virtual
+                command[:] = cs.command
+            ints[3 * n + 8] = has
+            cs.command, cs.velocity, cs.virtual = command, velocity, virtual
+        measured = not (ints[3 * n + 5] and ints[3 * n + 8])
         out = np.empty(self.size)
-        lean_step(q_measured, goal, self.kin, self.flags, self.state, self.counts,
-                  cs.command, cs.velocity, cs.virtual, out)
-        n, m = self.n, self.m
-        t = 4 * n + m + 12
-        norm, k, osc, _, _, _, resynced, code = out[t:].tolist()
-        return (out[:n], out[n:2 * n], out[2 * n:3 * n], out[4 * n:4 * n + m], norm, k,
-                bool(osc), int(code), out[4 * n + m:4 * n + m + 3],
-                out[4 * n + m + 3:t].reshape(3, 3),
-                q_measured if measured else out[3 * n:4 * n], bool(resynced))
+        lean_step(q_measured, goal, self.f, ints, out)
+        return LeanResult(out, n, self.m, q_measured if measured else out[3 * n:4 * n])

@@ -3,11 +3,11 @@ import math
 
 import numpy as np
 
-from fikm_ros.compiled import kernel
+from fikm_ros.compiled import inlined
 from fikm_ros.kinematics.transforms import Array
 
 
-@kernel
+@inlined
 def limit_step(lower: Array, upper: Array, vmax: Array, q: Array, d_theta: Array, dt: float,
                position: bool, velocity: bool, margin: float) -> tuple[Array, float, bool]:
     """Return the limited step (n,), the velocity scale and whether a position limit held.

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from fikm_ros.compiled import kernel
+from fikm_ros.compiled import inlined
 from fikm_ros.errors import ConfigError
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.smoother import follow
@@ -24,7 +24,7 @@ COMMANDED = 'commanded'
 LOOPS = (MEASURED, COMMANDED)
 
 
-@kernel
+@inlined
 def resync(q_measured: Array, q_command: Array, max_lead: Array, out: Array) -> bool:
     """Write q_command (n,) brought within max_lead (n,) of q_measured (n,) into out (n,).
 
@@ -54,7 +54,6 @@ class CommandState:
         command: The last command sent q_s (n,): q_c, or q_c through the acceleration
             limits (:mod:`fikm_ros.smoother`); None like ``virtual``.
         velocity: The velocity of the command (n,) [/s].
-        resynced: Whether the last :meth:`start` brought the loop's joints back to the arm.
 
     """
 
@@ -80,7 +79,6 @@ class CommandState:
         self.virtual: Array | None = None
         self.command: Array | None = None
         self.velocity = np.zeros(len(self.max_lead))
-        self.resynced = False
 
     @property
     def moving(self) -> bool:
@@ -90,10 +88,9 @@ class CommandState:
     def start(self, q_measured: Array) -> Array:
         """Return the joints (n,) the next step starts from, given the measured ones (n,)."""
         if self.loop == MEASURED or self.virtual is None:
-            self.resynced = False
             return q_measured
         out = np.empty_like(q_measured)
-        self.resynced = resync(q_measured, self.virtual, self.max_lead, out)
+        resync(q_measured, self.virtual, self.max_lead, out)
         return out
 
     def send(self, start: Array, step: Array) -> tuple[Array, Array, bool]:
@@ -137,7 +134,6 @@ class CommandState:
         """Drop the command (the joint states were lost): start again from the arm."""
         self.virtual = self.command = None
         self.velocity = np.zeros(len(self.max_lead))
-        self.resynced = False
 
 
 def max_lead(seconds: float, velocity: Array) -> Array:

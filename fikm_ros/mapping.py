@@ -10,7 +10,7 @@ from typing import Protocol
 
 import numpy as np
 
-from fikm_ros.compiled import kernel
+from fikm_ros.compiled import inlined
 from fikm_ros.errors import ConfigError
 from fikm_ros.fuzzy.robot_rules import rulebases_of_kind
 from fikm_ros.fuzzy.rulebase import RuleBase
@@ -44,7 +44,7 @@ def _combine(d_theta_hat: Array, jac: Array) -> Array:
     return inv_c * (inv_r @ d_theta_hat)
 
 
-@kernel
+@inlined
 def fikm_indirect(dr: Array, jac: Array) -> Array:
     """FIKM by the indirect method in closed form: dθ̂_ij = J_ij dr_i (Eq. 28), Eq. 29-30.
 

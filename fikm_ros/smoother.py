@@ -12,11 +12,11 @@ make it oscillate; on paths the arm can follow within its limits, q_s is q_c.
 """
 import math
 
-from fikm_ros.compiled import kernel
+from fikm_ros.compiled import inlined
 from fikm_ros.kinematics.transforms import Array
 
 
-@kernel
+@inlined
 def stopping_speed(distance: float, a: float, dt: float) -> float:
     """Return the largest speed [/s] from which a joint stops within distance [rad | m].
 
@@ -32,7 +32,7 @@ def stopping_speed(distance: float, a: float, dt: float) -> float:
     return min(v, distance / dt)
 
 
-@kernel
+@inlined
 def follow(q_s: Array, v_s: Array, goal: Array, previous: Array, lower: Array,
            upper: Array, vmax: Array, amax: Array, dt: float, margin: float,
            brake: bool) -> bool:

@@ -7,16 +7,16 @@ import math
 
 import numpy as np
 
-from fikm_ros.compiled import kernel
+from fikm_ros.compiled import inlined
 from fikm_ros.gain import gain_apply, gain_record
-from fikm_ros.kinematics.fk import chain_jacobian
+from fikm_ros.kinematics.fk import chain_jacobian_into
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.limits import limit_step
 from fikm_ros.mapping import fikm_indirect
 from fikm_ros.smoother import follow
 
 
-@kernel
+@inlined
 def task_motion(jac: Array, step: Array) -> float:
     """Return |J dθ|, the task-space motion of the joint step dθ (n,) through J (m, n)."""
     total = 0.0
@@ -28,16 +28,19 @@ def task_motion(jac: Array, step: Array) -> float:
     return math.sqrt(total)
 
 
-@kernel
+@inlined
 def cap_error(dr: Array, max_error: float) -> Array:
     """Return dr (m,) scaled down to norm max_error [m] if longer (max_error <= 0: as is)."""
-    norm = math.sqrt(np.sum(dr * dr))
+    total = 0.0
+    for i in range(dr.shape[0]):
+        total += dr[i] * dr[i]
+    norm = math.sqrt(total)
     if max_error > 0.0 and norm > max_error:
         return dr * (max_error / norm)
     return dr
 
 
-@kernel
+@inlined
 def position_error(q: Array, goal: Array, pos: Array, rot: Array, axis: Array, z_axis: Array,
                    prismatic: Array, tip_pos: Array, tip_rot: Array, p_out: Array,
                    r_out: Array, jac_out: Array, error_out: Array) -> float:
@@ -46,16 +49,17 @@ def position_error(q: Array, goal: Array, pos: Array, rot: Array, axis: Array, z
     For the position tasks (m <= 3); goal (3,) [m]. One call for Eq. 1 and the error; the
     results go into the caller's arrays (returning new ones costs more than computing them).
     """
-    m = error_out.shape[0]
-    p, r, jac = chain_jacobian(q, pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot, m)
-    p_out[:] = p
-    r_out[:, :] = r
-    jac_out[:, :] = jac
-    error_out[:] = goal[:m] - p[:m]
-    return math.sqrt(np.sum(error_out * error_out))
+    m, n = error_out.shape[0], q.shape[0]
+    chain_jacobian_into(q, pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot, p_out, r_out,
+                        jac_out, np.empty((n, 3)), np.empty((n, 3)))
+    total = 0.0
+    for i in range(m):
+        error_out[i] = goal[i] - p_out[i]
+        total += error_out[i] * error_out[i]
+    return math.sqrt(total)
 
 
-@kernel
+@inlined
 def fikm_cycle(dr: Array, jac: Array, q: Array, ff: Array, max_error: float, errors: Array,
                k_applied: Array, dr_previous: Array, last_step: Array, changes: Array,
                code: int, peaks: Array, detect: bool, filters: bool, lower: Array, upper: Array,
@@ -78,7 +82,7 @@ def fikm_cycle(dr: Array, jac: Array, q: Array, ff: Array, max_error: float, err
     return step, k, osc, at_limit, task_motion(jac, step)
 
 
-@kernel
+@inlined
 def fikm_cycle_tracked(dr: Array, jac: Array, q: Array, ff: Array, max_error: float,
                        errors: Array, k_applied: Array, dr_previous: Array, last_step: Array,
                        changes: Array, code: int, peaks: Array, detect: bool, filters: bool,

@@ -7,8 +7,11 @@ loads the convergence loop, the collision stage and its damper, the rule generat
 path and a pose in a moving frame. (Without them, each first process of a fresh clone
 compiled the collision stage itself, seconds of a test's time.)
 """
+import shutil
+
 import numpy as np
 
+from fikm_ros import compiled
 from fikm_ros.controller import Controller, ControllerConfig, Target
 from fikm_ros.latency import LatencyEstimator
 from fikm_ros.mapping import rulebases_for
@@ -33,6 +36,16 @@ def warm() -> None:
         latency.update(np.full(chain.n, 0.01 * k), np.full(chain.n, 0.01 * k))
     latency.fit()
     _warm_collisions()
+    prune()
+
+
+def prune() -> None:
+    """Remove the kernels' caches of other versions of the sources (compiled.cache_dir)."""
+    if compiled.CACHE is None:
+        return
+    for old in compiled.CACHE.parent.glob(compiled.PREFIX + '*'):
+        if old != compiled.CACHE:
+            shutil.rmtree(old, ignore_errors=True)
 
 
 def _warm_collisions() -> None:

@@ -2,12 +2,14 @@
 from dataclasses import replace
 import json
 import os
+import shutil
 import subprocess
 import sys
 
 import numpy as np
 import pytest
 
+from fikm_ros import compiled
 from fikm_ros.controller import Controller, ControllerConfig, Target
 from fikm_ros.robots import load_robot
 from fikm_ros.sim.simulate import ArmModel, prepare, simulate
@@ -59,3 +61,19 @@ def test_fused_fikm_cycle_equals_the_composed_step(config):
         assert a.command.tolist() == b.command.tolist() and a.state == b.state
         assert (a.gain, a.oscillating) == (b.gain, b.oscillating)
         q_a, q_b = a.command, b.command
+
+
+def test_the_kernels_cache_follows_every_source_file(tmp_path):
+    """An edit of any source of the package, a kernel's callee's too, moves numba's cache to a
+    new directory: a kernel that inlines another never loads with the other's old code."""
+    copy = tmp_path / 'fikm_ros'
+    shutil.copytree(compiled.PACKAGE, copy, ignore=shutil.ignore_patterns('__pycache__'))
+    before = compiled.cache_dir(copy)
+    assert compiled.cache_dir(copy) == before and before.parent == copy / '__pycache__'
+    fk = copy / 'kinematics' / 'fk.py'
+    fk.write_text(fk.read_text() + '\n# edited\n')
+    assert compiled.cache_dir(copy) != before
+    if 'NUMBA_CACHE_DIR' not in os.environ:
+        import numba
+        assert numba.config.CACHE_DIR == str(compiled.cache_dir())
+

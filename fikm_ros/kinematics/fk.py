@@ -1,11 +1,11 @@
 """Forward kinematics and the geometric Jacobian J(Θ) of Eq. 1, for the three task spaces."""
 from dataclasses import dataclass
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
-from fikm_ros.compiled import kernel
+from fikm_ros.compiled import inlined, kernel
 from fikm_ros.errors import ConfigError
 from fikm_ros.kinematics.chain import PRISMATIC, Chain
 from fikm_ros.kinematics.transforms import Array, rotation_vector
@@ -44,58 +44,113 @@ def _mul3(a: Array, b: Array) -> Array:
     return _mul3_into(a, b, np.empty((3, 3)))
 
 
+@inlined
+def _product(a: tuple[float, ...], b: tuple[float, ...]) -> tuple[float, ...]:
+    """Return the 3x3 product a b, each matrix its 9 entries row by row."""
+    return (a[0] * b[0] + a[1] * b[3] + a[2] * b[6], a[0] * b[1] + a[1] * b[4] + a[2] * b[7],
+            a[0] * b[2] + a[1] * b[5] + a[2] * b[8], a[3] * b[0] + a[4] * b[3] + a[5] * b[6],
+            a[3] * b[1] + a[4] * b[4] + a[5] * b[7], a[3] * b[2] + a[4] * b[5] + a[5] * b[8],
+            a[6] * b[0] + a[7] * b[3] + a[8] * b[6], a[6] * b[1] + a[7] * b[4] + a[8] * b[7],
+            a[6] * b[2] + a[7] * b[5] + a[8] * b[8])
+
+
+@inlined
+def _entries(m: Array) -> tuple[float, ...]:
+    """Return the 9 entries of the 3x3 matrix m, row by row."""
+    return (m[0, 0], m[0, 1], m[0, 2], m[1, 0], m[1, 1], m[1, 2], m[2, 0], m[2, 1], m[2, 2])
+
+
+@inlined
+def chain_pass_into(q: Array, pos: Array, rot: Array, axis: Array, z_axis: Array,
+                    prismatic: Array, tip_pos: Array, tip_rot: Array, p_out: Array,
+                    r_out: Array, origins: Array, axes: Array) -> None:
+    """Write the tip position (3,), rotation (3, 3), joint origins (n, 3) and world axes (n, 3).
+
+    Per joint j: p += R p_o; R = R R_o; the joint's origin p and world axis R a; then the
+    joint's motion (p += R a q for a prismatic joint, R = R Rz(q) for a z axis, R = R Rot(a, q)
+    by Rodrigues otherwise). pos (n, 3), rot (n, 3, 3) and axis (n, 3) are each joint's fixed
+    origin and axis; tip_pos (3,) and tip_rot (3, 3) the fixed tip transform. R and p are
+    scalars (no array per joint): the same products, in the same order, as with arrays.
+    """
+    r: tuple[float, ...] = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
+    p0 = p1 = p2 = 0.0
+    for j in range(q.shape[0]):
+        x, y, z = pos[j, 0], pos[j, 1], pos[j, 2]
+        p0 += r[0] * x + r[1] * y + r[2] * z
+        p1 += r[3] * x + r[4] * y + r[5] * z
+        p2 += r[6] * x + r[7] * y + r[8] * z
+        r = _product(r, _entries(rot[j]))
+        origins[j, 0], origins[j, 1], origins[j, 2] = p0, p1, p2
+        if z_axis[j]:  # the world axis is R's third column
+            a0, a1, a2 = r[2], r[5], r[8]
+        else:
+            x, y, z = axis[j, 0], axis[j, 1], axis[j, 2]
+            a0 = r[0] * x + r[1] * y + r[2] * z
+            a1 = r[3] * x + r[4] * y + r[5] * z
+            a2 = r[6] * x + r[7] * y + r[8] * z
+        axes[j, 0], axes[j, 1], axes[j, 2] = a0, a1, a2
+        c, s = math.cos(q[j]), math.sin(q[j])
+        if prismatic[j]:
+            p0 += a0 * q[j]
+            p1 += a1 * q[j]
+            p2 += a2 * q[j]
+        elif z_axis[j]:  # R Rz(q): only the first two columns turn
+            r = (c * r[0] + s * r[1], c * r[1] - s * r[0], r[2],
+                 c * r[3] + s * r[4], c * r[4] - s * r[3], r[5],
+                 c * r[6] + s * r[7], c * r[7] - s * r[6], r[8])
+        else:  # Rodrigues: I + s K + (1 - c) K^2 about the unit axis
+            t = 1.0 - c
+            ax, ay, az = axis[j, 0], axis[j, 1], axis[j, 2]
+            r = _product(r, (c + t * ax * ax, t * ax * ay - s * az, t * ax * az + s * ay,
+                             t * ax * ay + s * az, c + t * ay * ay, t * ay * az - s * ax,
+                             t * ax * az - s * ay, t * ay * az + s * ax, c + t * az * az))
+    x, y, z = tip_pos[0], tip_pos[1], tip_pos[2]
+    p_out[0] = p0 + (r[0] * x + r[1] * y + r[2] * z)
+    p_out[1] = p1 + (r[3] * x + r[4] * y + r[5] * z)
+    p_out[2] = p2 + (r[6] * x + r[7] * y + r[8] * z)
+    tip = _product(r, _entries(tip_rot))
+    for i in range(3):
+        for k in range(3):
+            r_out[i, k] = tip[3 * i + k]
+
+
 @kernel
 def chain_pass(q: Array, pos: Array, rot: Array, axis: Array, z_axis: Array, prismatic: Array,
                tip_pos: Array, tip_rot: Array) -> tuple[Array, Array, Array, Array]:
     """Return the tip position (3,), rotation (3, 3), joint origins (n, 3) and world axes (n, 3).
 
-    Per joint j: p += R p_o; R = R R_o; the joint's origin p and world axis R a; then the
-    joint's motion (p += R a q for a prismatic joint, R = R Rz(q) for a z axis, R = R Rot(a, q)
-    by Rodrigues otherwise). pos (n, 3), rot (n, 3, 3) and axis (n, 3) are each joint's fixed
-    origin and axis; tip_pos (3,) and tip_rot (3, 3) the fixed tip transform.
+    See :func:`chain_pass_into`.
     """
     n = q.shape[0]
-    r = np.eye(3)
-    spare = np.empty((3, 3))  # R and spare swap at each product: no allocation per joint
-    turn = np.empty((3, 3))
-    p = np.zeros(3)
-    origins = np.empty((n, 3))
-    axes = np.empty((n, 3))
-    for j in range(n):
-        for i in range(3):
-            p[i] += r[i, 0] * pos[j, 0] + r[i, 1] * pos[j, 1] + r[i, 2] * pos[j, 2]
-        r, spare = _mul3_into(r, rot[j], spare), r
-        for i in range(3):
-            origins[j, i] = p[i]
-            if z_axis[j]:  # the world axis is R's third column
-                axes[j, i] = r[i, 2]
-            else:
-                axes[j, i] = r[i, 0] * axis[j, 0] + r[i, 1] * axis[j, 1] + r[i, 2] * axis[j, 2]
-        c, s = math.cos(q[j]), math.sin(q[j])
+    p, r, origins, axes = np.empty(3), np.empty((3, 3)), np.empty((n, 3)), np.empty((n, 3))
+    chain_pass_into(q, pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot, p, r, origins,
+                    axes)
+    return p, r, origins, axes
+
+
+@inlined
+def chain_jacobian_into(q: Array, pos: Array, rot: Array, axis: Array, z_axis: Array,
+                        prismatic: Array, tip_pos: Array, tip_rot: Array, p_out: Array,
+                        r_out: Array, jac_out: Array, origins: Array, axes: Array) -> None:
+    """Write the tip position (3,), rotation (3, 3) and the first m rows of J(Θ) (m, n) (Eq. 1).
+
+    Column j is [z_j x (p - p_j); z_j] for a revolute joint and [z_j; 0] for a prismatic one,
+    in rows vx, vy, vz, wx, wy, wz: every task's rows are the first m (TASK_ROWS). origins,
+    axes (n, 3): room for the chain pass's.
+    """
+    chain_pass_into(q, pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot, p_out, r_out,
+                    origins, axes)
+    m = jac_out.shape[0]
+    for j in range(q.shape[0]):
+        zx, zy, zz = axes[j, 0], axes[j, 1], axes[j, 2]
         if prismatic[j]:
-            for i in range(3):
-                p[i] += axes[j, i] * q[j]
-        elif z_axis[j]:  # R Rz(q): only the first two columns turn
-            for i in range(3):
-                r0, r1 = r[i, 0], r[i, 1]
-                r[i, 0] = c * r0 + s * r1
-                r[i, 1] = c * r1 - s * r0
-        else:  # Rodrigues: I + s K + (1 - c) K^2 about the unit axis
-            t = 1.0 - c
-            ax, ay, az = axis[j, 0], axis[j, 1], axis[j, 2]
-            turn[0, 0] = c + t * ax * ax
-            turn[0, 1] = t * ax * ay - s * az
-            turn[0, 2] = t * ax * az + s * ay
-            turn[1, 0] = t * ax * ay + s * az
-            turn[1, 1] = c + t * ay * ay
-            turn[1, 2] = t * ay * az - s * ax
-            turn[2, 0] = t * ax * az - s * ay
-            turn[2, 1] = t * ay * az + s * ax
-            turn[2, 2] = c + t * az * az
-            r, spare = _mul3_into(r, turn, spare), r
-    for i in range(3):
-        p[i] += r[i, 0] * tip_pos[0] + r[i, 1] * tip_pos[1] + r[i, 2] * tip_pos[2]
-    return p, _mul3(r, tip_rot), origins, axes
+            col = (zx, zy, zz, 0.0, 0.0, 0.0)
+        else:
+            dx, dy, dz = p_out[0] - origins[j, 0], p_out[1] - origins[j, 1], \
+                p_out[2] - origins[j, 2]
+            col = (zy * dz - zz * dy, zz * dx - zx * dz, zx * dy - zy * dx, zx, zy, zz)
+        for i in range(m):
+            jac_out[i, j] = col[i]
 
 
 @kernel
@@ -104,26 +159,25 @@ def chain_jacobian(q: Array, pos: Array, rot: Array, axis: Array, z_axis: Array,
                    m: int) -> tuple[Array, Array, Array]:
     """Return the tip position (3,), rotation (3, 3) and the first m rows of J(Θ) (Eq. 1).
 
-    Column j is [z_j x (p - p_j); z_j] for a revolute joint and [z_j; 0] for a prismatic one,
-    in rows vx, vy, vz, wx, wy, wz: every task's rows are the first m (TASK_ROWS).
+    See :func:`chain_jacobian_into`.
     """
-    p, r, origins, axes = chain_pass(q, pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot)
     n = q.shape[0]
-    col = np.empty(6)
-    jac = np.empty((m, n))
-    for j in range(n):
-        zx, zy, zz = axes[j, 0], axes[j, 1], axes[j, 2]
-        if prismatic[j]:
-            col[0], col[1], col[2], col[3], col[4], col[5] = zx, zy, zz, 0.0, 0.0, 0.0
-        else:
-            dx, dy, dz = p[0] - origins[j, 0], p[1] - origins[j, 1], p[2] - origins[j, 2]
-            col[0] = zy * dz - zz * dy
-            col[1] = zz * dx - zx * dz
-            col[2] = zx * dy - zy * dx
-            col[3], col[4], col[5] = zx, zy, zz
-        for i in range(m):
-            jac[i, j] = col[i]
+    p, r, jac = np.empty(3), np.empty((3, 3)), np.empty((m, n))
+    chain_jacobian_into(q, pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot, p, r, jac,
+                        np.empty((n, 3)), np.empty((n, 3)))
     return p, r, jac
+
+
+@inlined
+def unpacked(f: Array, kinds: Array) -> tuple[Array, Array, Array, Array, Array, Array, Array]:
+    """Return the views pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot of a packed chain.
+
+    f (15 n + 12,): its floats, kinds (2 n,) its joint kinds (:attr:`Kinematics.packed`).
+    """
+    n = kinds.shape[0] // 2
+    return (f[:3 * n].reshape((n, 3)), f[3 * n:12 * n].reshape((n, 3, 3)),
+            f[12 * n:15 * n].reshape((n, 3)), kinds[:n], kinds[n:2 * n],
+            f[15 * n:15 * n + 3], f[15 * n + 3:15 * n + 12].reshape((3, 3)))
 
 
 @dataclass
@@ -144,6 +198,12 @@ class Kinematics:
             np.array([j.kind == PRISMATIC for j in joints], dtype=bool),
             np.ascontiguousarray(self.chain.tip[:3, 3], dtype=float),
             np.ascontiguousarray(self.chain.tip[:3, :3], dtype=float))
+        pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot = self.arrays
+        #: The arrays in two buffers (floats, joint kinds), for kernels that take few
+        #: arguments (each costs about 0.15 µs to pass): see :func:`unpacked`.
+        floats = np.concatenate([a.ravel() for a in (pos, rot, axis, tip_pos, tip_rot)])
+        self.packed: tuple[Array, Any] = (
+            floats, np.concatenate([z_axis, prismatic]).astype(np.int64))
 
     def frames(self, q: Array) -> tuple[Pose, Array, Array]:
         """Return the tip pose, joint origins (n, 3) and world joint axes (n, 3) at q (n,)."""

@@ -15,20 +15,23 @@ import numpy as np
 
 from fikm_ros.compiled import kernel
 from fikm_ros.kinematics.chain import Chain
-from fikm_ros.kinematics.fk import Kinematics, Pose, chain_pass
+from fikm_ros.kinematics.fk import Kinematics, Pose, chain_pass_into, unpacked
 from fikm_ros.kinematics.transforms import Array
 
 
 @kernel
-def pose_in_base(q: Array, pos: Array, rot: Array, axis: Array, z_axis: Array,
-                 prismatic: Array, tip_pos: Array, tip_rot: Array, position: Array,
-                 rotation: Array, out: Array) -> None:
+def pose_in_base(q: Array, f: Array, kinds: Array, position: Array, rotation: Array,
+                 out: Array) -> None:
     """Write a pose given in a frame, position (3,) and rotation (3, 3), in the base frame.
 
-    The frame is the tip of the chain the arrays describe (:class:`Kinematics`), at q (n,):
-    out (12,) gets R_f R (row by row) then R_f p + p_f.
+    The frame is the tip of the chain packed in f and kinds (:attr:`Kinematics.packed`), of
+    n joints, at the first n of q: out (12,) gets R_f R (row by row) then R_f p + p_f.
     """
-    p_f, r_f, _, _ = chain_pass(q, pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot)
+    pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot = unpacked(f, kinds)
+    n = pos.shape[0]
+    p_f, r_f = np.empty(3), np.empty((3, 3))
+    chain_pass_into(q[:n], pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot, p_f, r_f,
+                    np.empty((n, 3)), np.empty((n, 3)))
     for i in range(3):
         for k in range(3):
             out[3 * i + k] = r_f[i, 0] * rotation[0, k] + r_f[i, 1] * rotation[1, k] + \
@@ -96,7 +99,7 @@ class Frames:
             raise ValueError(f'frame {name!r} moves with the joints: give them')
         out = np.empty(12)
         kin = self._kinematics.get(name) or self._kinematics_of(name)
-        pose_in_base(q[:k], *kin.arrays, position, rotation, out)
+        pose_in_base(q, *kin.packed, position, rotation, out)
         return out[9:], out[:9].reshape(3, 3)
 
     def lookup(self, q: Array) -> Callable[[str], Array | None]:
