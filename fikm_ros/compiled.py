@@ -26,13 +26,16 @@ def cache_dir(package: Path = PACKAGE) -> Path:
     numba checks a cached kernel against its own file only, and a kernel that calls (or
     inlines) another keeps that one's old code when only the other's file changed: after an
     edit of fk.py the lean step ran the chain pass as it was. So the cache goes in a directory
-    named by a hash of every source file of the package: a change anywhere starts a new one.
-    Beside the sources when they are writable, else in the user's cache.
+    named by a hash of the package's source files that compile kernels (those that import
+    this module): a change in any of them starts a new one. Beside the sources when they are
+    writable, else in the user's cache.
     """
     h = hashlib.sha1()
     for path in sorted(package.rglob('*.py')):
-        h.update(path.relative_to(package).as_posix().encode())
-        h.update(path.read_bytes())
+        data = path.read_bytes()
+        if b'fikm_ros.compiled import' in data:
+            h.update(path.relative_to(package).as_posix().encode())
+            h.update(data)
     name = PREFIX + h.hexdigest()[:16]
     if os.access(package, os.W_OK):
         return package / '__pycache__' / name

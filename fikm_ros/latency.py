@@ -106,6 +106,65 @@ def fit_of(sums: Array, dt: float) -> tuple[float, float]:
     return best_d * dt, tau
 
 
+#: scalars' places in LatencyEstimator's state: the ring's head, the last cycle's time, the
+#: time of the last fresh joint state's cycle, cycles since it, and whether each is known.
+HEAD, LAST_T, Q_T, GAP, HAS_Q, HAS_COMMAND, HAS_T, HAS_Q_T = range(8)
+
+
+@kernel
+def observe(q: Array, command: Array, has_command: bool, t: float, has_t: bool,
+            last: Array, scalars: Array, history: Array, sums: Array, dt: float) -> None:
+    """One cycle of :meth:`LatencyEstimator.update`, in one call, the state updated in place.
+
+    last (3, n): the last joints, the last command and the last measured velocity; scalars
+    (8,) at :data:`HEAD` and after. The same arithmetic, in the same order, as it had in
+    Python.
+    """
+    n = q.shape[0]
+    v_c = np.zeros(n)
+    if has_command and scalars[HAS_COMMAND]:
+        for j in range(n):
+            v_c[j] = (command[j] - last[1, j]) / dt
+    late = has_t and scalars[HAS_T] and t - scalars[LAST_T] > 1.5 * dt
+    if has_command:
+        last[1, :] = command
+    scalars[HAS_COMMAND], scalars[LAST_T], scalars[HAS_T] = has_command, t, has_t
+    size = history.shape[0]
+    head = int(scalars[HEAD])
+    had_q = scalars[HAS_Q]
+    same, moving = True, False
+    for j in range(n):
+        same = same and q[j] == last[0, j]
+        moving = moving or last[2, j] != 0.0
+    if not had_q:
+        last[0, :] = q
+        scalars[HAS_Q] = 1.0
+        history[head] = v_c
+        scalars[GAP], scalars[Q_T], scalars[HAS_Q_T] = 0.0, t, has_t
+        return
+    if same and (scalars[GAP] != 0.0 or moving):  # no new joint state: the next spans it
+        scalars[GAP] += 1.0
+        head = (head + 1) % size
+        history[head] = v_c
+        scalars[HEAD] = head
+        return
+    span = scalars[GAP] + 1.0
+    if has_t and scalars[HAS_Q_T]:
+        span = max((t - scalars[Q_T]) / dt, 1.0)
+    v_m = np.empty(n)
+    for j in range(n):
+        v_m[j] = (q[j] - last[0, j]) / (span * dt)
+    if late or scalars[GAP] != 0.0:
+        head = (head + 1) % size
+        history[head] = v_c
+    else:
+        head = accumulate(history, head, sums, v_m, last[2], v_c, WEIGHT)
+    scalars[HEAD] = head
+    last[0, :] = q
+    last[2, :] = v_m
+    scalars[GAP], scalars[Q_T], scalars[HAS_Q_T] = 0.0, t, has_t
+
+
 class LatencyEstimator:
     """Fits the arm's latency and first-order lag from commanded and measured velocities."""
 
@@ -114,14 +173,9 @@ class LatencyEstimator:
         self.dt = dt
         size = max(2, int(math.ceil(MAX_LATENCY_S / dt)))
         self._history = np.zeros((size, n))
-        self._head = 0
         self._sums = np.zeros((4, size + 1))
-        self._v_prev = np.zeros(n)
-        self._last_q: Array | None = None
-        self._last_command: Array | None = None
-        self._last_t: float | None = None  # the last cycle's time [s]
-        self._q_t: float | None = None  # the time of the last fresh joint state's cycle [s]
-        self._gap = 0  # cycles since the last fresh joint state
+        self._last = np.zeros((3, n))  # the last joints, command and measured velocity
+        self._scalars = np.zeros(8)  # at HEAD ... HAS_Q_T
 
     def update(self, q: Array | None, command: Array | None, t: float | None = None) -> None:
         """Add a cycle: measured joints q (n,) (None: none), command sent (n,), time t [s].
@@ -131,41 +185,17 @@ class LatencyEstimator:
         late by half a period or more (this one's) would read as an arm that stood, then
         jumped: such cycles, and the first fresh one after, only move the ring on. Under a
         2-core load, the machine's stalls had made the fit read 0.66 s of latency for 0.1.
+        One compiled call (:func:`observe`); q and command are copied.
         """
         if q is None:
-            self._last_q = self._last_command = self._last_t = self._q_t = None
-            self._v_prev[:] = 0.0
-            self._gap = 0
+            head = self._scalars[HEAD]
+            self._scalars[:] = 0.0
+            self._scalars[HEAD] = head
+            self._last[2] = 0.0
             return
-        v_c = np.zeros(len(q)) if command is None or self._last_command is None else \
-            (command - self._last_command) / self.dt
-        late = t is not None and self._last_t is not None and t - self._last_t > 1.5 * self.dt
-        self._last_command, self._last_t = command, t
-        last_q, self._last_q = self._last_q, q
-        if last_q is None:
-            self._history[self._head] = v_c
-            self._gap, self._q_t = 0, t
-            return
-        if np.array_equal(q, last_q) and bool(self._gap or np.any(self._v_prev != 0.0)):
-            self._gap += 1  # no new joint state: the next velocity spans the gap
-            self._push(v_c)
-            return
-        span = self._gap + 1.0
-        if t is not None and self._q_t is not None:
-            span = max((t - self._q_t) / self.dt, 1.0)
-        v_m = (q - last_q) / (span * self.dt)
-        if late or self._gap:
-            self._push(v_c)
-        else:
-            self._head = accumulate(self._history, self._head, self._sums, v_m, self._v_prev,
-                                    v_c, WEIGHT)
-        self._v_prev = v_m
-        self._gap, self._q_t = 0, t
-
-    def _push(self, v_c: Array) -> None:
-        """Move the ring on by a cycle that is not fitted: only its command's velocity."""
-        self._head = (self._head + 1) % self._history.shape[0]
-        self._history[self._head] = v_c
+        observe(q, q if command is None else command, command is not None,
+                0.0 if t is None else t, t is not None, self._last, self._scalars,
+                self._history, self._sums, self.dt)
 
     def fit(self) -> tuple[float, float]:
         """Return the estimated (latency, lag) [s], each NaN while unknown."""

@@ -131,9 +131,9 @@ def lean_step(q_measured: Array, goal: Array, f: Array, ints: Array, out: Array)
 class LeanResult:
     """The controller's StepResult, read off one lean step's buffer on access.
 
-    The same fields (command, velocity, d_theta, error (n,) or (m,) arrays; error_norm, gain,
-    oscillating, state, pose, start, collision), each a view of the buffer or a number made
-    when read; iterating gives them in StepResult's order.
+    The same fields: command, velocity, d_theta (n,) and error (m,), views of the buffer made
+    when read; error_norm, gain, oscillating, state and pose, made when read; start and
+    collision. Iterating gives them in StepResult's order.
     """
 
     __slots__ = ('_out', '_n', '_m', 'start')

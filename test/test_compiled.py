@@ -64,12 +64,16 @@ def test_fused_fikm_cycle_equals_the_composed_step(config):
 
 
 def test_the_kernels_cache_follows_every_source_file(tmp_path):
-    """An edit of any source of the package, a kernel's callee's too, moves numba's cache to a
-    new directory: a kernel that inlines another never loads with the other's old code."""
+    """An edit of a source that compiles kernels, a kernel's callee's too, moves numba's cache
+    to a new directory (a kernel that inlines another never loads with the other's old code);
+    an edit elsewhere keeps it."""
     copy = tmp_path / 'fikm_ros'
     shutil.copytree(compiled.PACKAGE, copy, ignore=shutil.ignore_patterns('__pycache__'))
     before = compiled.cache_dir(copy)
     assert compiled.cache_dir(copy) == before and before.parent == copy / '__pycache__'
+    node = copy / 'nodes' / 'fikm_node.py'  # no kernel in it
+    node.write_text(node.read_text() + '\n# edited\n')
+    assert compiled.cache_dir(copy) == before
     fk = copy / 'kinematics' / 'fk.py'
     fk.write_text(fk.read_text() + '\n# edited\n')
     assert compiled.cache_dir(copy) != before
