@@ -3,6 +3,7 @@ from pathlib import Path
 import signal
 import subprocess
 import sys
+import time
 
 from geometry_msgs.msg import PoseStamped
 from live_helpers import DOMAIN_ID, ee_now, judged_rate, pose_msg, stream
@@ -29,6 +30,10 @@ def rss_kib(pid):
     raise AssertionError('no VmRSS')
 
 
+#: How long the restarted arm may take to bring the first command [s].
+RESTART_S = 30.0
+
+
 def test_sim_arm_restart_holds_then_resumes_without_jump():
     """With the arm's joint states gone the node commands nothing; it resumes without a jump."""
     prep = prepare('arm7_line_10s')
@@ -47,12 +52,18 @@ def test_sim_arm_restart_holds_then_resumes_without_jump():
         assert not [c for c in m.commands if c[0] > stale_from + 0.05e9]
         q0 = '[' + ', '.join(repr(float(last_q[n])) for n in prep.chain.joint_names) + ']'
         m.clear()
+        restarted = time.monotonic()
         run.procs.start('sim_arm_node', ['sim_arm_node', *ros_args(
             {'robot': 'arm_7dof', 'initial_positions': q0})])
-        for _ in range(50):  # the new process is discovered within a few seconds
+        # The new process starts and is discovered within a few seconds; on a loaded machine
+        # more than 13 s was seen once (no command by then), so 30 s are allowed.
+        while not m.commands and time.monotonic() - restarted < RESTART_S:
             stream(m, pub, lambda: pose_msg(m, far), 0.2)
-            if m.commands:
-                break
+        last = m.status[-1] if m.status else (0, 'no status', {})
+        assert m.commands, (
+            f'no joint_commands {time.monotonic() - restarted:.1f} s after sim_arm_node '
+            f'restarted: the monitor got {len(m.states)} joint_states from it; fikm_node '
+            f'last said {last[1]}: {last[2].get("detail", "")}')
         stream(m, pub, lambda: pose_msg(m, far), 3.0)
         first = m.commands[0]
         assert np.all(np.abs(first[3] - np.array([last_q[n] for n in first[2]]))
