@@ -13,6 +13,7 @@ import pytest
 
 from fikm_ros.bench.stalls import StallProbe
 from fikm_ros.cli.main import main
+from fikm_ros.live.monitor import PRIORITY
 from fikm_ros.live.session import LiveRun
 from fikm_ros.record.bag import read_bag
 from fikm_ros.record.compare import compare
@@ -33,7 +34,11 @@ def live_run(tmp_path_factory):
     with LiveRun(prepare('arm7_line_5s'), DOMAIN_ID, {'record_path': str(folder) + '/'}) as run:
         run.wait_ready()
         with StallProbe() as probe:
-            player = run.procs.start('fikm_play', ['fikm', 'play', str(GOLDEN)])
+            # The player under SCHED_FIFO as the monitor streams (an operator's device
+            # driver): normally scheduled beside two busy loops, it sent the line's first
+            # targets 1.5 cycles late, and e_max grew by that (2.17 cm against 1.63 + 0.3).
+            player = run.procs.start('fikm_play', ['fikm', 'play', str(GOLDEN), '--priority',
+                                                   str(PRIORITY)])
             run.monitor.spin_until(lambda: player.poll() is not None, 30.0)
             assert player.returncode == 0, run.procs.log('fikm_play')
             run.monitor.spin_for(0.5)

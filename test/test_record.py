@@ -198,3 +198,12 @@ def test_a_bag_cut_anywhere_is_read_and_recovered(tmp_path, capsys):
         assert len(kept) >= kept_before, n
         kept_before = len(kept)
     assert kept_before == len(full)
+
+
+@pytest.mark.parametrize('options, why', [({'rate': 0.0}, '--rate 0.0 must be > 0'),
+                                          ({'priority': 100}, '--priority 100: use 1 to 99')])
+def test_play_rejects_a_bad_option_before_it_starts(options, why):
+    """fikm play names the bad option, before it creates a node."""
+    from fikm_ros.nodes.play import play
+    with pytest.raises(BagError, match=why):
+        play(read_bag(BAGS / 'arm7_line_5s.mcap'), **options)

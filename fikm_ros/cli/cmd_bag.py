@@ -40,6 +40,9 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
                    help='wait this long for subscribers before playing [s]')
     q.add_argument('--keep-stamps', action='store_true',
                    help='publish the recorded header stamps (default: shift them to now)')
+    q.add_argument('--priority', type=int, default=0, metavar='1-99',
+                   help='publish under SCHED_FIFO at this priority, as a device driver '
+                        'would (default 0: normal scheduling)')
     q.set_defaults(run=run_play)
 
     c = sub.add_parser('compare', help='compare a run with a base run',
@@ -121,7 +124,7 @@ def run_play(args: argparse.Namespace) -> int:
     bag = read_bag(args.file)
     rclpy.init()
     try:
-        n = play(bag, args.topics, args.rate, not args.keep_stamps, args.wait)
+        n = play(bag, args.topics, args.rate, not args.keep_stamps, args.wait, args.priority)
     finally:
         rclpy.try_shutdown()
     print(f'published {n} messages')
