@@ -95,6 +95,10 @@ def test_1khz_inputs_for_30_s(tmp_path):
                 monitor.spin_for(24.0)
                 memory.append(rss_kib(node.pid))
                 out, _ = load.communicate(timeout=60)
+                # The node takes its inputs at its cycle, every 20 ms: what was delivered
+                # after its last cycle would still wait in its queue at SIGTERM (the last 2
+                # of 30,000 poses once, in a fresh clone's make test). Ten cycles more.
+                monitor.spin_for(0.2)
             code = procs.stop('fikm_node', signal.SIGTERM)
             assert code == 0, f'exit {code}: ' + procs.log('fikm_node')[-3000:]
     finally:
