@@ -90,8 +90,11 @@ def test_the_monitor_listens_under_sched_fifo(live):
     dds = [tid for tid, name in names.items() if name.startswith('dds.')]
     assert dds, names
     expected = (os.SCHED_FIFO, PRIORITY) if os.geteuid() == 0 else (os.SCHED_OTHER, 0)
-    assert all((os.sched_getscheduler(t), os.sched_getparam(t).sched_priority) == expected
-               for t in dds), [(names[t], os.sched_getscheduler(t)) for t in dds]
+    got = {t: (os.sched_getscheduler(t), os.sched_getparam(t).sched_priority) for t in dds}
+    wrong = [f'{names[t]} {policy}/{priority}' for t, (policy, priority) in got.items()
+             if (policy, priority) != expected]
+    assert not wrong, (f'{len(wrong)} of {len(dds)} DDS threads not at policy/priority '
+                       f'{expected[0]}/{expected[1]}: {", ".join(wrong)}')
     main = threading.main_thread().native_id
     assert os.sched_getscheduler(main) == os.SCHED_OTHER  # the test's own work: normal
 

@@ -36,6 +36,7 @@ class Monitor(Node):
         super().__init__(name)
         self.priority = priority
         dds_threads_fifo(priority)  # where not allowed: normal scheduling, as the nodes'
+        self._fifo_checked = time.monotonic()
         self.commands: list[tuple[int, int, list[str], Array, Array]] = []
         self.states: list[tuple[int, list[str], Array]] = []
         self.state_stamps: list[int] = []  # of the joint states, as self.states [ns]
@@ -87,6 +88,17 @@ class Monitor(Node):
             store.clear()
         self.targets.clear()
 
+    def _keep_fifo(self) -> None:
+        """Put DDS threads started since under SCHED_FIFO too (checked at most every 0.5 s).
+
+        Fast DDS starts some threads after the participant (a thread inherits its creator's
+        policy: one the test's thread starts is normally scheduled).
+        """
+        now = time.monotonic()
+        if self.priority > 0 and now - self._fifo_checked >= 0.5:
+            self._fifo_checked = now
+            dds_threads_fifo(self.priority)
+
     def spin_for(self, seconds: float) -> None:
         """Process callbacks for seconds of wall time."""
         self.spin_until(lambda: False, seconds)
@@ -94,6 +106,7 @@ class Monitor(Node):
     def spin_until(self, done: Callable[[], bool], timeout: float) -> bool:
         """Process callbacks until done() or timeout [s]; return done()."""
         from rclpy import spin_once
+        self._keep_fifo()
         end = time.monotonic() + timeout
         while time.monotonic() < end:
             if done():

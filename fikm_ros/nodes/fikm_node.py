@@ -24,7 +24,7 @@ from fikm_ros.collision.source import wanted as collision_wanted
 from fikm_ros.errors import FikmError
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.mapping import rulebases_for
-from fikm_ros.msgs import convert, plain
+from fikm_ros.msgs import convert, layouts
 from fikm_ros.msgs.roles import (
     BY_PARAMETER,
     ROLES,
@@ -215,8 +215,8 @@ class FikmNode(Node):
             role, schema = self._input_role[sub], self._input_schema[sub]
             self._input_ns[role] = ns
             self.rec.record_cdr(role, schema, data, ns)
-            try:  # the CDR as it arrived, read into plain objects (rclpy's cost ~0.1 ms each)
-                msg = plain.read(schema, data)
+            try:  # the CDR as it arrived, read into plain objects (rclpy: ~0.1 ms each)
+                msg = layouts.read(schema, data)
                 if msg is None:  # a type plain does not know: rclpy's own
                     msg = deserialize_message(data, message_type(schema))
             except ValueError as exc:  # not from a conforming middleware

@@ -12,7 +12,7 @@ from mcap.records import Channel, DataEnd, Footer, Header, Message, Metadata, Sc
 from mcap.stream_reader import StreamReader
 
 from fikm_ros.errors import FikmError
-from fikm_ros.msgs import plain
+from fikm_ros.msgs import layouts
 from fikm_ros.record.recorder import METADATA_NAME
 
 MAGIC = b'\x89MCAP0\r\n'
@@ -176,7 +176,7 @@ def decode_plain(raw: Raw) -> Any:
 
     """
     try:
-        msg = plain.read(raw.schema, raw.data)
+        msg = layouts.read(raw.schema, raw.data)
     except ValueError as exc:
         raise BagError(f'{raw.topic} at {raw.log_time} ns: {exc}') from None
     return decode(raw) if msg is None else msg

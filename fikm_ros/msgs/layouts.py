@@ -1,0 +1,148 @@
+"""Reading a stream of messages of one layout with one unpack each (issue 25).
+
+A topic's messages nearly always share one layout: the same frame, the same joint names,
+the same sequence lengths; only the stamps and the floats change. The first message of a
+layout is read by :mod:`fikm_ros.msgs.plain`'s cursor, and its layout is kept: one
+:class:`struct.Struct` over the whole message (alignment as pad bytes), the values that
+fixed it (every length and string) and the decoded strings. A later message of the same
+type, size and byte order whose fixed values are those is read by that one unpack; any
+other is read by the cursor again, and its layout kept instead.
+
+Equal lengths put every field at the offsets the cursor would read it from, and equal
+string bytes decode to equal strings, so the message read is the one the cursor reads
+(``test_layouts.py`` checks it on every bag and on random messages).
+"""
+from collections.abc import Callable
+from operator import itemgetter
+import struct
+from typing import Any, NamedTuple
+
+from fikm_ros.msgs import plain
+from fikm_ros.msgs.plain import Header, JointState, Pose, PoseStamped, Quaternion, Time, Vector3
+
+#: Layouts kept at most (a stream whose frames keep changing does not grow it without end).
+MAX_LAYOUTS = 64
+
+
+class _Format:
+    """A struct format built by walking one message's CDR: what the cursor reads, in order."""
+
+    def __init__(self, data: bytes) -> None:
+        self.data = data
+        self.end = '<' if data[1] == 1 else '>'
+        self.parts = ['4x']  # the encapsulation
+        self.pos = 4
+        self.count = 0  # values the struct gives so far
+        self.fixed: list[int] = []  # indices of the lengths and strings
+
+    def values(self, code: str, size: int, count: int = 1) -> int:
+        """Add count primitives (aligned); return the index of the first."""
+        pad = -(self.pos - 4) % size
+        self.parts.append(f'{pad}x{count}{code}' if pad else f'{count}{code}')
+        self.pos += pad + size * count
+        first, self.count = self.count, self.count + count
+        return first
+
+    def length(self) -> int:
+        """Add a uint32 length (fixed); return its value in this message."""
+        pad = -(self.pos - 4) % 4
+        n = int(struct.unpack_from(self.end + 'I', self.data, self.pos + pad)[0])
+        self.fixed.append(self.values('I', 4))
+        return n
+
+    def string(self) -> str:
+        """Add a CDR string (length and bytes, fixed); return it decoded."""
+        n = self.length()
+        text = self.data[self.pos:self.pos + n - 1].decode()
+        self.parts.append(f'{n}s')
+        self.pos += n
+        self.fixed.append(self.count)
+        self.count += 1
+        return text
+
+    def doubles(self) -> tuple[int, int]:
+        """Add a sequence<float64>; return the range of its values."""
+        n = self.length()
+        first = self.values('d', 8, n) if n else self.count
+        return first, first + n
+
+
+class Layout(NamedTuple):
+    """One message layout: its unpack, its fixed values, and the build of its message."""
+
+    unpack: Callable[[bytes], tuple[Any, ...]]
+    fixed_of: Callable[[tuple[Any, ...]], Any]
+    fixed: Any
+    build: Callable[[tuple[Any, ...]], Any]
+
+
+def _layout(f: _Format, build: Callable[[tuple[Any, ...]], Any]) -> Layout:
+    """Return the layout f describes, its fixed values those of f's message."""
+    if f.pos > len(f.data):
+        raise ValueError('truncated')
+    unpack = struct.Struct(f.end + ''.join(f.parts)).unpack_from
+    fixed_of = itemgetter(*f.fixed) if f.fixed else (lambda _v: ())
+    return Layout(unpack, fixed_of, fixed_of(unpack(f.data)), build)
+
+
+def _joint_state(data: bytes) -> Layout:
+    f = _Format(data)
+    sec, nanosec = f.values('i', 4), f.values('I', 4)
+    frame = f.string()
+    names = [f.string() for _ in range(f.length())]
+    (a, b), (c, d), (e, g) = f.doubles(), f.doubles(), f.doubles()
+
+    def build(v: tuple[Any, ...]) -> JointState:
+        return JointState(Header(Time(v[sec], v[nanosec]), frame), names.copy(), list(v[a:b]),
+                          list(v[c:d]), list(v[e:g]))
+    return _layout(f, build)
+
+
+def _pose_stamped(data: bytes) -> Layout:
+    f = _Format(data)
+    sec, nanosec = f.values('i', 4), f.values('I', 4)
+    frame = f.string()
+    k = f.values('d', 8, 7)
+
+    def build(v: tuple[Any, ...]) -> PoseStamped:
+        return PoseStamped(Header(Time(v[sec], v[nanosec]), frame),
+                           Pose(Vector3(v[k], v[k + 1], v[k + 2]),
+                                Quaternion(v[k + 3], v[k + 4], v[k + 5], v[k + 6])))
+    return _layout(f, build)
+
+
+#: The types read by layout: those of a stream at the cycle rate (the others by the cursor).
+LAYOUTS: dict[str, Callable[[bytes], Layout]] = {
+    'sensor_msgs/msg/JointState': _joint_state,
+    'geometry_msgs/msg/PoseStamped': _pose_stamped,
+}
+
+_kept: dict[tuple[str, int, bytes], Layout] = {}
+
+
+def read(schema: str, data: bytes) -> Any:
+    """Return the plain message of CDR data of type schema, or None for a type plain lacks.
+
+    As :func:`fikm_ros.msgs.plain.read`, by the kept layout when the message has it.
+
+    Raises:
+        ValueError: the data is not CDR of that type (truncated, say).
+
+    """
+    new = LAYOUTS.get(schema)
+    if new is None or len(data) < 4:
+        return plain.read(schema, data)
+    key = (schema, len(data), data[:2])  # the encapsulation too
+    layout = _kept.get(key)
+    if layout is not None:
+        values = layout.unpack(data)
+        if layout.fixed_of(values) == layout.fixed:
+            return layout.build(values)
+    msg = plain.read(schema, data)  # raises for bad data, before a layout is made of it
+    if len(_kept) >= MAX_LAYOUTS:
+        _kept.clear()
+    try:
+        _kept[key] = new(data)
+    except (struct.error, UnicodeDecodeError, ValueError):  # read, yet no layout: keep none
+        _kept.pop(key, None)
+    return msg

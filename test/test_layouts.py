@@ -1,0 +1,83 @@
+"""Reading by kept layout: the message the cursor reads, for every bag and random messages."""
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import PoseStamped
+from hypothesis import given, settings
+from hypothesis import strategies as st
+import pytest
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import JointState
+
+from fikm_ros.msgs import layouts, plain
+from fikm_ros.paths import share_dir
+from fikm_ros.record.bag import read_bag
+
+JS, POSE = 'sensor_msgs/msg/JointState', 'geometry_msgs/msg/PoseStamped'
+floats = st.floats(allow_nan=False, width=64)
+names = st.lists(st.text(st.characters(codec='utf-8', exclude_characters='\x00'),
+                         max_size=12), max_size=8)
+
+
+@pytest.mark.parametrize('bag', sorted((share_dir() / 'bags').glob('*.mcap')),
+                         ids=lambda p: p.stem)
+def test_every_recorded_message_reads_as_the_cursor_reads_it(bag):
+    """Every JointState and PoseStamped of the shipped bags, each read after the others."""
+    raws = [r for r in read_bag(bag).messages if r.schema in layouts.LAYOUTS]
+    assert raws
+    for raw in raws:
+        assert layouts.read(raw.schema, raw.data) == plain.read(raw.schema, raw.data), raw
+
+
+def _joint_state(name, position, velocity, sec=1, frame='base'):
+    msg = JointState(name=name, position=position, velocity=velocity)
+    msg.header.stamp, msg.header.frame_id = Time(sec=sec, nanosec=7), frame
+    return serialize_message(msg)
+
+
+@settings(max_examples=60, deadline=None)
+@given(names, st.data())
+def test_random_joint_states_of_one_layout_and_of_others(name, data):
+    """Messages that share a layout and messages that change it read as by the cursor."""
+    n = len(name)
+    first = _joint_state(name, data.draw(st.lists(floats, min_size=n, max_size=n)), [])
+    same = _joint_state(name, data.draw(st.lists(floats, min_size=n, max_size=n)), [],
+                        sec=data.draw(st.integers(-2**31, 2**31 - 1)))
+    other = _joint_state(data.draw(names), data.draw(st.lists(floats, max_size=8)),
+                         data.draw(st.lists(floats, max_size=8)))
+    for msg in (first, same, other, first, same):
+        assert layouts.read(JS, msg) == plain.read(JS, msg)
+
+
+def test_a_changed_string_of_the_same_size_is_read_again():
+    """The same layout with another joint name (same length) gives that name, not the kept."""
+    a = _joint_state(['joint1', 'joint2'], [0.1, 0.2], [])
+    b = _joint_state(['joint1', 'joint3'], [0.1, 0.2], [])
+    c = _joint_state(['joint1'], [0.1], [0.3], frame='basex')  # frame 5 longer, one joint less
+    assert len(a) == len(b)
+    assert layouts.read(JS, a).name == ['joint1', 'joint2']
+    assert layouts.read(JS, b).name == ['joint1', 'joint3']
+    assert layouts.read(JS, c) == plain.read(JS, c)
+
+
+def test_a_pose_reads_by_layout_and_bad_data_is_still_an_error():
+    """Poses of one layout; a cut message raises ValueError as the cursor's read does."""
+    msg = PoseStamped()
+    msg.header.frame_id = 'base_link'
+    for x in (0.1, -0.3):
+        msg.pose.position.x, msg.pose.orientation.w = x, 1.0
+        data = serialize_message(msg)
+        assert layouts.read(POSE, data) == plain.read(POSE, data)
+        assert layouts.read(POSE, data).pose.position.x == x
+    with pytest.raises(ValueError, match='PoseStamped'):
+        layouts.read(POSE, data[:len(data) // 2])
+    bad = bytes([1]) + data[1:]  # another encapsulation, the same size
+    with pytest.raises(ValueError):
+        layouts.read(POSE, bad)
+    assert layouts.read('std_msgs/msg/Empty', b'\x00\x01\x00\x00\x00') is None
+
+
+def test_the_kept_layouts_are_bounded():
+    """A stream whose frame keeps changing keeps at most MAX_LAYOUTS layouts."""
+    for k in range(layouts.MAX_LAYOUTS + 10):
+        data = _joint_state(['j'], [0.5], [], frame='f' * k)
+        assert layouts.read(JS, data).header.frame_id == 'f' * k
+    assert 0 < len(layouts._kept) <= layouts.MAX_LAYOUTS
