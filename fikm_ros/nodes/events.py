@@ -56,7 +56,8 @@ class PolledInputs(CallbackGroup):
         """Start with no subscriptions."""
         super().__init__()
         self.subscriptions: list[Subscription] = []
-        self._heard: list[Subscription] = []  # those with a publisher, at the last count
+        self._published: list[Subscription] = []  # those with a publisher, at the last count
+        self._heard: list[Subscription] = []  # those taken from: those, and the last count's
         self._counted = -math.inf  # when [s, monotonic]
 
     @staticmethod
@@ -83,11 +84,16 @@ class PolledInputs(CallbackGroup):
         with no publisher is skipped: a take costs tens of microseconds even when empty,
         and so does counting the publishers, so they are counted every
         :data:`COUNT_PERIOD_S` only (a new publisher's messages wait in its queue until then).
+        One whose publishers have all gone is still taken from until the next count: what
+        they sent before they left is in its queue (a publisher that sends its last message
+        and exits lost it when the count came between that message and the next cycle: the
+        last 3 of 30,000 poses of a 1 kHz stream, under load).
         """
         now = time.monotonic()
         if now - self._counted >= COUNT_PERIOD_S:
-            self._heard = [s for s in self.subscriptions if s.get_publisher_count() > 0]
-            self._counted = now
+            heard = [s for s in self.subscriptions if s.get_publisher_count() > 0]
+            self._heard = heard + [s for s in self._published if s not in heard]
+            self._published, self._counted = heard, now
         out = []
         for sub in self._heard:
             while True:
