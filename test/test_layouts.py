@@ -1,4 +1,6 @@
 """Reading by kept layout: the message the cursor reads, for every bag and random messages."""
+import math
+
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped
 from hypothesis import given, settings
@@ -81,3 +83,49 @@ def test_the_kept_layouts_are_bounded():
         data = _joint_state(['j'], [0.5], [], frame='f' * k)
         assert layouts.read(JS, data).header.frame_id == 'f' * k
     assert 0 < len(layouts._kept) <= layouts.MAX_LAYOUTS
+
+
+@pytest.mark.parametrize('bag', sorted((share_dir() / 'bags').glob('*.mcap')),
+                         ids=lambda p: p.stem)
+def test_every_recorded_message_matches_itself_by_layout_and_no_other(bag):
+    """matches() says what == of the read messages says: each against itself and the next."""
+    raws = [r for r in read_bag(bag).messages if r.schema in layouts.VALUES]
+    by_layout = 0
+    for raw in raws:
+        other = next((r for r in raws if r.schema == raw.schema and r.sequence > raw.sequence),
+                     raw)
+        layouts.read(raw.schema, raw.data)  # keeps its layout
+        itself, next_one = plain.read(raw.schema, raw.data), plain.read(other.schema, other.data)
+        assert layouts.matches(raw.schema, raw.data, itself) is True, raw
+        same = layouts.matches(raw.schema, raw.data, next_one)
+        assert same in (None, itself == next_one), (raw, other)
+        by_layout += same is not None
+    assert by_layout > len(raws) // 2  # most by layout: a stream keeps its layout
+
+
+@settings(max_examples=80, deadline=None)
+@given(names, st.data())
+def test_a_message_that_differs_anywhere_does_not_match(name, data):
+    """A stamp, a name, a frame, a float by one bit or a length moved: matches() is False."""
+    n = len(name)
+    position = data.draw(st.lists(floats, min_size=n, max_size=n))
+    velocity = data.draw(st.lists(floats, max_size=3))
+    wire = _joint_state(name, position, velocity)
+    msg = layouts.read(JS, wire)
+    layouts.read(JS, wire)
+    assert layouts.matches(JS, wire, msg) is True
+    changed = [plain.read(JS, _joint_state(name, position, velocity, sec=2)),
+               plain.read(JS, _joint_state(name, position, velocity, frame='basf'))]
+    if n:
+        bumped = position.copy()
+        bumped[-1] = math.nextafter(bumped[-1], 0.0 if bumped[-1] else 1.0)  # one bit
+        renamed = name.copy()
+        renamed[0] += 'x'
+        changed += [plain.read(JS, _joint_state(name, bumped, velocity)),
+                    plain.read(JS, _joint_state(renamed, position, velocity))]
+    if velocity:  # the same count of floats, split otherwise between the two sequences
+        changed.append(plain.read(JS, _joint_state(name + ['x'], position + velocity[:1],
+                                                   velocity[1:])))
+    for other in changed:
+        assert other != msg
+        assert layouts.matches(JS, wire, other) is False, other

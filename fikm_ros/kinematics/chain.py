@@ -1,5 +1,6 @@
 """The kinematic chain every robot file is turned into: joints with fixed origins and axes."""
 from dataclasses import dataclass, field
+from functools import cached_property
 import math
 
 import numpy as np
@@ -71,9 +72,9 @@ class Chain:
         """Number of actuated joints."""
         return len(self.joints)
 
-    @property
+    @cached_property
     def joint_names(self) -> list[str]:
-        """Joint names, base to tip."""
+        """Joint names, base to tip (made once: not to be changed)."""
         return [j.name for j in self.joints]
 
     @property

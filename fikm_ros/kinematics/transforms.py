@@ -75,8 +75,12 @@ def rotation_vector(r: Array) -> Array:
 
 
 def quat_to_matrix(q: Array) -> Array:
-    """Return the 3x3 rotation of the unit quaternion q = (x, y, z, w)."""
-    x, y, z, w = q
+    """Return the 3x3 rotation of the unit quaternion q = (x, y, z, w).
+
+    On Python floats (numpy's scalars cost several times as much per operation), the same
+    operations in the same order: the same bits.
+    """
+    x, y, z, w = q.tolist() if isinstance(q, np.ndarray) else (float(v) for v in q)
     return np.array([
         [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
@@ -84,25 +88,30 @@ def quat_to_matrix(q: Array) -> Array:
     ])
 
 
-def matrix_to_quat(r: Array) -> Array:
-    """Return the unit quaternion (x, y, z, w) of the 3x3 rotation r, with w >= 0."""
+def quaternion(r: Array) -> tuple[float, float, float, float]:
+    """Return the unit quaternion (x, y, z, w) of the 3x3 rotation r, with w >= 0, as floats."""
     (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = np.asarray(r, dtype=float).tolist()
     tr = m00 + m11 + m22
     if tr > 0:
         s = math.sqrt(tr + 1.0) * 2
-        q = [(m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s, 0.25 * s]
+        x, y, z, w = (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s, 0.25 * s
     elif m00 > m11 and m00 > m22:
         s = math.sqrt(1.0 + m00 - m11 - m22) * 2
-        q = [0.25 * s, (m01 + m10) / s, (m02 + m20) / s, (m21 - m12) / s]
+        x, y, z, w = 0.25 * s, (m01 + m10) / s, (m02 + m20) / s, (m21 - m12) / s
     elif m11 > m22:
         s = math.sqrt(1.0 + m11 - m00 - m22) * 2
-        q = [(m01 + m10) / s, 0.25 * s, (m12 + m21) / s, (m02 - m20) / s]
+        x, y, z, w = (m01 + m10) / s, 0.25 * s, (m12 + m21) / s, (m02 - m20) / s
     else:
         s = math.sqrt(1.0 + m22 - m00 - m11) * 2
-        q = [(m02 + m20) / s, (m12 + m21) / s, 0.25 * s, (m10 - m01) / s]
-    norm = math.sqrt(sum(v * v for v in q))
-    sign = 1.0 if q[3] >= 0 else -1.0
-    return np.array([sign * v / norm for v in q])
+        x, y, z, w = (m02 + m20) / s, (m12 + m21) / s, 0.25 * s, (m10 - m01) / s
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    sign = 1.0 if w >= 0 else -1.0
+    return sign * x / norm, sign * y / norm, sign * z / norm, sign * w / norm
+
+
+def matrix_to_quat(r: Array) -> Array:
+    """Return the unit quaternion (x, y, z, w) (4,) of the 3x3 rotation r, with w >= 0."""
+    return np.array(quaternion(r))
 
 
 def origin_matrix(element: Any) -> Array:

@@ -11,7 +11,7 @@ from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from fikm_ros.kinematics.fk import Pose
-from fikm_ros.kinematics.transforms import Array, matrix_to_quat
+from fikm_ros.kinematics.transforms import Array, quaternion
 from fikm_ros.msgs.plain import Kinds
 from fikm_ros.teleop.inputs import (
     ClutchIn,
@@ -43,7 +43,7 @@ def to_stamp(ns: int, kinds: Kinds = ROS) -> Time:
 
 def joint_state_in(msg: JointState, ns: int) -> JointStateIn:
     """Return a received JointState as an event at receive time ns."""
-    return JointStateIn(ns * 1e-9, tuple(msg.name), tuple(float(p) for p in msg.position))
+    return JointStateIn(ns * 1e-9, tuple(msg.name), tuple(map(float, msg.position)))
 
 
 def collision_objects_in(msg: Any, ns: int) -> CollisionObjectsIn:
@@ -106,9 +106,15 @@ def joint_state(names: list[str], positions: Array, velocities: Array | None,
     msg = kinds.JointState()
     msg.header.stamp = to_stamp(ns, kinds)
     msg.name = list(names)
-    msg.position = [float(v) for v in positions]
-    msg.velocity = [] if velocities is None else [float(v) for v in velocities]
+    msg.position = _floats(positions)
+    msg.velocity = [] if velocities is None else _floats(velocities)
     return msg
+
+
+def _floats(values: Array) -> list[float]:
+    """Return values (n,) as a list of Python floats (an array's in one call)."""
+    return values.tolist() if isinstance(values, np.ndarray) and values.dtype == float else \
+        [float(v) for v in values]
 
 
 def pose_stamped(pose: Pose | tuple[Array, Array], frame: str, ns: int,
@@ -118,10 +124,10 @@ def pose_stamped(pose: Pose | tuple[Array, Array], frame: str, ns: int,
     msg = kinds.PoseStamped()
     msg.header.stamp = to_stamp(ns, kinds)
     msg.header.frame_id = frame
-    msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = (float(v) for v in position)
-    q = matrix_to_quat(rotation)
+    p = msg.pose.position
+    p.x, p.y, p.z = _floats(position)
     o = msg.pose.orientation
-    o.x, o.y, o.z, o.w = (float(v) for v in q)
+    o.x, o.y, o.z, o.w = quaternion(rotation)
     return msg
 
 

@@ -68,21 +68,30 @@ class _Format:
 
 
 class Layout(NamedTuple):
-    """One message layout: its unpack, its fixed values, and the build of its message."""
+    """One message layout: its unpack, its fixed values, and the build of its message.
+
+    ``numbers_of`` gives the values that are not fixed (the stamp and the floats, in
+    order), ``shape`` what the fixed ones mean: the strings, then the sequence lengths.
+    """
 
     unpack: Callable[[bytes], tuple[Any, ...]]
     fixed_of: Callable[[tuple[Any, ...]], Any]
     fixed: Any
     build: Callable[[tuple[Any, ...]], Any]
+    numbers_of: Callable[[tuple[Any, ...]], tuple[Any, ...]]
+    shape: tuple[Any, ...]
 
 
-def _layout(f: _Format, build: Callable[[tuple[Any, ...]], Any]) -> Layout:
+def _layout(f: _Format, build: Callable[[tuple[Any, ...]], Any],
+            shape: tuple[Any, ...]) -> Layout:
     """Return the layout f describes, its fixed values those of f's message."""
     if f.pos > len(f.data):
         raise ValueError('truncated')
     unpack = struct.Struct(f.end + ''.join(f.parts)).unpack_from
-    fixed_of = itemgetter(*f.fixed) if f.fixed else (lambda _v: ())
-    return Layout(unpack, fixed_of, fixed_of(unpack(f.data)), build)
+    fixed_of = itemgetter(*f.fixed)
+    fixed = set(f.fixed)
+    numbers_of = itemgetter(*(i for i in range(f.count) if i not in fixed))  # 2 or more
+    return Layout(unpack, fixed_of, fixed_of(unpack(f.data)), build, numbers_of, shape)
 
 
 def _joint_state(data: bytes) -> Layout:
@@ -95,7 +104,7 @@ def _joint_state(data: bytes) -> Layout:
     def build(v: tuple[Any, ...]) -> JointState:
         return JointState(Header(Time(v[sec], v[nanosec]), frame), names.copy(), list(v[a:b]),
                           list(v[c:d]), list(v[e:g]))
-    return _layout(f, build)
+    return _layout(f, build, (frame, *names, b - a, d - c, g - e))
 
 
 def _pose_stamped(data: bytes) -> Layout:
@@ -108,7 +117,7 @@ def _pose_stamped(data: bytes) -> Layout:
         return PoseStamped(Header(Time(v[sec], v[nanosec]), frame),
                            Pose(Vector3(v[k], v[k + 1], v[k + 2]),
                                 Quaternion(v[k + 3], v[k + 4], v[k + 5], v[k + 6])))
-    return _layout(f, build)
+    return _layout(f, build, (frame,))
 
 
 #: The types read by layout: those of a stream at the cycle rate (the others by the cursor).
@@ -117,7 +126,54 @@ LAYOUTS: dict[str, Callable[[bytes], Layout]] = {
     'geometry_msgs/msg/PoseStamped': _pose_stamped,
 }
 
+
+
+def _joint_state_values(msg: Any) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
+    s = msg.header.stamp
+    position, velocity, effort = msg.position, msg.velocity, msg.effort
+    return ((msg.header.frame_id, *msg.name, len(position), len(velocity), len(effort)),
+            (s.sec, s.nanosec, *position, *velocity, *effort))
+
+
+def _pose_stamped_values(msg: Any) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
+    s, p, o = msg.header.stamp, msg.pose.position, msg.pose.orientation
+    return (msg.header.frame_id,), (s.sec, s.nanosec, p.x, p.y, p.z, o.x, o.y, o.z, o.w)
+
+
+#: A message's (shape, numbers), as its layout's: what :func:`matches` compares.
+VALUES: dict[str, Callable[[Any], tuple[tuple[Any, ...], tuple[Any, ...]]]] = {
+    'sensor_msgs/msg/JointState': _joint_state_values,
+    'geometry_msgs/msg/PoseStamped': _pose_stamped_values,
+}
+
 _kept: dict[tuple[str, int, bytes], Layout] = {}
+
+
+def _kept_layout(schema: str, data: bytes) -> tuple[Layout, tuple[Any, ...]] | None:
+    """Return the kept layout of data and its values, when data has one."""
+    layout = _kept.get((schema, len(data), data[:2]))  # the encapsulation too
+    if layout is None:
+        return None
+    values = layout.unpack(data)
+    return (layout, values) if layout.fixed_of(values) == layout.fixed else None
+
+
+def matches(schema: str, data: bytes, msg: Any) -> bool | None:
+    """Return whether CDR data of type schema is msg, a message of that type (plain or ROS's).
+
+    What ``read(schema, data) == msg`` gives, without building the message: the layout's
+    strings and sequence lengths and then its numbers against msg's. None when data has no
+    kept layout (read it, which keeps one).
+    """
+    values_of = VALUES.get(schema)
+    if values_of is None or len(data) < 4:
+        return None
+    kept = _kept_layout(schema, data)
+    if kept is None:
+        return None
+    layout, values = kept
+    shape, numbers = values_of(msg)
+    return shape == layout.shape and numbers == layout.numbers_of(values)
 
 
 def read(schema: str, data: bytes) -> Any:
@@ -132,12 +188,10 @@ def read(schema: str, data: bytes) -> Any:
     new = LAYOUTS.get(schema)
     if new is None or len(data) < 4:
         return plain.read(schema, data)
-    key = (schema, len(data), data[:2])  # the encapsulation too
-    layout = _kept.get(key)
-    if layout is not None:
-        values = layout.unpack(data)
-        if layout.fixed_of(values) == layout.fixed:
-            return layout.build(values)
+    kept = _kept_layout(schema, data)
+    if kept is not None:
+        return kept[0].build(kept[1])
+    key = (schema, len(data), data[:2])
     msg = plain.read(schema, data)  # raises for bad data, before a layout is made of it
     if len(_kept) >= MAX_LAYOUTS:
         _kept.clear()

@@ -6,6 +6,7 @@ events in the same order and calls :meth:`Teleop.cycle` at the same times; the c
 gives must equal the recorded ones exactly: every field, every float bit for bit (the
 messages are compared decoded, as CDR padding bytes are not defined).
 """
+from collections.abc import Callable
 from dataclasses import dataclass
 import json
 from pathlib import Path
@@ -14,7 +15,7 @@ from typing import Any
 
 from fikm_ros.collision.load import collision_guard
 from fikm_ros.mapping import rulebases_for
-from fikm_ros.msgs import convert
+from fikm_ros.msgs import convert, layouts
 from fikm_ros.msgs.convert import OutputContext
 from fikm_ros.msgs.plain import PLAIN
 from fikm_ros.msgs.roles import CYCLE_OUTPUTS, INPUT_ROLES, ROLES, cycle_messages, event
@@ -60,6 +61,12 @@ class ReplayResult:
         return self.cycles / self.seconds if self.seconds > 0 else float('inf')
 
 
+def _same(want: Raw, msg: Any, read: Callable[[Raw], Any]) -> bool:
+    """Whether the recorded message want is msg: by its kept layout, else decoded by read."""
+    same = layouts.matches(want.schema, want.data, msg)
+    return read(want) == msg if same is None else same
+
+
 def build_teleop(bag: Bag) -> tuple[Teleop, dict[str, Any], dict[str, str]]:
     """Return the loop the bag was recorded with, its parameters and topic names."""
     run = bag.run
@@ -99,31 +106,35 @@ def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
     done: set[int] = set()
     produced: set[tuple[int, str]] = set()
     started = time.perf_counter()
+    inputs = {topic: role for topic, role in role_of.items() if role in INPUT_ROLES}
+    outputs = {topic for topic, role in role_of.items() if role and role not in INPUT_ROLES}
+    exact = set(EXACT)
+    names, base = teleop.chain.joint_names, teleop.chain.base_frame
     for raw in sorted(bag.messages, key=lambda m: m.sequence):
-        role = role_of.get(raw.topic, '')
-        if role in INPUT_ROLES:
+        taken = inputs.get(raw.topic)
+        if taken is not None:
             msg = read(raw)
-            teleop.handle(event(role, msg, raw.log_time))
+            teleop.handle(event(taken, msg, raw.log_time))
             if writer is not None:
                 writer.write(raw.topic, msg, raw.log_time)
-        elif role and raw.log_time not in done:
+        elif raw.topic in outputs and raw.log_time not in done:
             done.add(raw.log_time)
             out = teleop.cycle(raw.log_time * 1e-9)
             cycles += 1
-            ctx = OutputContext(teleop.chain.joint_names, teleop.chain.base_frame,
-                                raw.log_time, kinds, order)
-            msgs = cycle_messages(out, ctx, enabled)
+            msgs = cycle_messages(out, OutputContext(names, base, raw.log_time, kinds, order),
+                                  enabled)
             if writer is not None:
                 msgs['status'] = convert.status(out, 'fikm replay', teleop.chain.name, 0.0)
             for out_role, msg in msgs.items():
                 if writer is not None:
                     writer.write(topics[out_role], msg, raw.log_time)
-                if out_role not in EXACT:
+                if out_role not in exact:
                     continue
-                want = recorded.get((raw.log_time, out_role))
-                produced.add((raw.log_time, out_role))
+                key = (raw.log_time, out_role)
+                want = recorded.get(key)
+                produced.add(key)
                 compared += 1
-                if want is None or read(want) != msg:
+                if want is None or not _same(want, msg, read):
                     mismatches += 1
                     first = first or (f'cycle {cycles} at {raw.log_time} ns: {out_role} '
                                       f'{"not recorded" if want is None else "differs"}')

@@ -109,19 +109,22 @@ Event = (JointStateIn | PoseIn | TwistIn | JoyIn | DeviceTwistIn | DevicePoseIn 
 def check_finite(what: str, values: tuple[float, ...] | Array) -> Array:
     """Return values as an array; raise InputError naming what if any is NaN or infinite."""
     a = np.asarray(values, dtype=float)
-    for i, v in enumerate(a.ravel().tolist()):
-        if not math.isfinite(v):
-            raise InputError(f'{what} has a non-finite value at index {i}: {v}')
+    listed = a.ravel().tolist()
+    if not all(map(math.isfinite, listed)):
+        i = next(i for i, v in enumerate(listed) if not math.isfinite(v))
+        raise InputError(f'{what} has a non-finite value at index {i}: {listed[i]}')
     return a
 
 
 def unit_quaternion(q: tuple[float, float, float, float], what: str = 'target_pose') -> Array:
     """Return q (x, y, z, w) normalised; raise InputError for a (near) zero quaternion."""
-    a = check_finite(f'{what} orientation', q)
-    norm = math.sqrt(sum(v * v for v in a.tolist()))
+    x, y, z, w = q.tolist() if isinstance(q, np.ndarray) else map(float, q)
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z) and math.isfinite(w)):
+        check_finite(f'{what} orientation', (x, y, z, w))  # raises, naming the value
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
     if norm < 1e-6:
         raise InputError(f'{what} orientation is a zero quaternion')
-    return a / norm
+    return np.array((x / norm, y / norm, z / norm, w / norm))
 
 
 def check_joint_state(msg: JointStateIn) -> None:
@@ -129,9 +132,9 @@ def check_joint_state(msg: JointStateIn) -> None:
     if len(msg.names) != len(msg.positions):
         raise InputError(f'joint_states has {len(msg.names)} names but '
                          f'{len(msg.positions)} positions')
-    for name, p in zip(msg.names, msg.positions):
-        if not math.isfinite(p):
-            raise InputError(f'joint_states position of {name!r} is {p}')
+    if not all(map(math.isfinite, msg.positions)):
+        name, p = next((n, p) for n, p in zip(msg.names, msg.positions) if not math.isfinite(p))
+        raise InputError(f'joint_states position of {name!r} is {p}')
 
 
 def stamp_or(t: float, stamp: float) -> float:

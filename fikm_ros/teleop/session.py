@@ -143,14 +143,17 @@ class Teleop(InputHandlers):
         """Return the measured joints (n,), or None and why they are not usable."""
         if not self._joints:
             return None, 'no joint_states received'
-        missing = [n for n in self.chain.joint_names if n not in self._joints]
-        if missing:
-            return None, f'no position for joint {missing[0]!r} in joint_states'
-        ages = [t - self._joints[n][1] for n in self.chain.joint_names]
-        if max(ages) > self.config.joint_state_timeout_s:
-            return None, (f'joint_states are {max(ages):.3f} s old (joint_state_timeout_s '
+        joints, names = self._joints, self.chain.joint_names
+        try:
+            entries = [joints[n] for n in names]
+        except KeyError:
+            missing = next(n for n in names if n not in joints)
+            return None, f'no position for joint {missing!r} in joint_states'
+        age = t - min(received for _, received in entries)  # the oldest joint's
+        if age > self.config.joint_state_timeout_s:
+            return None, (f'joint_states are {age:.3f} s old (joint_state_timeout_s '
                           f'{self.config.joint_state_timeout_s:g})')
-        return np.array([self._joints[n][0] for n in self.chain.joint_names]), ''
+        return np.array([position for position, _ in entries]), ''
 
     def _current_target(self, t: float, ee: Pose | None,
                         dt: float) -> tuple[Target | None, State, str]:
