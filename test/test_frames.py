@@ -7,7 +7,7 @@ import pytest
 import yourdfpy
 
 from fikm_ros.kinematics.frames import Frames
-from fikm_ros.kinematics.transforms import matrix_to_quat, rotation_vector
+from fikm_ros.kinematics.transforms import matrix_to_quat, quat_to_matrix, rotation_vector
 from fikm_ros.kinematics.urdf import load_urdf
 from fikm_ros.robots import load_robot
 from fikm_ros.teleop.inputs import JointStateIn, JoyIn, PoseIn, TwistIn
@@ -238,3 +238,21 @@ def test_a_pose_in_a_frame_is_taken_to_the_base_as_the_frame_pose_composes(arm):
         position, rotation = frames.to_base(name, q if frames.moving(name) else None, p, r)
         assert np.allclose(position, f.rotation @ p + f.position, atol=1e-12), name
         assert np.allclose(rotation, f.rotation @ r, atol=1e-12), name
+
+
+@pytest.mark.parametrize('arm', ['panda', 'ur5'])
+def test_a_quaternion_pose_goes_to_the_base_bit_for_bit_as_its_matrix_does(arm):
+    """quaternion_to_base (the matrix made in the compiled call) gives to_base's very bits."""
+    path, base, tip, q0 = ARMS[arm]
+    frames = Frames(load_urdf(str(path), base, tip))
+    rng = np.random.default_rng(5)
+    for name in frames.names:
+        for _ in range(20):
+            q = np.asarray(q0, dtype=float) + rng.normal(0.0, 0.5, len(q0))
+            p, u = rng.normal(0.0, 0.3, 3), rng.normal(size=4)
+            u /= np.linalg.norm(u)
+            at = q if frames.moving(name) else None
+            want = frames.to_base(name, at, p, quat_to_matrix(u))
+            got = frames.quaternion_to_base(name, at, p, u)
+            assert got[0].tobytes() == want[0].tobytes(), name
+            assert got[1].tobytes() == want[1].tobytes(), name

@@ -16,7 +16,7 @@ import numpy as np
 from fikm_ros.compiled import kernel
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Kinematics, Pose, chain_pass_into, unpacked
-from fikm_ros.kinematics.transforms import Array
+from fikm_ros.kinematics.transforms import Array, quat_to_matrix
 
 
 @kernel
@@ -38,6 +38,22 @@ def pose_in_base(q: Array, f: Array, kinds: Array, position: Array, rotation: Ar
                 r_f[i, 2] * rotation[2, k]
         out[9 + i] = r_f[i, 0] * position[0] + r_f[i, 1] * position[1] + \
             r_f[i, 2] * position[2] + p_f[i]
+
+
+@kernel
+def quaternion_pose_in_base(q: Array, f: Array, kinds: Array, position: Array,
+                            quaternion: Array, out: Array) -> None:
+    """:func:`pose_in_base` of a pose whose rotation is the unit quaternion (x, y, z, w) (4,).
+
+    Its matrix is :func:`fikm_ros.kinematics.transforms.quat_to_matrix`'s: the same
+    operations in the same order, so the same bits (test_frames.py).
+    """
+    x, y, z, w = quaternion[0], quaternion[1], quaternion[2], quaternion[3]
+    r = np.empty((3, 3))
+    r[0, 0], r[0, 1], r[0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)
+    r[1, 0], r[1, 1], r[1, 2] = 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)
+    r[2, 0], r[2, 1], r[2, 2] = 2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)
+    pose_in_base(q, f, kinds, position, r, out)
 
 
 class Frames:
@@ -100,6 +116,25 @@ class Frames:
         out = np.empty(12)
         kin = self._kinematics.get(name) or self._kinematics_of(name)
         pose_in_base(q, *kin.packed, position, rotation, out)
+        return out[9:], out[:9].reshape(3, 3)
+
+    def quaternion_to_base(self, name: str, q: Array | None, position: Array,
+                           quaternion: Array) -> tuple[Array, Array]:
+        """:meth:`to_base` of a pose whose rotation is the unit quaternion (x, y, z, w) (4,).
+
+        For a frame that moves, the rotation's matrix is made in the same compiled call
+        (:func:`quaternion_pose_in_base`): a pose message in a link's frame costs little more
+        than one in the base frame.
+        """
+        kin = self._kinematics.get(name)
+        if kin is None:
+            if self._named[name][0] == 0:
+                return self.to_base(name, None, position, quat_to_matrix(quaternion))
+            kin = self._kinematics_of(name)
+        if q is None:
+            raise ValueError(f'frame {name!r} moves with the joints: give them')
+        out = np.empty(12)
+        quaternion_pose_in_base(q, *kin.packed, position, quaternion, out)
         return out[9:], out[:9].reshape(3, 3)
 
     def lookup(self, q: Array) -> Callable[[str], Array | None]:

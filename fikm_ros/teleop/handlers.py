@@ -145,12 +145,14 @@ class InputHandlers:
 
     def _on_pose(self, event: PoseIn) -> None:
         position = check_finite('target_pose position', event.position)
-        rotation = quat_to_matrix(unit_quaternion(event.orientation))
+        quaternion = unit_quaternion(event.orientation)
         stamp = stamp_or(event.t, event.stamp)  # the frame is taken where it was then
         if event.frame not in ('', self.config.base_frame):  # held fixed in the base from now
-            position, rotation = self.frames.to_base(
+            position, rotation = self.frames.quaternion_to_base(
                 event.frame, self._frame_joints('target_pose', event.frame, stamp), position,
-                rotation)
+                quaternion)
+        else:
+            rotation = quat_to_matrix(quaternion)
         previous, since = self._target, self._target_time
         stamp = self._stamp(event.t, event.stamp)
         self._set_source(Source.POSE, stamp)
