@@ -13,6 +13,7 @@ import numpy as np
 
 from fikm_ros import compiled
 from fikm_ros.controller import Controller, ControllerConfig, Target
+from fikm_ros.kinematics.frames import Frames
 from fikm_ros.latency import LatencyEstimator
 from fikm_ros.mapping import rulebases_for
 from fikm_ros.robots import load_robot
@@ -35,6 +36,9 @@ def warm() -> None:
     for k in range(3):
         latency.update(np.full(chain.n, 0.01 * k), np.full(chain.n, 0.01 * k))
     latency.fit()
+    frames = Frames(chain)  # a pose in a frame that moves (link1, after the first joint)
+    frames.to_base('link1', chain.home, np.zeros(3), np.eye(3))
+    frames.quaternion_to_base('link1', chain.home, np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]))
     _warm_collisions()
     prune()
 
