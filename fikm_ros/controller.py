@@ -18,6 +18,7 @@ from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Kinematics, Pose, task_error, task_rows
 from fikm_ros.kinematics.transforms import Array, axis_angle_matrix
 from fikm_ros.lean import LeanResult, LeanStep
+from fikm_ros.lean_converge import converged_step
 from fikm_ros.limits import limit_step
 from fikm_ros.loop import COMMANDED, CommandState, max_lead
 from fikm_ros.mapping import ZERO, make_mapping, method_spec
@@ -63,6 +64,11 @@ class StepResult(NamedTuple):
     start: Array  # (n,) those joints: the measured ones, or the last command (``loop``)
     collision: Report = FREE  # what the collision stage saw (fikm_ros.collision.guard)
 
+def _go(_error_norm: float) -> bool:
+    """Never hold (no stall detector)."""
+    return False
+
+
 class Controller:
     """FIKM (or a baseline) with the adaptive gain, limits and feed-forward."""
 
@@ -105,8 +111,8 @@ class Controller:
             config.stall_cycles, config.stall_progress, 10 * config.converged_tolerance)
         #: The whole step in one compiled call, where it is one mapping (fikm_ros.lean).
         self._lean = None
-        if self._closed_form and not self._iterate and guard is None and \
-                not self.settle.gain and self.stall is None and self._m <= 3:
+        if self._closed_form and guard is None and self._m <= 3 and (self._iterate or (
+                not self.settle.gain and self.stall is None)):
             gc = self.gain.config
             self._lean = LeanStep(
                 self.kinematics, self.gain, self.command, self._limits, self._amax, self._m,
@@ -115,6 +121,8 @@ class Controller:
                                              config.position_limits, config.velocity_limits,
                                              self._accel))
             self._limits = self._lean.limits
+            if self._accel:  # the command's limits: the same views (a speed scale on both)
+                self.command.limits = (*self._limits, self._lean.amax)
 
     def _feedforward(self, dr_ff: Array, jac: Array) -> Array:
         """Return the joint step that realises the target's motion dr_ff (m,) over one cycle.
@@ -219,18 +227,42 @@ class Controller:
         Where the step is one mapping, and no feed-forward, it is one compiled call
         (:mod:`fikm_ros.lean`), whose result has the same fields.
         """
-        lean = self._lean
-        if lean is not None and (target.velocity is None or not self.config.feedforward):
+        lean, cfg = self._lean, self.config
+        if lean is not None and (target.velocity is None or not (
+                cfg.feedforward or (self._iterate and self.anticipation.seconds))):
             q, goal = q_measured, target.position
             if type(q) is not np.ndarray or q.dtype != FLOAT:  # as lean_step is compiled for
                 q = np.asarray(q, dtype=float)
             if type(goal) is not np.ndarray or goal.dtype != FLOAT:
                 goal = np.asarray(goal, dtype=float)
-            result: StepResult | LeanResult = lean.step(self.command, q, goal)
+            result: StepResult | LeanResult = self._converged(q, goal) if self._iterate \
+                else lean.step(self.command, q, goal)
         else:
             result = self._step(q_measured, target)
         if self.anticipation.latency is not None:
             self.anticipation.observe(np.asarray(q_measured, dtype=float), result.command)
+        return result
+
+    def _converged(self, q_measured: Array, aim: Array) -> StepResult | LeanResult:
+        """:meth:`_step`'s iterated cycle in two compiled calls (:mod:`fikm_ros.lean_converge`).
+
+        q_measured (n,) and aim (3,) [m], float arrays; the stall detector and the settle
+        stage around them, as in _step.
+        """
+        cfg, settle, stall = self.config, self.settle, self.stall
+        goal = aim + settle.shift if settle.gain else aim
+        result, held = converged_step(
+            self._lean, self.command, q_measured, goal, int(cfg.iterations),
+            float(cfg.wrist_band), float(cfg.wrist_speed),
+            (lambda e: stall.update(goal, e)) if stall is not None else _go)
+        if held:
+            q = result.start
+            command, velocity = self.brake(q_measured)
+            return StepResult(command, velocity, command - q, result.error, result.error_norm,
+                              0.0, False, UNREACHABLE, result.pose, q)
+        if settle.gain:
+            settle.update(q_measured, lambda qm: self.kinematics.fk(qm).position, aim,
+                          result.state == CONVERGED, cfg.converged_tolerance)
         return result
 
     def _step(self, q_measured: Array, target: Target) -> StepResult:
@@ -245,7 +277,8 @@ class Controller:
         q = self.command.start(np.asarray(q_measured, dtype=float))
         aim = target.position
         if self.settle.gain:  # the goal shifted by the measured offset at rest (settle.py)
-            target = target._replace(position=np.asarray(aim, dtype=float) + self.settle.shift)
+            target = Target(np.asarray(aim, dtype=float) + self.settle.shift, target.rotation,
+                            target.velocity)
         if cfg.task == 'pose':
             pose, jac = self.kinematics.jacobian(q, cfg.task)
             error = task_error(pose, target.position, target.rotation, cfg.task)

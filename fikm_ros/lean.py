@@ -29,7 +29,7 @@ from typing import Any, Iterator
 import numpy as np
 
 from fikm_ros.collision.guard import FREE, Report
-from fikm_ros.compiled import kernel
+from fikm_ros.compiled import inlined, kernel
 from fikm_ros.gain import HISTORY, AdaptiveGain
 from fikm_ros.kinematics.fk import Kinematics, Pose, unpacked
 from fikm_ros.kinematics.transforms import Array
@@ -58,20 +58,19 @@ def sizes(n: int, m: int) -> tuple[int, ...]:
     return (15 * n + 12, HISTORY, 1, m, n, 3, n, n, n, n, n, n, m * n, CONSTANTS, n, n, n)
 
 
-@kernel
-def lean_step(q_measured: Array, goal: Array, f: Array, ints: Array, out: Array) -> None:
-    """One step: start -> error and J (Eq. 1) -> gain -> Eq. 28-30 -> limits -> command.
+@inlined
+def parts(f: Array, ints: Array, n: int) -> tuple[Any, ...]:
+    """Return the views of f's parts for n joints, in order (26).
 
-    q_measured (n,), goal (3,) [m]; f, ints as the module says. Writes out: command,
-    velocity, step, start (n,) each, error (m,), tip position (3,), rotation (9,), then the
-    :data:`SCALARS`.
+    The chain (pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot:
+    :func:`fikm_ros.kinematics.fk.unpacked`); the gain's errors, k_applied, dr_previous,
+    last_step and peaks; the limits lower, upper, vmax, amax and max_lead; ff, J (m, n);
+    dt, margin, max_error and the converged tolerance (floats); the loop's command,
+    velocity and virtual joints.
     """
-    n = q_measured.shape[0]
-    s = ints[3 * n:]
-    m = s[7]
+    m = ints[3 * n + 7]
     o = 15 * n + 12
     pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot = unpacked(f[:o], ints[:2 * n])
-    changes = ints[2 * n:3 * n]
     errors, k_applied = f[o:o + HISTORY], f[o + HISTORY:o + HISTORY + 1]
     o += HISTORY + 1
     dr_previous, last_step, peaks = f[o:o + m], f[o + m:o + m + n], f[o + m + n:o + m + n + 3]
@@ -84,6 +83,26 @@ def lean_step(q_measured: Array, goal: Array, f: Array, ints: Array, out: Array)
     dt, margin, max_error, tolerance = f[o], f[o + 1], f[o + 2], f[o + 3]
     o += CONSTANTS
     command, velocity, virtual = f[o:o + n], f[o + n:o + 2 * n], f[o + 2 * n:o + 3 * n]
+    return (pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot, errors, k_applied,
+            dr_previous, last_step, peaks, lower, upper, vmax, amax, max_lead, ff, jac, dt,
+            margin, max_error, tolerance, command, velocity, virtual)
+
+
+@kernel
+def lean_step(q_measured: Array, goal: Array, f: Array, ints: Array, out: Array) -> None:
+    """One step: start -> error and J (Eq. 1) -> gain -> Eq. 28-30 -> limits -> command.
+
+    q_measured (n,), goal (3,) [m]; f, ints as the module says. Writes out: command,
+    velocity, step, start (n,) each, error (m,), tip position (3,), rotation (9,), then the
+    :data:`SCALARS`.
+    """
+    n = q_measured.shape[0]
+    s = ints[3 * n:]
+    m = s[7]
+    changes = ints[2 * n:3 * n]
+    (pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot, errors, k_applied, dr_previous,
+     last_step, peaks, lower, upper, vmax, amax, max_lead, ff, jac, dt, margin, max_error,
+     tolerance, command, velocity, virtual) = parts(f, ints, n)
     q = out[3 * n:4 * n]  # the start
     resynced = False
     if s[5] and s[8]:  # commanded, with a command: from it, within max_lead of the arm
@@ -142,6 +161,11 @@ class LeanResult:
     def __init__(self, out: Array, n: int, m: int, start: Array) -> None:
         """Read out (a lean step's) for n joints and m task rows; start: see StepResult."""
         self._out, self._n, self._m, self.start = out, n, m, start
+
+    @property
+    def buffer(self) -> Array:
+        """The step's buffer: what the fields are read from (lean_step's out)."""
+        return self._out
 
     @property
     def command(self) -> Array:
@@ -226,6 +250,7 @@ class LeanStep:
             o += size
         g.errors, g.k_applied, g.dr_previous, g.last_step, g.peaks = views[1:6]
         self.limits = (views[6], views[7], views[8])
+        self.amax = views[9]
         self.loop = (views[14], views[15], views[16])  # command, velocity, virtual
         command.velocity = views[15]
         code, detect, filters, position, velocity, tracked = switches
@@ -235,8 +260,12 @@ class LeanStep:
         g.changes = self.ints[2 * n:3 * n]
         self.size = 4 * n + m + 12 + SCALARS
 
-    def step(self, cs: CommandState, q_measured: Array, goal: Array) -> LeanResult:
-        """Run lean_step from q_measured (n,) toward goal (3,) [m]; cs: the loop, in place."""
+    def step(self, cs: CommandState, q_measured: Array, goal: Array,
+             kernel: Any = lean_step) -> LeanResult:
+        """Run lean_step from q_measured (n,) toward goal (3,) [m]; cs: the loop, in place.
+
+        kernel: another of the same arguments (:mod:`fikm_ros.lean_converge`'s start).
+        """
         command, velocity, virtual = self.loop
         n, ints = self.n, self.ints
         if cs.command is not command or cs.virtual is not virtual or \
@@ -250,5 +279,5 @@ class LeanStep:
             cs.command, cs.velocity, cs.virtual = command, velocity, virtual
         measured = not (ints[3 * n + 5] and ints[3 * n + 8])
         out = np.empty(self.size)
-        lean_step(q_measured, goal, self.f, ints, out)
+        kernel(q_measured, goal, self.f, ints, out)
         return LeanResult(out, n, self.m, q_measured if measured else out[3 * n:4 * n])

@@ -30,6 +30,11 @@ REST_S = 0.3  #: the goal still this long before an error at rest is an offset [
 STILL_M = 1e-5  #: a goal moving less than this a cycle is still [m]
 
 
+def _within(change: Array, bound: float) -> bool:
+    """Whether every entry of change (k,) is within bound (a NaN is not): max |change| <= bound."""
+    return all(abs(v) <= bound for v in change.tolist())
+
+
 class Settle:
     """The goal's shift (3,) [m] from the measured tip's error at rest."""
 
@@ -54,11 +59,11 @@ class Settle:
         last_goal, self._last_goal = self._last_goal, goal.copy()
         if not self.gain:
             return
-        still = last_goal is not None and float(np.max(np.abs(goal - last_goal))) <= STILL_M
+        still = last_goal is not None and _within(goal - last_goal, STILL_M)
         self._still = self._still + 1 if still else 0
         if last is None or not converged or self._still < self._rest_cycles:
             return
-        if float(np.max(np.abs(q_measured - last))) > REST_RAD:
+        if not _within(q_measured - last, REST_RAD):
             return
         error = goal - tip_of(q_measured)
         if not dead_band < float(np.linalg.norm(error)) <= NEAR_M:

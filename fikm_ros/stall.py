@@ -9,6 +9,8 @@ the target moves (or the loop is reset).
 from collections import deque
 import math
 
+import numpy as np
+
 from fikm_ros.kinematics.transforms import Array
 
 #: A target that moves by more than this [m] ends a stall.
@@ -38,7 +40,7 @@ class StallDetector:
         A target that moves by more than :data:`TARGET_MOVED` (Euclidean, over all its
         entries) starts again: a stall is about a target that stands still.
         """
-        goal = [float(v) for v in target]
+        goal = target.tolist() if isinstance(target, np.ndarray) else [float(v) for v in target]
         if self._target is None or len(goal) != len(self._target) or \
                 math.dist(goal, self._target) > TARGET_MOVED:
             self._target = goal

@@ -32,6 +32,12 @@ def warm() -> None:
                                                          np.zeros(2)))
             controller.step(chain.home + 0.3, Target(np.array([1.0, 0.5, 0.0])))  # fikm_ros.lean
             controller.brake(chain.home + 0.3)
+    for accel in (None, (10.0,)):  # fikm_node's default cycle (fikm_ros.lean_converge)
+        config = ControllerConfig(task=chain.task, loop='commanded', acceleration=accel,
+                                  iterations=50, settle_gain=2.0, stall_cycles=25)
+        controller = Controller(chain, config)
+        for _ in range(2):
+            controller.step(chain.home + 0.3, Target(np.array([1.0, 0.5, 0.0])))
     latency = LatencyEstimator(chain.n, 0.02)
     for k in range(3):
         latency.update(np.full(chain.n, 0.01 * k), np.full(chain.n, 0.01 * k))

@@ -10,12 +10,21 @@ LOOPS = {
     'lagging arm': {'loop': 'commanded', 'acceleration': (10.0,)},
     'commanded, no acceleration limits': {'loop': 'commanded', 'max_lead_s': 0.05},
     'capped error, no filters': {'max_error': 0.02},
+    # fikm_node's default cycle: iterated, the stall hold and the settle stage (lean_converge)
+    'node default': {'loop': 'commanded', 'acceleration': (10.0,), 'iterations': 50,
+                     'settle_gain': 2.0, 'stall_cycles': 25, 'max_error': 0.1},
+    'iterated, measured': {'iterations': 50, 'stall_cycles': 25},
+    'iterated, commanded, no acceleration limits': {'loop': 'commanded', 'iterations': 20},
 }
 
 
-def _drive(controller, chain, seed):
-    """Step 400 cycles toward jumping targets, some out of reach; brake, reset, forget, scale."""
+def _drive(controller, chain, seed, sag=0.0):
+    """Step 400 cycles toward jumping targets, some out of reach; brake, reset, forget, scale.
+
+    The arm lags its command, and sags by sag [rad] at its second joint (the settle stage).
+    """
     rng = np.random.default_rng(seed)
+    sag = np.eye(chain.n)[1] * sag
     q = chain.home.copy()
     home = controller.kinematics.fk(q).position
     results = []
@@ -35,7 +44,7 @@ def _drive(controller, chain, seed):
             controller.command.forget()
         r = controller.step(q, Target(goal))
         results.append(r)
-        q = 0.7 * q + 0.3 * r.command  # an arm that lags its command
+        q = 0.7 * q + 0.3 * (r.command + sag)  # an arm that lags its command, and sags
     return results
 
 
@@ -60,7 +69,8 @@ def test_the_lean_step_is_the_step(robot, loop):
     plain = Controller(chain, ControllerConfig(task=chain.task, **options))
     assert lean._lean is not None
     plain._lean = None  # the composed step of Controller.step
-    a, b = _drive(lean, chain, 7), _drive(plain, chain, 7)
+    sag = 0.002 if lean.settle.gain else 0.0
+    a, b = _drive(lean, chain, 7, sag), _drive(plain, chain, 7, sag)
     states = {r.state for r in a if hasattr(r, 'state')}
     if loop != 'capped error, no filters':  # that one only tracks, 2 cm a cycle at most
         assert len(states) >= 2, states  # the run went through more than one state
@@ -73,10 +83,10 @@ def test_the_lean_step_is_the_step(robot, loop):
 
 
 def test_the_lean_step_is_not_taken_where_the_step_is_more_than_one_mapping():
-    """Iterations, the pose task and settling keep the composed step."""
+    """The pose task, settling without iterations and the baselines keep the composed step."""
     chain = load_robot('arm_7dof')
-    assert Controller(chain, ControllerConfig(task='xyz', iterations=5))._lean is None
     assert Controller(chain, ControllerConfig(task='pose'))._lean is None
+    assert Controller(chain, ControllerConfig(task='pose', iterations=5))._lean is None
     assert Controller(chain, ControllerConfig(task='xyz', loop='commanded',
                                               settle_gain=2.0))._lean is None
     assert Controller(chain, ControllerConfig(task='xyz', method='dls'))._lean is None
