@@ -235,24 +235,25 @@ class Controller:
                 q = np.asarray(q, dtype=float)
             if type(goal) is not np.ndarray or goal.dtype != FLOAT:
                 goal = np.asarray(goal, dtype=float)
-            result: StepResult | LeanResult = self._converged(q, goal) if self._iterate \
-                else lean.step(self.command, q, goal)
+            result: StepResult | LeanResult = self._converged(lean, q, goal) \
+                if self._iterate else lean.step(self.command, q, goal)
         else:
             result = self._step(q_measured, target)
         if self.anticipation.latency is not None:
             self.anticipation.observe(np.asarray(q_measured, dtype=float), result.command)
         return result
 
-    def _converged(self, q_measured: Array, aim: Array) -> StepResult | LeanResult:
+    def _converged(self, lean: LeanStep, q_measured: Array,
+                   aim: Array) -> StepResult | LeanResult:
         """:meth:`_step`'s iterated cycle in two compiled calls (:mod:`fikm_ros.lean_converge`).
 
-        q_measured (n,) and aim (3,) [m], float arrays; the stall detector and the settle
-        stage around them, as in _step.
+        On lean's buffers; q_measured (n,) and aim (3,) [m], float arrays; the stall detector
+        and the settle stage around them, as in _step.
         """
         cfg, settle, stall = self.config, self.settle, self.stall
         goal = aim + settle.shift if settle.gain else aim
         result, held = converged_step(
-            self._lean, self.command, q_measured, goal, int(cfg.iterations),
+            lean, self.command, q_measured, goal, int(cfg.iterations),
             float(cfg.wrist_band), float(cfg.wrist_speed),
             (lambda e: stall.update(goal, e)) if stall is not None else _go)
         if held:
