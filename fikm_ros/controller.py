@@ -4,12 +4,11 @@ Every driver (the live node, the offline simulator, replay, the benchmark, ``fik
 calls :meth:`Controller.step`; none carries its own copy of the algorithm.
 """
 import math
-from typing import NamedTuple
 
 import numpy as np
 
 from fikm_ros.anticipate import Anticipation
-from fikm_ros.collision.guard import FREE, Guard, Report
+from fikm_ros.collision.guard import FREE, Guard
 from fikm_ros.controller_config import ControllerConfig
 from fikm_ros.converge import TOLERANCE, converge
 from fikm_ros.fuzzy.rulebase import RuleBase
@@ -21,10 +20,11 @@ from fikm_ros.lean import LeanResult, LeanStep
 from fikm_ros.lean_converge import converged_step
 from fikm_ros.limits import limit_step
 from fikm_ros.loop import COMMANDED, CommandState, max_lead
-from fikm_ros.mapping import ZERO, make_mapping, method_spec
+from fikm_ros.mapping import make_mapping, method_spec
 from fikm_ros.settle import Settle
 from fikm_ros.stages import (
     cap_error,
+    feedforward,
     fikm_cycle,
     fikm_cycle_tracked,
     position_error,
@@ -32,37 +32,15 @@ from fikm_ros.stages import (
 )
 from fikm_ros.stall import StallDetector
 from fikm_ros.states import State
+from fikm_ros.step_io import StepResult, Target
 
 # States a step reports (the node adds the ones about its inputs).
 TRACKING, CONVERGED = State.TRACKING, State.CONVERGED
 UNREACHABLE, JOINT_LIMIT, OBSTACLE = State.UNREACHABLE, State.JOINT_LIMIT, State.OBSTACLE
 FLOAT = np.dtype(float)
 __all__ = ['CONVERGED', 'JOINT_LIMIT', 'OBSTACLE', 'TRACKING', 'UNREACHABLE', 'Controller',
-           'ControllerConfig', 'StepResult', 'Target']  # ControllerConfig: controller_config.py
+           'ControllerConfig', 'StepResult', 'Target']  # from controller_config.py, step_io.py
 
-
-class Target(NamedTuple):
-    """A desired end-effector state in the base frame."""
-
-    position: Array  # (3,) [m]
-    rotation: Array | None = None  # (3, 3); used by the ``pose`` task
-    velocity: Array | None = None  # (m,) task velocity [m/s | rad/s], for feed-forward
-
-
-class StepResult(NamedTuple):
-    """What one cycle produced."""
-
-    command: Array  # (n,) joint position command
-    velocity: Array  # (n,) joint velocity of the command [/s]
-    d_theta: Array  # (n,) the applied joint step
-    error: Array  # (m,) task error before the step
-    error_norm: float  # |error| [m]
-    gain: float  # K_applied
-    oscillating: bool
-    state: State  # TRACKING, CONVERGED, UNREACHABLE or JOINT_LIMIT
-    pose: Pose  # end-effector pose at the joints the step started from
-    start: Array  # (n,) those joints: the measured ones, or the last command (``loop``)
-    collision: Report = FREE  # what the collision stage saw (fikm_ros.collision.guard)
 
 def _go(_error_norm: float) -> bool:
     """Never hold (no stall detector)."""
@@ -123,21 +101,6 @@ class Controller:
             self._limits = self._lean.limits
             if self._accel:  # the command's limits: the same views (a speed scale on both)
                 self.command.limits = (*self._limits, self._lean.amax)
-
-    def _feedforward(self, dr_ff: Array, jac: Array) -> Array:
-        """Return the joint step that realises the target's motion dr_ff (m,) over one cycle.
-
-        Beyond the paper. One FIKM step moves only part of the way (its mapping is a scaled
-        transpose, dθ = D_c J^T D_r dr with D_c = diag(1/c_j), D_r = diag(1/r_i), Eq. 29-30),
-        and mapping what is left again and again converges, too slowly for a cycle, to
-        dθ = D_c J^T (J D_c J^T)^-1 dr: the same column weights, and J dθ = dr. That limit is
-        computed here directly (an m x m solve, damped by ``damping`` near singularities).
-        """
-        c = np.abs(jac).sum(axis=0)
-        w = np.divide(1.0, c, out=np.zeros_like(c), where=c > ZERO)  # D_c
-        jw = jac * w  # J D_c
-        lam2 = self.config.damping ** 2
-        return jw.T @ np.linalg.solve(jw @ jac.T + lam2 * np.eye(len(dr_ff)), dr_ff)
 
     def _converge(self, q: Array, target: Target, pose: Pose) -> tuple[Array, bool]:
         """Return the step (n,) of FIKM iterated to the target from q (n,), a limit held.
@@ -303,7 +266,7 @@ class Controller:
             dr = error - dr_ff
             if self.anticipation.seconds:  # toward where the target will be when it gets there
                 dr = dr + self.anticipation.lead(velocity)
-            ff = self._feedforward(dr_ff, jac)
+            ff = feedforward(dr_ff, jac, cfg.damping)
         g, lim, max_error = self.gain, self._limits, cfg.max_error or 0.0
         braking, sent = False, None
         if self._iterate:

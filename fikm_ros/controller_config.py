@@ -24,7 +24,7 @@ class ControllerConfig:
         rate_hz: Control frequency f_c [Hz] (Eq. 31: 50).
         gain: Which Sec. II-F modifications are on (only for the FIKM methods).
         feedforward: Beyond the paper: feed the target's motion over a cycle forward
-            (:meth:`Controller._feedforward`); the feedback sees only the rest of the error.
+            (:func:`fikm_ros.stages.feedforward`); the feedback sees only the rest of the error.
         anticipate_s: Beyond the paper, with feed-forward: aim this far ahead along the
             target's velocity [s], to make up for the delay of an arm that lags and answers
             late (about tau + 2 latency; 0: off); ``auto``: the delay measured on line

@@ -12,7 +12,7 @@ from fikm_ros.gain import gain_apply, gain_record
 from fikm_ros.kinematics.fk import chain_jacobian_into
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.limits import limit_step
-from fikm_ros.mapping import fikm_indirect
+from fikm_ros.mapping import ZERO, fikm_indirect
 from fikm_ros.smoother import follow
 
 
@@ -102,3 +102,19 @@ def fikm_cycle_tracked(dr: Array, jac: Array, q: Array, ff: Array, max_error: fl
     braking = follow(q_s, v_s, goal, virtual, lower, upper, vmax, amax, dt, margin, False)
     virtual[:] = goal
     return step, k, osc, at_limit, moved, braking
+
+
+def feedforward(dr_ff: Array, jac: Array, damping: float) -> Array:
+    """Return the joint step (n,) that realises the target's motion dr_ff (m,) over one cycle.
+
+    Beyond the paper. One FIKM step moves only part of the way (its mapping is a scaled
+    transpose, dθ = D_c J^T D_r dr with D_c = diag(1/c_j), D_r = diag(1/r_i), Eq. 29-30),
+    and mapping what is left again and again converges, too slowly for a cycle, to
+    dθ = D_c J^T (J D_c J^T)^-1 dr: the same column weights, and J dθ = dr. That limit is
+    computed here directly (an m x m solve, damped by ``damping`` near singularities). J (m, n).
+    """
+    c = np.abs(jac).sum(axis=0)
+    w = np.divide(1.0, c, out=np.zeros_like(c), where=c > ZERO)  # D_c
+    jw = jac * w  # J D_c
+    lam2 = damping ** 2
+    return jw.T @ np.linalg.solve(jw @ jac.T + lam2 * np.eye(len(dr_ff)), dr_ff)
