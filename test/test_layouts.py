@@ -90,10 +90,13 @@ def test_the_kept_layouts_are_bounded():
 def test_every_recorded_message_matches_itself_by_layout_and_no_other(bag):
     """matches() says what == of the read messages says: each against itself and the next."""
     raws = [r for r in read_bag(bag).messages if r.schema in layouts.VALUES]
+    after, later = {}, {}  # each message's next of its type (itself for the last)
+    for raw in reversed(raws):
+        after[id(raw)] = later.get(raw.schema, raw)
+        later[raw.schema] = raw
     by_layout = 0
     for raw in raws:
-        other = next((r for r in raws if r.schema == raw.schema and r.sequence > raw.sequence),
-                     raw)
+        other = after[id(raw)]
         layouts.read(raw.schema, raw.data)  # keeps its layout
         itself, next_one = plain.read(raw.schema, raw.data), plain.read(other.schema, other.data)
         assert layouts.matches(raw.schema, raw.data, itself) is True, raw

@@ -2,6 +2,8 @@
 import math
 import os
 from pathlib import Path
+import shutil
+import tempfile
 import time
 from typing import Any, Callable
 
@@ -37,10 +39,11 @@ def circling_target(monitor: Any, start: Array, radius: float,
 
 
 def bench_live(rate_hz: float, seconds: float, domain_id: int,
-               listen: bool = True) -> dict[str, Any]:
+               listen: bool = True, record: bool = False) -> dict[str, Any]:
     """Run fikm_node at rate_hz with the simulated arm, a moving target_pose at 50 Hz.
 
-    fikm_node runs with its default parameters (no recording). The deadlines missed (counted
+    fikm_node runs with its default parameters (no recording; with record, recording the
+    run to a file of a new folder, removed after). The deadlines missed (counted
     by its cycle clock, fikm_ros.nodes.ticker) and the cycle's p99 (the worst period's, the
     whole cycle, publishing included) are fikm_node's own, from ``/diagnostics``. Its cycle
     times are the
@@ -59,7 +62,11 @@ def bench_live(rate_hz: float, seconds: float, domain_id: int,
     start = prep.scenario.points[0]
     sent: list[int] = []
     diagnostics: list[dict[str, str]] = []
-    with LiveRun(prep, domain_id, {'rate_hz': rate_hz}) as run:
+    folder = tempfile.mkdtemp(prefix='fikm_bench_record_') if record else None
+    params: dict[str, Any] = {'rate_hz': rate_hz}
+    if folder is not None:
+        params['record_path'] = str(Path(folder) / 'run.mcap')
+    with LiveRun(prep, domain_id, params) as run:
         run.wait_ready()
         m = run.monitor
         m.only_commands()
@@ -80,12 +87,14 @@ def bench_live(rate_hz: float, seconds: float, domain_id: int,
         m.stream(pub, target, seconds)
         cpu = (cpu_seconds(pid) - cpu0) / (time.monotonic() - wall0)
         m.spin_for(0.1)
+    if folder is not None:
+        shutil.rmtree(folder, ignore_errors=True)
     # fikm_node's own report of the timed periods (the first began before them).
     report = diagnostics[2:] if len(diagnostics) > 2 else diagnostics
     cycle_p99 = [float(d['cycle_time_p99_us']) for d in report if d.get('cycle_time_p99_us')]
     rates = [float(d['rate_hz']) for d in report if d.get('rate_hz')]
     out: dict[str, Any] = {
-        'rate_hz': rate_hz, 'cpu_pct_of_core': cpu * 100, 'seconds': seconds,
+        'rate_hz': rate_hz, 'cpu_pct_of_core': cpu * 100, 'seconds': seconds, 'recorded': record,
         'listened': listen, 'cycle_p99_us': max(cycle_p99) if cycle_p99 else math.nan,
         'reported_hz': float(np.mean(rates)) if rates else math.nan,
         'missed_deadlines': int(report[-1]['missed_deadlines']) - int(

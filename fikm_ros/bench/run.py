@@ -98,6 +98,9 @@ def run_bench(quick: bool, live: bool = True, domain: int | None = None) -> dict
             say(f'live loop at {rate:g} Hz over DDS ...')
             out['live'].append(bench_live(rate, QUICK_S if quick else seconds, domain,
                                           listen=rate < 1000))
+        say('live loop at 50 Hz, recorded ...')
+        out['live_recorded'] = bench_live(50.0, QUICK_S if quick else 10.0, domain,
+                                          record=True)
         from fikm_ros.bench.startup import bench_first_command
         say('start-up to the first command, arm_7dof and the Panda with collisions ...')
         out['startup'] = bench_first_command(domain, 1 if quick else 3, cold=not quick)
@@ -159,6 +162,10 @@ def targets(out: dict[str, Any]) -> list[dict[str, Any]]:
             checks.append(('50 Hz: timer jitter p99 [ms]', live['jitter_p99_ms'], '<=', 2.0))
             checks.append(('50 Hz: fikm_node CPU [% of a core]', live['cpu_pct_of_core'],
                            '<=', 5.0))
+            if 'live_recorded' in out:
+                checks.append(('50 Hz, recording: fikm_node CPU over not recording [points]',
+                               out['live_recorded']['cpu_pct_of_core'] -
+                               live['cpu_pct_of_core'], '<=', 1.0))
         if rate == 1000:
             checks += [('1 kHz: cycle p99, publishing included [µs]', live['cycle_p99_us'],
                         '<=', 1000.0),

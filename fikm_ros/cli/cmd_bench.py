@@ -75,6 +75,11 @@ def render(out: dict[str, Any]) -> str:
                               'latency_p50_ms', 'latency_p99_ms')), f1(r['cycle_p99_us']),
                           r['missed_deadlines'], r['missed_in_a_row'],
                           round(r['cpu_pct_of_core'], 1)] for r in out['live']])]
+        if 'live_recorded' in out:
+            rec = out['live_recorded']
+            parts.append(f'Recording the 50 Hz run (MCAP): fikm_node '
+                         f'{rec["cpu_pct_of_core"]:.1f} % of a core at '
+                         f'{rec["achieved_hz"]:.2f} Hz')
     start = out.get('startup')
     if start:
         parts.append('\nProcess start to the first command [s], DDS included: ' + ', '.join(
