@@ -3,8 +3,8 @@
 :meth:`Controller._step <fikm_ros.controller.Controller._step>` runs the iterated cycle as
 about ten calls between Python and compiled code (the start, Eq. 1 and the error, the
 iterates, |J dθ|, the acceleration-limited command), each passing its arrays one by one:
-about 20 µs of Python around 10 µs of arithmetic on arm_7dof. Here the same kernels run on
-the packed buffers of :class:`fikm_ros.lean.LeanStep`, in two calls:
+on arm_7dof, 27 µs a cycle, 9 of them the iterates (hot, 2026-12-18). Here the same kernels
+run on the packed buffers of :class:`fikm_ros.lean.LeanStep`, in two calls (19 µs):
 
 - :func:`converge_start`: the start (the measured joints, or the last command re-synced to
   them: :mod:`fikm_ros.loop`), the tip, J (Eq. 1) and the error;
