@@ -68,15 +68,14 @@ class CycleOutputs:
             logger.error('non-finite command withheld')  # the core never does this
         for role, msg in msgs.items():
             publisher = self.by_role[role]
+            sent = rec.record(role, msg, ns)  # its CDR when recorded: serialized once
             if publisher is not None and heard.get(role, True):  # commands always go out
-                publisher.publish(msg)
-            rec.record(role, msg, ns)
+                publisher.publish(sent)
         if recording or heard['status']:
             status: DiagnosticStatus = convert.status(
                 out, self.node.get_fully_qualified_name(), chain.name, cycle_us,
                 {'recording': rec.recording})
-            self.status.publish(status)
-            rec.record('status', status, ns)
+            self.status.publish(rec.record('status', status, ns))
         self.log_state(out)
 
     def heard(self) -> dict[str, bool]:
