@@ -34,7 +34,13 @@ from fikm_ros.gain import HISTORY, AdaptiveGain
 from fikm_ros.kinematics.fk import Kinematics, Pose, unpacked
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.loop import COMMANDED, CommandState, resync
-from fikm_ros.stages import fikm_cycle, fikm_cycle_tracked, position_error
+from fikm_ros.stages import (
+    fikm_cycle,
+    fikm_cycle_tracked,
+    position_error,
+    send_untracked,
+    state_code,
+)
 from fikm_ros.states import State
 
 #: out's scalars after its arrays: |dr|, K_applied, oscillating, at a position limit,
@@ -88,6 +94,34 @@ def parts(f: Array, ints: Array, n: int) -> tuple[Any, ...]:
             margin, max_error, tolerance, command, velocity, virtual)
 
 
+@inlined
+def start_and_error(q_measured: Array, goal: Array, f: Array, ints: Array,
+                    out: Array) -> tuple[float, bool]:
+    """The step's first stage: the start, then the tip, J (Eq. 1) and the error.
+
+    The start (into out): the measured joints q_measured (n,), or in the commanded loop with
+    a command the last one re-synced to them; goal (3,) [m]; the tip, rotation and error into
+    out and J into f, as the module says. Returns |dr| and whether the start was re-synced.
+    """
+    n = q_measured.shape[0]
+    s = ints[3 * n:]
+    m = s[7]
+    (pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot, _errors, _k, _dr, _last, _peaks,
+     _lower, _upper, _vmax, _amax, max_lead, _ff, jac, _dt, _margin, _max_error, _tolerance,
+     _command, _velocity, virtual) = parts(f, ints, n)
+    q = out[3 * n:4 * n]
+    resynced = False
+    if s[5] and s[8]:  # commanded, with a command: from it, within max_lead of the arm
+        resynced = resync(q_measured, virtual, max_lead, q)
+    else:
+        q[:] = q_measured
+    error_norm = position_error(q, goal, pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot,
+                                out[4 * n + m:4 * n + m + 3],
+                                out[4 * n + m + 3:4 * n + m + 12].reshape((3, 3)), jac,
+                                out[4 * n:4 * n + m])
+    return error_norm, resynced
+
+
 @kernel
 def lean_step(q_measured: Array, goal: Array, f: Array, ints: Array, out: Array) -> None:
     """One step: start -> error and J (Eq. 1) -> gain -> Eq. 28-30 -> limits -> command.
@@ -100,19 +134,11 @@ def lean_step(q_measured: Array, goal: Array, f: Array, ints: Array, out: Array)
     s = ints[3 * n:]
     m = s[7]
     changes = ints[2 * n:3 * n]
-    (pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot, errors, k_applied, dr_previous,
-     last_step, peaks, lower, upper, vmax, amax, max_lead, ff, jac, dt, margin, max_error,
-     tolerance, command, velocity, virtual) = parts(f, ints, n)
-    q = out[3 * n:4 * n]  # the start
-    resynced = False
-    if s[5] and s[8]:  # commanded, with a command: from it, within max_lead of the arm
-        resynced = resync(q_measured, virtual, max_lead, q)
-    else:
-        q[:] = q_measured
-    error = out[4 * n:4 * n + m]
-    p_out, r_out = out[4 * n + m:4 * n + m + 3], out[4 * n + m + 3:4 * n + m + 12]
-    error_norm = position_error(q, goal, pos, rot, axis, z_axis, prismatic, tip_pos,
-                                tip_rot, p_out, r_out.reshape((3, 3)), jac, error)
+    error_norm, resynced = start_and_error(q_measured, goal, f, ints, out)
+    (_pos, _rot, _axis, _z_axis, _prismatic, _tip_pos, _tip_rot, errors, k_applied,
+     dr_previous, last_step, peaks, lower, upper, vmax, amax, _max_lead, ff, jac, dt, margin,
+     max_error, tolerance, command, velocity, virtual) = parts(f, ints, n)
+    q, error = out[3 * n:4 * n], out[4 * n:4 * n + m]
     braking = False
     if s[6]:  # tracked: through the acceleration limits
         if not s[8]:
@@ -127,24 +153,15 @@ def lean_step(q_measured: Array, goal: Array, f: Array, ints: Array, out: Array)
             error, jac, q, ff, max_error, errors, k_applied, dr_previous, last_step, changes,
             s[0], peaks, s[1] != 0, s[2] != 0, lower, upper, vmax, dt, s[3] != 0,
             s[4] != 0, margin)
-        for j in range(n):
-            virtual[j] = q[j] + step[j]
-            command[j] = virtual[j]
-            velocity[j] = step[j] / dt
+        send_untracked(q, step, dt, command, velocity, virtual)
     s[8] = 1
     out[:n] = command
     out[n:2 * n] = velocity
     out[2 * n:3 * n] = step
-    code = 0
-    if error_norm < tolerance:
-        code = 1
-    elif at_limit or braking:
-        code = 2
-    elif error_norm > 10 * tolerance and moved < 1e-3 * error_norm:
-        code = 3
     t = 4 * n + m + 12
     out[t], out[t + 1], out[t + 2], out[t + 3] = error_norm, k, osc, at_limit
-    out[t + 4], out[t + 5], out[t + 6], out[t + 7] = moved, braking, resynced, code
+    out[t + 4], out[t + 5], out[t + 6] = moved, braking, resynced
+    out[t + 7] = state_code(error_norm, tolerance, at_limit or braking, moved)
 
 
 class LeanResult:

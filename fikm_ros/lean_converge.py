@@ -21,10 +21,16 @@ from collections.abc import Callable
 from fikm_ros.compiled import kernel
 from fikm_ros.converge import TOLERANCE, converge
 from fikm_ros.kinematics.transforms import Array
-from fikm_ros.lean import SWITCHES, LeanResult, LeanStep, parts
-from fikm_ros.loop import CommandState, resync
+from fikm_ros.lean import (
+    SWITCHES,
+    LeanResult,
+    LeanStep,
+    parts,
+    start_and_error,
+)
+from fikm_ros.loop import CommandState
 from fikm_ros.smoother import follow
-from fikm_ros.stages import position_error, task_motion
+from fikm_ros.stages import send_untracked, state_code, task_motion
 
 
 @kernel
@@ -32,26 +38,11 @@ def converge_start(q_measured: Array, goal: Array, f: Array, ints: Array, out: A
     """Write the start, error, tip position and rotation into out as lean_step does; J into f.
 
     q_measured (n,), goal (3,) [m]; f, ints and out as :func:`fikm_ros.lean.lean_step` has
-    them. Writes |dr| where lean_step does.
+    them (:func:`fikm_ros.lean.start_and_error`). Writes |dr| where lean_step does.
     """
     n = q_measured.shape[0]
-    s = ints[3 * n:]
-    m = s[7]
-    (pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot, _errors, _k, _dr, _last, _peaks,
-     _lower, _upper, _vmax, _amax, max_lead, _ff, jac, _dt, _margin, _max_error, _tolerance,
-     _command, _velocity, virtual) = parts(f, ints, n)
-    q = out[3 * n:4 * n]
-    resynced = False
-    if s[5] and s[8]:  # commanded, with a command: from it, within max_lead of the arm
-        resynced = resync(q_measured, virtual, max_lead, q)
-    else:
-        q[:] = q_measured
-    t = 4 * n + m + 12
-    out[t] = position_error(q, goal, pos, rot, axis, z_axis, prismatic, tip_pos, tip_rot,
-                            out[4 * n + m:4 * n + m + 3],
-                            out[4 * n + m + 3:4 * n + m + 12].reshape((3, 3)), jac,
-                            out[4 * n:4 * n + m])
-    out[t + 6] = resynced
+    t = 4 * n + ints[3 * n + 7] + 12  # the scalars, after the m error rows
+    out[t], out[t + 6] = start_and_error(q_measured, goal, f, ints, out)
 
 
 @kernel
@@ -89,22 +80,13 @@ def converge_finish(goal: Array, f: Array, ints: Array, out: Array, iterations: 
         braking = follow(command, velocity, virtual, previous, lower, upper, vmax, amax, dt,
                          margin, False)
     else:
-        for j in range(n):
-            virtual[j] = q[j] + step[j]
-            command[j] = virtual[j]
-            velocity[j] = step[j] / dt
+        send_untracked(q, step, dt, command, velocity, virtual)
     s[8] = 1
     out[:n] = command
     out[n:2 * n] = velocity
-    code = 0
-    if error_norm < tolerance:
-        code = 1
-    elif held or braking:
-        code = 2
-    elif error_norm > 10 * tolerance and moved < 1e-3 * error_norm:
-        code = 3
     out[t + 1], out[t + 2], out[t + 3] = 1.0, 0.0, held
-    out[t + 4], out[t + 5], out[t + 7] = moved, braking, code
+    out[t + 4], out[t + 5] = moved, braking
+    out[t + 7] = state_code(error_norm, tolerance, held or braking, moved)
 
 
 def converged_step(lean: LeanStep, cs: CommandState, q_measured: Array, goal: Array,

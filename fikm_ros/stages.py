@@ -104,6 +104,32 @@ def fikm_cycle_tracked(dr: Array, jac: Array, q: Array, ff: Array, max_error: fl
     return step, k, osc, at_limit, moved, braking
 
 
+@inlined
+def send_untracked(q: Array, step: Array, dt: float, command: Array, velocity: Array,
+                   virtual: Array) -> None:
+    """Write the command of a loop without acceleration limits: q + step (n,), its velocity."""
+    for j in range(q.shape[0]):
+        virtual[j] = q[j] + step[j]
+        command[j] = virtual[j]
+        velocity[j] = step[j] / dt
+
+
+@inlined
+def state_code(error_norm: float, tolerance: float, at_limit: bool, moved: float) -> int:
+    """Return the step's state code: 0 TRACKING, 1 CONVERGED, 2 JOINT_LIMIT, 3 UNREACHABLE.
+
+    As the controller decides it (:meth:`fikm_ros.controller.Controller._step`), where there
+    is no collision stage; :data:`fikm_ros.lean.STATES` by code.
+    """
+    if error_norm < tolerance:
+        return 1
+    if at_limit:
+        return 2
+    if error_norm > 10 * tolerance and moved < 1e-3 * error_norm:
+        return 3
+    return 0
+
+
 def feedforward(dr_ff: Array, jac: Array, damping: float) -> Array:
     """Return the joint step (n,) that realises the target's motion dr_ff (m,) over one cycle.
 

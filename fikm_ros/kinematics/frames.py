@@ -107,16 +107,10 @@ class Frames:
         q (n,): the joints the frame is taken at (None for a fixed frame). One compiled
         call for a frame that moves (:func:`pose_in_base`); all three float arrays.
         """
-        k = self._named[name][0]
-        if k == 0:
+        if self._named[name][0] == 0:
             frame = self.pose(name)
             return frame.rotation @ position + frame.position, frame.rotation @ rotation
-        if q is None:
-            raise ValueError(f'frame {name!r} moves with the joints: give them')
-        out = np.empty(12)
-        kin = self._kinematics.get(name) or self._kinematics_of(name)
-        pose_in_base(q, *kin.packed, position, rotation, out)
-        return out[9:], out[:9].reshape(3, 3)
+        return self._moving(pose_in_base, name, q, position, rotation)
 
     def quaternion_to_base(self, name: str, q: Array | None, position: Array,
                            quaternion: Array) -> tuple[Array, Array]:
@@ -126,15 +120,18 @@ class Frames:
         (:func:`quaternion_pose_in_base`): a pose message in a link's frame costs little more
         than one in the base frame.
         """
-        kin = self._kinematics.get(name)
-        if kin is None:
-            if self._named[name][0] == 0:
-                return self.to_base(name, None, position, quat_to_matrix(quaternion))
-            kin = self._kinematics_of(name)
+        if self._named[name][0] == 0:
+            return self.to_base(name, None, position, quat_to_matrix(quaternion))
+        return self._moving(quaternion_pose_in_base, name, q, position, quaternion)
+
+    def _moving(self, kernel: Callable[..., None], name: str, q: Array | None,
+                position: Array, rotation: Array) -> tuple[Array, Array]:
+        """Return kernel's pose (position (3,), rotation (3, 3)) in frame name, which moves."""
         if q is None:
             raise ValueError(f'frame {name!r} moves with the joints: give them')
         out = np.empty(12)
-        quaternion_pose_in_base(q, *kin.packed, position, quaternion, out)
+        kin = self._kinematics.get(name) or self._kinematics_of(name)
+        kernel(q, *kin.packed, position, rotation, out)
         return out[9:], out[:9].reshape(3, 3)
 
     def lookup(self, q: Array) -> Callable[[str], Array | None]:
