@@ -207,3 +207,27 @@ def test_play_rejects_a_bad_option_before_it_starts(options, why):
     from fikm_ros.nodes.play import play
     with pytest.raises(BagError, match=why):
         play(read_bag(BAGS / 'arm7_line_5s.mcap'), **options)
+
+
+def test_a_recording_is_on_disk_up_to_its_last_flush(tmp_path):
+    """What a process killed outright leaves: every message up to flush_period_s ago.
+
+    The recorder keeps messages and hands them to the MCAP writer at each flush; a copy of
+    the file taken before close (no summary, no footer) reads up to the last flush.
+    """
+    from fikm_ros.record.recorder import Recorder
+    path = tmp_path / 'open.mcap'
+    rec = Recorder(path, {'robot': 'none'}, flush_period_s=0.5)
+    step = 10_000_000  # 10 ms of log time between messages
+    for k in range(201):  # 2 s
+        rec.write_cdr('/x', 'std_msgs/msg/Bool', b'\x00\x01\x00\x00' + bytes([k % 2]),
+                      k * step)
+    cut = tmp_path / 'cut.mcap'
+    shutil.copy(path, cut)
+    kept = read_bag(cut, strict=False).messages
+    assert kept and kept[-1].log_time >= 2_000_000_000 - 500_000_000
+    assert [m.sequence for m in kept] == list(range(1, len(kept) + 1))
+    rec.close()
+    whole = read_bag(path).messages
+    assert [m.log_time for m in whole] == [k * step for k in range(201)]
+    assert [m.data[4] for m in whole] == [k % 2 for k in range(201)]

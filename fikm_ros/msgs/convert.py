@@ -12,7 +12,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from fikm_ros.kinematics.fk import Pose
 from fikm_ros.kinematics.transforms import Array, quaternion
-from fikm_ros.msgs.plain import Kinds
+from fikm_ros.msgs.plain import PLAIN, Kinds
 from fikm_ros.teleop.inputs import (
     ClutchIn,
     CollisionObjectsIn,
@@ -28,7 +28,11 @@ from fikm_ros.teleop.output import CycleOutput
 
 #: The ROS message classes the builders below make by default (replay passes plain.PLAIN).
 ROS = Kinds(Time, JointState, PoseStamped, Float64MultiArray, JointTrajectory,
-            JointTrajectoryPoint, Duration)
+            JointTrajectoryPoint, Duration, DiagnosticStatus, KeyValue)
+#: What fikm_node builds: plain messages, which it writes as CDR (fikm_ros.msgs.cdr), and
+#: rclpy's trajectory (not recorded, off by default).
+WIRE = PLAIN._replace(JointTrajectory=JointTrajectory,
+                      JointTrajectoryPoint=JointTrajectoryPoint, Duration=Duration)
 
 
 def stamp_ns(stamp: Time) -> int:
@@ -133,25 +137,22 @@ def pose_stamped(pose: Pose | tuple[Array, Array], frame: str, ns: int,
 
 def _fmt(v: float) -> str:
     """Format a status value ('' when not known)."""
-    return '' if not np.isfinite(v) else f'{v:.6g}'
+    return f'{v:.6g}' if math.isfinite(v) else ''
 
 
 def status(out: CycleOutput, name: str, hardware_id: str, cycle_time_us: float,
-           extra: dict[str, str] | None = None) -> DiagnosticStatus:
+           extra: dict[str, str] | None = None, kinds: Kinds = ROS) -> Any:
     """Return a cycle's outcome as a DiagnosticStatus (message = the state)."""
-    msg = DiagnosticStatus()
-    msg.level = bytes([out.level])
-    msg.name = name
-    msg.message = out.state
-    msg.hardware_id = hardware_id
     values = {'detail': out.detail, 'error_m': _fmt(out.error_m), 'gain': _fmt(out.gain),
               'oscillating': str(out.oscillating).lower(),
               'arm_latency_s': _fmt(out.arm_latency_s), 'arm_lag_s': _fmt(out.arm_lag_s),
               'nearest_m': _fmt(out.nearest_m), 'nearest_pair': out.nearest_pair,
               'cycle_time_us': f'{cycle_time_us:.1f}',
               'commanding': str(out.command is not None).lower(), **(extra or {})}
-    msg.values = [KeyValue(key=k, value=v) for k, v in values.items()]
-    return msg
+    key_value = kinds.KeyValue
+    return kinds.DiagnosticStatus(level=bytes([out.level]), name=name, message=out.state,
+                                  hardware_id=hardware_id,
+                                  values=[key_value(key=k, value=v) for k, v in values.items()])
 
 
 def status_values(msg: DiagnosticStatus) -> dict[str, str]:

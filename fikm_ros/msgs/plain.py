@@ -109,6 +109,25 @@ class Float64MultiArray:
 
 
 @dataclass(slots=True)
+class KeyValue:
+    """diagnostic_msgs/KeyValue."""
+
+    key: str = ''
+    value: str = ''
+
+
+@dataclass(slots=True)
+class DiagnosticStatus:
+    """diagnostic_msgs/DiagnosticStatus (level: one byte, as rclpy's)."""
+
+    level: bytes = b'\x00'
+    name: str = ''
+    message: str = ''
+    hardware_id: str = ''
+    values: list[KeyValue] = field(default_factory=list)
+
+
+@dataclass(slots=True)
 class Bool:
     """std_msgs/Bool."""
 
@@ -274,6 +293,8 @@ class Kinds(NamedTuple):
     JointTrajectory: Any = None  # (ROS only: replay does not rebuild trajectories)
     JointTrajectoryPoint: Any = None
     Duration: Any = None
+    DiagnosticStatus: Any = DiagnosticStatus
+    KeyValue: Any = KeyValue
 
 
 PLAIN = Kinds(Time, JointState, PoseStamped, Float64MultiArray)

@@ -1,14 +1,13 @@
 """fikm_node's cycle outputs: its publishers, what a cycle publishes, and the state it logs.
 
-The command always goes out. ``~/ee_pose``, ``~/target`` and ``~/status`` are built and
-published only while something subscribes to them or the run is recorded: a publication
-costs about 0.1 ms, as much as the control step.
+The command always goes out. ``~/ee_pose``, ``~/target`` and ``~/status`` are built only
+while something subscribes to them or the run is recorded, and published only while
+something subscribes: a publication costs about 0.1 ms, as much as the control step.
 """
 import math
 import time
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 from rclpy.node import Node
 from rclpy.publisher import Publisher
@@ -18,14 +17,16 @@ from trajectory_msgs.msg import JointTrajectory
 
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.msgs import convert
+from fikm_ros.msgs.cdr import WRITERS, diagnostic_status
 from fikm_ros.msgs.convert import OutputContext
-from fikm_ros.msgs.roles import cycle_messages
+from fikm_ros.msgs.roles import ROLES, cycle_messages
 from fikm_ros.nodes.events import COUNT_PERIOD_S
 from fikm_ros.nodes.recording import RunRecording
 from fikm_ros.states import State
 from fikm_ros.teleop.output import CycleOutput
 
 QOS_DEPTH = 10
+STATUS = ROLES['status'].schema
 #: The states a working loop moves between every few cycles (logged as one).
 RUNNING = (State.TRACKING, State.CONVERGED)
 
@@ -57,25 +58,36 @@ class CycleOutputs:
 
     def publish(self, out: CycleOutput, ns: int, cycle_us: float, chain: Chain,
                 order: tuple[int, ...], dt_ns: int, rec: RunRecording) -> None:
-        """Publish one cycle's command (if any), end-effector pose, target and status."""
+        """Publish one cycle's command (if any), end-effector pose, target and status.
+
+        Each is built plain and written as CDR (:mod:`fikm_ros.msgs.cdr`): those bytes are
+        published and recorded.
+        """
         recording = rec.active
         heard = self.heard()
-        ctx = OutputContext(chain.joint_names, chain.base_frame, ns, convert.ROS, order, dt_ns)
+        ctx = OutputContext(chain.joint_names, chain.base_frame, ns, convert.WIRE, order, dt_ns)
         views = recording or heard['ee_pose'] or heard['target']
         msgs = cycle_messages(out, ctx, self.enabled, views=views)
-        logger = self.node.get_logger()
         if out.command is not None and 'joint_commands' not in msgs:
-            logger.error('non-finite command withheld')  # the core never does this
+            self.node.get_logger().error('non-finite command withheld')  # the core never does
         for role, msg in msgs.items():
+            schema = ROLES[role].schema
+            write = WRITERS.get(schema)
+            if write is None:  # the trajectory: rclpy's message, not recorded
+                sent = msg
+            else:
+                sent = write(msg)
+                rec.record_cdr(role, schema, sent, ns)
             publisher = self.by_role[role]
-            sent = rec.record(role, msg, ns)  # its CDR when recorded: serialized once
             if publisher is not None and heard.get(role, True):  # commands always go out
                 publisher.publish(sent)
         if recording or heard['status']:
-            status: DiagnosticStatus = convert.status(
+            data = diagnostic_status(convert.status(
                 out, self.node.get_fully_qualified_name(), chain.name, cycle_us,
-                {'recording': rec.recording})
-            self.status.publish(rec.record('status', status, ns))
+                {'recording': rec.recording}, convert.WIRE))
+            rec.record_cdr('status', STATUS, data, ns)
+            if heard['status']:
+                self.status.publish(data)
         self.log_state(out)
 
     def heard(self) -> dict[str, bool]:

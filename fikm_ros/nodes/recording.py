@@ -86,17 +86,10 @@ class RunRecording:
                 pass
         self.recorder = None
 
-    def record(self, role: str, msg: Any, ns: int) -> Any:
-        """Write a ROS message of role at ns [ns] (nothing while off); return what to publish.
-
-        That is msg's CDR when it was serialized here (a publisher takes it as it is, so a
-        recorded output is serialized once), else msg.
-        """
-        if self.recorder is None or not ROLES[role].recorded:
-            return msg
-        data = serialize_message(msg)
-        self.record_cdr(role, schema_name(msg), data, ns)
-        return data
+    def record(self, role: str, msg: Any, ns: int) -> None:
+        """Write a ROS message of role at ns [ns] (nothing while off): a service call's."""
+        if self.recorder is not None and ROLES[role].recorded:
+            self.record_cdr(role, schema_name(msg), serialize_message(msg), ns)
 
     def record_cdr(self, role: str, schema: str, data: bytes, ns: int) -> None:
         """Write CDR data of type schema of role at ns [ns], under the role's resolved name."""

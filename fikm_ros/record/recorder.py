@@ -4,6 +4,10 @@ Shaped like ``mcap_ros2.writer.Writer``: a context manager, integer nanoseconds,
 registered on first use, :meth:`Recorder.close` safe to call twice. Messages are serialised
 by rclpy (the bytes a subscriber receives). Chunks are flushed at least every
 ``flush_period_s`` of log time, so a process killed outright loses at most that much.
+
+A message is kept in a list until then and handed to the MCAP writer with the others at the
+flush: the writer held it in memory until then anyway, and one message at a time, between
+control cycles, cost about 26 µs with cold caches against 5 µs in a batch (issue 25).
 """
 from datetime import datetime
 from pathlib import Path
@@ -74,6 +78,7 @@ class Recorder:
         self._schemas: dict[str, int] = {}
         self._channels: dict[str, int] = {}
         self._sequence = 0
+        self._pending: list[tuple[int, int, bytes, int]] = []  # channel, ns, data, sequence
         self.first_ns: int | None = None  # log time of the first message [ns]
         self._flush_ns = int(flush_period_s * 1e9)
         self._last_flush: int | None = None
@@ -105,18 +110,30 @@ class Recorder:
         if self.first_ns is None:
             self.first_ns = log_time_ns
         self._sequence += 1
-        self._writer.add_message(channel, log_time=log_time_ns, data=data,
-                                 publish_time=log_time_ns, sequence=self._sequence)
+        self._pending.append((channel, log_time_ns, data, self._sequence))
         self.count += 1
         if self._last_flush is None:
             self._last_flush = log_time_ns
         elif log_time_ns - self._last_flush >= self._flush_ns:
-            self._writer.flush()
+            self.flush()
             self._last_flush = log_time_ns
+
+    def _hand_over(self) -> None:
+        """Hand the kept messages to the writer, in order."""
+        add, pending = self._writer.add_message, self._pending
+        self._pending = []
+        for channel, ns, data, sequence in pending:
+            add(channel, log_time=ns, data=data, publish_time=ns, sequence=sequence)
+
+    def flush(self) -> None:
+        """Write the kept messages out, as a chunk."""
+        self._hand_over()
+        self._writer.flush()
 
     def add_metadata(self, name: str, values: dict[str, str]) -> None:
         """Write another metadata record (values strings, as MCAP requires)."""
         if not self.closed:
+            self._hand_over()  # the file as if each message had been handed over at once
             self._writer.add_metadata(name, values)
 
     @property
@@ -130,6 +147,7 @@ class Recorder:
             return
         self.closed = True
         try:
+            self._hand_over()
             self._writer.finish()
         finally:
             self._stream.close()
