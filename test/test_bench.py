@@ -25,6 +25,7 @@ def test_bench_quick_reports_every_part(capsys, tmp_path):
     assert out['replay']['matches'] and out['replay']['cycles_per_s'] > 0
     assert [r['rate_hz'] for r in out['live']] == [50.0, 500.0, 1000.0]
     assert out['live_recorded']['recorded'] and out['live_recorded']['cpu_pct_of_core'] > 0
+    assert len(out['live_recorded']['cpu_runs']) == len(out['live'][0]['cpu_runs']) == 1
     assert out['live'][2]['missed_in_a_row'] >= 0 and out['live'][2]['cycle_p99_us'] > 0
     assert out['live'][0]['cycles'] >= 0.9 * 50 * 1.5  # --quick's 1.5 s at 50 Hz
     assert out['startup']['arm_7dof_s'] > 0 and out['startup']['panda_collision_s'] > 0

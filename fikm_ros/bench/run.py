@@ -92,15 +92,16 @@ def run_bench(quick: bool, live: bool = True, domain: int | None = None) -> dict
     out['physics'] = bench_physics()
     out['live'] = []
     if live:
-        from fikm_ros.bench.live import bench_live
+        from fikm_ros.bench.live import bench_live, bench_recording
         domain = 1 + os.getpid() % 100 if domain is None else domain
-        for rate, seconds in ((50.0, 10.0), (500.0, 10.0), (1000.0, 60.0)):
+        say('live loop at 50 Hz over DDS, not recording and recording, in turn ...')
+        plain, recorded = bench_recording(QUICK_S if quick else 10.0, domain, 1 if quick else 3)
+        out['live'].append(plain)
+        out['live_recorded'] = recorded
+        for rate, seconds in ((500.0, 10.0), (1000.0, 60.0)):
             say(f'live loop at {rate:g} Hz over DDS ...')
             out['live'].append(bench_live(rate, QUICK_S if quick else seconds, domain,
                                           listen=rate < 1000))
-        say('live loop at 50 Hz, recorded ...')
-        out['live_recorded'] = bench_live(50.0, QUICK_S if quick else 10.0, domain,
-                                          record=True)
         from fikm_ros.bench.startup import bench_first_command
         say('start-up to the first command, arm_7dof and the Panda with collisions ...')
         out['startup'] = bench_first_command(domain, 1 if quick else 3, cold=not quick)

@@ -77,9 +77,12 @@ def render(out: dict[str, Any]) -> str:
                           round(r['cpu_pct_of_core'], 1)] for r in out['live']])]
         if 'live_recorded' in out:
             rec = out['live_recorded']
+            runs = ', '.join(f'{c:.1f}' for c in rec.get('cpu_runs', ()))
+            plain = ', '.join(f'{c:.1f}' for c in out['live'][0].get('cpu_runs', ()))
             parts.append(f'Recording the 50 Hz run (MCAP): fikm_node '
                          f'{rec["cpu_pct_of_core"]:.1f} % of a core at '
-                         f'{rec["achieved_hz"]:.2f} Hz')
+                         f'{rec["achieved_hz"]:.2f} Hz (the median run; recording '
+                         f'{runs}; not recording {plain}, in turn)')
     start = out.get('startup')
     if start:
         parts.append('\nProcess start to the first command [s], DDS included: ' + ', '.join(
