@@ -1,8 +1,9 @@
 """Write a run as a ROS 2 bag in MCAP, the way rosbag2 does (profile ``ros2``, CDR).
 
 Shaped like ``mcap_ros2.writer.Writer``: a context manager, integer nanoseconds, channels
-registered on first use, :meth:`Recorder.close` safe to call twice. Messages are serialised
-by rclpy (the bytes a subscriber receives). Chunks are flushed at least every
+registered on first use, :meth:`Recorder.close` safe to call twice. Messages come as CDR
+(:meth:`Recorder.write_cdr`: as they arrived, or as :mod:`fikm_ros.msgs.cdr` wrote them), or
+as ROS messages that rclpy serialises (:meth:`Recorder.write`). Chunks are flushed at least every
 ``flush_period_s`` of log time, so a process killed outright loses at most that much.
 
 A message is kept in a list until then and handed to the MCAP writer with the others at the
