@@ -35,7 +35,7 @@ def test_joint_states_decode_as_rclpy_writes_them(stamp, frame, names, position,
     assert plain.read('sensor_msgs/msg/JointState', data) == msg
     assert layouts.read('sensor_msgs/msg/JointState', data) == msg
     again = plain.read('sensor_msgs/msg/JointState', serialize_message(ros))
-    assert cdr.joint_state(again) == data  # the layout kept, another stamp or values alike
+    assert cdr.joint_state(again) == data  # read back from rclpy's bytes: the same bytes again
 
 
 @settings(max_examples=60, deadline=None)
