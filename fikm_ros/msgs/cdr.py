@@ -16,6 +16,7 @@ from collections.abc import Callable
 import struct
 from typing import Any
 
+from fikm_ros.msgs.layouts import Aligned
 from fikm_ros.msgs.plain import DiagnosticStatus, Float64MultiArray, JointState, PoseStamped
 
 ENCAPSULATION = b'\x00\x01\x00\x00'  #: CDR, little-endian
@@ -24,25 +25,17 @@ _U32 = struct.Struct('<I').pack
 MAX_LAYOUTS = 64
 
 
-class _Format:
-    """A struct format for one layout, built field by field as the cursor reads them."""
+class _Format(Aligned):
+    """A layout's struct format, built field by field, that packs the encapsulation too."""
 
     def __init__(self) -> None:
-        self.parts = ['<4s']  # the encapsulation
-        self.pos = 4
-
-    def values(self, code: str, size: int, count: int = 1) -> None:
-        """Add count primitives of struct code (size bytes each), aligned."""
-        pad = -(self.pos - 4) % size
-        self.parts.append(f'{pad}x{count}{code}' if pad else f'{count}{code}')
-        self.pos += pad + size * count
+        super().__init__('<4s')
 
     def string(self, text: str) -> tuple[int, bytes]:
         """Add a string; return its length (with the NUL) and bytes, as the pack takes them."""
         data = text.encode() + b'\x00'
-        self.values('I', 4)
-        self.parts.append(f'{len(data)}s')
-        self.pos += len(data)
+        self.add('I', 4)
+        self.add_bytes(len(data))
         return len(data), data
 
     def pack(self) -> Callable[..., bytes]:
@@ -78,17 +71,17 @@ def joint_state(msg: JointState) -> bytes:
     kept = _joint_states.get(key)
     if kept is None:
         f = _Format()
-        f.values('i', 4)
-        f.values('I', 4)
+        f.add('i', 4)
+        f.add('I', 4)
         fixed: list[Any] = [*f.string(msg.header.frame_id)]
-        f.values('I', 4)
+        f.add('I', 4)
         fixed.append(len(msg.name))
         for name in msg.name:
             fixed += f.string(name)
         for seq in (msg.position, msg.velocity, msg.effort):
-            f.values('I', 4)
+            f.add('I', 4)
             if seq:
-                f.values('d', 8, len(seq))
+                f.add('d', 8, len(seq))
         if len(_joint_states) >= MAX_LAYOUTS:
             _joint_states.clear()
         kept = _joint_states[key] = (f.pack(), tuple(fixed))
@@ -108,10 +101,10 @@ def pose_stamped(msg: PoseStamped) -> bytes:
     kept = _poses.get(frame)
     if kept is None:
         f = _Format()
-        f.values('i', 4)
-        f.values('I', 4)
+        f.add('i', 4)
+        f.add('I', 4)
         fixed = f.string(frame)
-        f.values('d', 8, 7)
+        f.add('d', 8, 7)
         if len(_poses) >= MAX_LAYOUTS:
             _poses.clear()
         kept = _poses[frame] = (f.pack(), fixed)

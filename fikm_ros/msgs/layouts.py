@@ -24,22 +24,44 @@ from fikm_ros.msgs.plain import Header, JointState, Pose, PoseStamped, Quaternio
 MAX_LAYOUTS = 64
 
 
-class _Format:
+class Aligned:
+    """A struct format built field by field, as CDR lays a message out.
+
+    Each primitive is aligned to its size from the end of the 4-byte encapsulation, and the
+    padding becomes pad bytes: the layout a reader unpacks (:class:`_Format`) and a writer
+    packs (:mod:`fikm_ros.msgs.cdr`).
+    """
+
+    def __init__(self, encapsulation: str) -> None:
+        """Start after the encapsulation: '4x' skips it, '<4s' takes it as bytes."""
+        self.parts = [encapsulation]
+        self.pos = 4
+
+    def add(self, code: str, size: int, count: int = 1) -> None:
+        """Add count primitives of struct code (size bytes each), aligned."""
+        pad = -(self.pos - 4) % size
+        self.parts.append(f'{pad}x{count}{code}' if pad else f'{count}{code}')
+        self.pos += pad + size * count
+
+    def add_bytes(self, n: int) -> None:
+        """Add n bytes as they are (a string's, its NUL included)."""
+        self.parts.append(f'{n}s')
+        self.pos += n
+
+
+class _Format(Aligned):
     """A struct format built by walking one message's CDR: what the cursor reads, in order."""
 
     def __init__(self, data: bytes) -> None:
+        super().__init__('4x')
         self.data = data
         self.end = '<' if data[1] == 1 else '>'
-        self.parts = ['4x']  # the encapsulation
-        self.pos = 4
         self.count = 0  # values the struct gives so far
         self.fixed: list[int] = []  # indices of the lengths and strings
 
     def values(self, code: str, size: int, count: int = 1) -> int:
         """Add count primitives (aligned); return the index of the first."""
-        pad = -(self.pos - 4) % size
-        self.parts.append(f'{pad}x{count}{code}' if pad else f'{count}{code}')
-        self.pos += pad + size * count
+        self.add(code, size, count)
         first, self.count = self.count, self.count + count
         return first
 
@@ -54,8 +76,7 @@ class _Format:
         """Add a CDR string (length and bytes, fixed); return it decoded."""
         n = self.length()
         text = self.data[self.pos:self.pos + n - 1].decode()
-        self.parts.append(f'{n}s')
-        self.pos += n
+        self.add_bytes(n)
         self.fixed.append(self.count)
         self.count += 1
         return text
