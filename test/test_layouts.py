@@ -10,6 +10,7 @@ from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 
 from fikm_ros.msgs import layouts, plain
+from fikm_ros.msgs.roles import ROLES, event, layout_event
 from fikm_ros.paths import share_dir
 from fikm_ros.record.bag import read_bag
 
@@ -27,6 +28,26 @@ def test_every_recorded_message_reads_as_the_cursor_reads_it(bag):
     assert raws
     for raw in raws:
         assert layouts.read(raw.schema, raw.data) == plain.read(raw.schema, raw.data), raw
+
+
+@pytest.mark.parametrize('bag', sorted((share_dir() / 'bags').glob('*.mcap')),
+                         ids=lambda p: p.stem)
+def test_an_input_by_its_layout_is_the_event_of_the_message_read(bag):
+    """Every JointState and PoseStamped of the shipped bags, as each input role takes it.
+
+    By its kept layout (what fikm_node and replay do) the event is the one of the message
+    read, float for float (repr: NaN and -0.0 too).
+    """
+    roles = [name for name, role in ROLES.items() if role.from_values is not None]
+    by_layout = 0
+    for raw in read_bag(bag).messages:
+        for role in (r for r in roles if ROLES[r].schema == raw.schema):
+            fast = layout_event(role, raw.schema, raw.data, raw.log_time)
+            want = event(role, layouts.read(raw.schema, raw.data), raw.log_time)
+            if fast is not None:
+                by_layout += 1
+                assert repr(fast) == repr(want), raw
+    assert by_layout > 0
 
 
 def _joint_state(name, position, velocity, sec=1, frame='base'):
@@ -47,6 +68,30 @@ def test_random_joint_states_of_one_layout_and_of_others(name, data):
                          data.draw(st.lists(floats, max_size=8)))
     for msg in (first, same, other, first, same):
         assert layouts.read(JS, msg) == plain.read(JS, msg)
+
+
+@settings(max_examples=60, deadline=None)
+@given(names, st.data())
+def test_random_inputs_by_layout_are_the_events_of_the_messages_read(name, data):
+    """Joint states and poses of any floats (NaN, inf, -0.0), by layout as read."""
+    n, anything = len(name), st.floats(width=64)
+    msgs = [(role, JS, _joint_state(name, data.draw(st.lists(anything, min_size=n, max_size=n)),
+                                    data.draw(st.lists(anything, max_size=3))))
+            for role in ('joint_states', 'joint_states')]
+    for role in ('target_pose', 'device_pose', 'target_pose'):
+        pose = PoseStamped()
+        pose.header.stamp = Time(sec=data.draw(st.integers(-2**31, 2**31 - 1)), nanosec=9)
+        p, o = pose.pose.position, pose.pose.orientation
+        p.x, p.y, p.z, o.x, o.y, o.z, o.w = data.draw(st.lists(anything, min_size=7,
+                                                                max_size=7))
+        msgs.append((role, POSE, serialize_message(pose)))
+    by_layout = 0
+    for role, schema, msg in msgs * 2:
+        fast = layout_event(role, schema, msg, 123_456_789)
+        want = event(role, layouts.read(schema, msg), 123_456_789)
+        by_layout += fast is not None
+        assert fast is None or repr(fast) == repr(want)
+    assert by_layout >= len(msgs)  # the second time round, every one
 
 
 def test_a_changed_string_of_the_same_size_is_read_again():

@@ -50,6 +50,32 @@ def joint_state_in(msg: JointState, ns: int) -> JointStateIn:
     return JointStateIn(ns * 1e-9, tuple(msg.name), tuple(map(float, msg.position)))
 
 
+def joint_state_in_values(shape: tuple[Any, ...], numbers: tuple[Any, ...],
+                          ns: int) -> JointStateIn:
+    """joint_state_in of a JointState given as its layout's values (layouts.values).
+
+    shape: the frame, the names, the lengths of position, velocity and effort; numbers:
+    sec, nanosec, then the floats in that order.
+    """
+    return JointStateIn(ns * 1e-9, shape[1:-3], numbers[2:2 + shape[-3]])
+
+
+def pose_in_values(shape: tuple[Any, ...], numbers: tuple[Any, ...], ns: int) -> PoseIn:
+    """pose_in of a PoseStamped given as its layout's values (layouts.values).
+
+    shape: (frame,); numbers: sec, nanosec, the position and the orientation (x, y, z, w).
+    """
+    sec, nanosec, x, y, z, qx, qy, qz, qw = numbers
+    return PoseIn(ns * 1e-9, (int(sec) * 1_000_000_000 + int(nanosec)) * 1e-9, shape[0],
+                  (x, y, z), (qx, qy, qz, qw))
+
+
+def device_pose_in_values(shape: tuple[Any, ...], numbers: tuple[Any, ...],
+                          ns: int) -> DevicePoseIn:
+    """device_pose_in of a PoseStamped given as its layout's values (layouts.values)."""
+    return DevicePoseIn(*pose_in_values(shape, numbers, ns))
+
+
 def collision_objects_in(msg: Any, ns: int) -> CollisionObjectsIn:
     """Return a received visualization_msgs/MarkerArray as an event of plain markers."""
     markers = []

@@ -197,6 +197,22 @@ def matches(schema: str, data: bytes, msg: Any) -> bool | None:
     return shape == layout.shape and numbers == layout.numbers_of(values)
 
 
+def values(schema: str, data: bytes) -> tuple[tuple[Any, ...], tuple[Any, ...]] | None:
+    """Return CDR data's (shape, numbers) by its kept layout, as :data:`VALUES` gives a message's.
+
+    What the message :func:`read` would build holds, without building it: the strings and
+    sequence lengths, then the stamp and the floats, in order. None when data has no kept
+    layout (read it, which keeps one).
+    """
+    if schema not in VALUES or len(data) < 4:
+        return None
+    kept = _kept_layout(schema, data)
+    if kept is None:
+        return None
+    layout, numbers = kept
+    return layout.shape, layout.numbers_of(numbers)
+
+
 def read(schema: str, data: bytes) -> Any:
     """Return the plain message of CDR data of type schema, or None for a type plain lacks.
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
 
+from fikm_ros.msgs import layouts
 from fikm_ros.msgs.convert import (
     OutputContext,
     array_out,
@@ -18,11 +19,14 @@ from fikm_ros.msgs.convert import (
     collision_objects_in,
     commands_out,
     device_pose_in,
+    device_pose_in_values,
     device_twist_in,
     ee_pose_out,
     joint_state_in,
+    joint_state_in_values,
     joy_in,
     pose_in,
+    pose_in_values,
     speed_scale_in,
     target_out,
     trajectory_out,
@@ -54,6 +58,9 @@ class Role:
         schema: The message type as recorded, ``pkg/msg/Type``.
         direction: IN, SERVICE or OUT.
         to_event: For inputs: the core's event of a message received at ns [ns].
+        from_values: For inputs read by layout: the same event made from the message's
+            kept layout's (shape, numbers) (:func:`fikm_ros.msgs.layouts.values`), without
+            building the message; None for the others.
         from_output: For outputs: the message of a cycle's outcome (None: none this cycle);
             None for one the node builds itself (``status``).
         view: An output built only while something listens or the run is recorded.
@@ -70,6 +77,7 @@ class Role:
     schema: str
     direction: Direction
     to_event: Callable[[Any, int], Event] | None = None
+    from_values: Callable[[tuple[Any, ...], tuple[Any, ...], int], Event] | None = None
     from_output: Callable[[CycleOutput, OutputContext], Any] | None = None
     view: bool = False
     played: bool = False
@@ -87,17 +95,17 @@ class Role:
 
 ROLES: dict[str, Role] = {role.name: role for role in (
     Role('target_pose', 'target_pose', 'geometry_msgs/msg/PoseStamped', Direction.IN, pose_in,
-         played=True),
+         pose_in_values, played=True),
     Role('target_twist', 'target_twist', 'geometry_msgs/msg/TwistStamped', Direction.IN,
          twist_in, played=True),
     Role('joy', 'joy', 'sensor_msgs/msg/Joy', Direction.IN, joy_in, played=True),
     Role('device_twist', 'spacenav/twist', 'geometry_msgs/msg/Twist', Direction.IN,
          device_twist_in, played=True),
     Role('device_pose', 'device_pose', 'geometry_msgs/msg/PoseStamped', Direction.IN,
-         device_pose_in, played=True),
+         device_pose_in, device_pose_in_values, played=True),
     Role('clutch', 'clutch', 'std_msgs/msg/Bool', Direction.IN, clutch_in, played=True),
     Role('joint_states', 'joint_states', 'sensor_msgs/msg/JointState', Direction.IN,
-         joint_state_in),
+         joint_state_in, joint_state_in_values),
     Role('collision_objects', 'collision_objects', 'visualization_msgs/msg/MarkerArray',
          Direction.IN, collision_objects_in, latched=True),
     Role('pause', '~/pause', 'std_msgs/msg/Bool', Direction.SERVICE,
@@ -162,6 +170,21 @@ def event(role: str, msg: Any, ns: int) -> Event:
     if to_event is None:
         raise KeyError(f'{role} is not an input role')
     return to_event(msg, ns)
+
+
+def layout_event(role: str, schema: str, data: bytes, ns: int) -> Event | None:
+    """Return the core's event of an input role's CDR data received at ns [ns], by layout.
+
+    Made from the message's kept layout's values (the role's ``from_values``), without
+    building the message: the event ``event(role, layouts.read(schema, data), ns)`` gives.
+    None when the role has no ``from_values``, schema is not its type or the data has no
+    kept layout: read the message then (which keeps its layout for the next).
+    """
+    r = ROLES[role]
+    if r.from_values is None or schema != r.schema:
+        return None
+    kept = layouts.values(schema, data)
+    return None if kept is None else r.from_values(*kept, ns)
 
 
 def default_topics(node: str = NODE) -> dict[str, str]:

@@ -31,6 +31,7 @@ from fikm_ros.msgs.roles import (
     TOPIC_INPUTS,
     Direction,
     event,
+    layout_event,
 )
 from fikm_ros.nodes.description import RobotDescription
 from fikm_ros.nodes.diagnostics import Diagnostics
@@ -215,14 +216,17 @@ class FikmNode(Node):
             role, schema = self._input_role[sub], self._input_schema[sub]
             self._input_ns[role] = ns
             self.rec.record_cdr(role, schema, data, ns)
-            try:  # the CDR as it arrived, read into plain objects (rclpy: ~0.1 ms each)
-                msg = layouts.read(schema, data)
-                if msg is None:  # a type plain does not know: rclpy's own
-                    msg = deserialize_message(data, message_type(schema))
-            except ValueError as exc:  # not from a conforming middleware
-                self.get_logger().error(f'{role}: unreadable message dropped: {exc}')
-                continue
-            self._handle(event(role, msg, ns))
+            taken = layout_event(role, schema, data, ns)  # a stream's layout, kept
+            if taken is None:
+                try:  # the CDR as it arrived, read into plain objects (rclpy: ~0.1 ms each)
+                    msg = layouts.read(schema, data)
+                    if msg is None:  # a type plain does not know: rclpy's own
+                        msg = deserialize_message(data, message_type(schema))
+                except ValueError as exc:  # not from a conforming middleware
+                    self.get_logger().error(f'{role}: unreadable message dropped: {exc}')
+                    continue
+                taken = event(role, msg, ns)
+            self._handle(taken)
 
     def _on_pause(self, request: SetBool.Request, response: SetBool.Response) -> Any:
         with self.lock:

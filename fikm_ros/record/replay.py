@@ -18,7 +18,14 @@ from fikm_ros.mapping import rulebases_for
 from fikm_ros.msgs import convert, layouts
 from fikm_ros.msgs.convert import OutputContext
 from fikm_ros.msgs.plain import PLAIN
-from fikm_ros.msgs.roles import CYCLE_OUTPUTS, INPUT_ROLES, ROLES, cycle_messages, event
+from fikm_ros.msgs.roles import (
+    CYCLE_OUTPUTS,
+    INPUT_ROLES,
+    ROLES,
+    cycle_messages,
+    event,
+    layout_event,
+)
 from fikm_ros.record.bag import Bag, BagError, Raw, decode, decode_plain
 from fikm_ros.record.recorder import Recorder
 from fikm_ros.teleop.params import (
@@ -113,9 +120,12 @@ def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
     for raw in sorted(bag.messages, key=lambda m: m.sequence):
         taken = inputs.get(raw.topic)
         if taken is not None:
-            msg = read(raw)
-            teleop.handle(event(taken, msg, raw.log_time))
-            if writer is not None:
+            if writer is None:  # nothing to write: by the kept layout where it can
+                ev = layout_event(taken, raw.schema, raw.data, raw.log_time)
+                teleop.handle(ev if ev is not None else event(taken, read(raw), raw.log_time))
+            else:
+                msg = read(raw)
+                teleop.handle(event(taken, msg, raw.log_time))
                 writer.write(raw.topic, msg, raw.log_time)
         elif raw.topic in outputs and raw.log_time not in done:
             done.add(raw.log_time)

@@ -57,6 +57,7 @@ class InputHandlers:
     clutch: Clutch
     speed_scale: float
     _joints: dict[str, tuple[float, float]]
+    _newest: tuple[Array, float] | None  # the chain's joints (n,) and the oldest's time [s]
     _history: deque[tuple[float, Array]]  # (receive time [s], joints (n,)), oldest first
     _source: Source | None
     _target: Target | None
@@ -88,10 +89,13 @@ class InputHandlers:
         check_joint_state(event)
         for name, p in zip(event.names, event.positions):
             self._joints[name] = (float(p), event.t)
+        joints = self._joints
         try:
-            q = np.array([self._joints[n][0] for n in self.chain.joint_names])
+            entries = [joints[n] for n in self.chain.joint_names]
         except KeyError:
             return
+        q = np.array([position for position, _ in entries])
+        self._newest = (q, min(received for _, received in entries))
         history = self._history
         history.append((event.t, q))
         while history[0][0] < event.t - HISTORY_S:

@@ -44,6 +44,7 @@ class Teleop(InputHandlers):
         self.kinematics = self.controller.kinematics
         self.frames = Frames(chain)
         self._joints: dict[str, tuple[float, float]] = {}  # name -> (position, receive time)
+        self._newest: tuple[Array, float] | None = None  # of the chain's joints
         self._history: deque[tuple[float, Array]] = deque()
         self._source: Source | None = None
         self._target: Target | None = None
@@ -85,7 +86,7 @@ class Teleop(InputHandlers):
         out, q = self._cycle(t)
         self.latency.update(q, out.command, t)
         latency, lag = self.latency.fit()
-        out = out._replace(arm_latency_s=latency, arm_lag_s=lag)
+        out = CycleOutput(*out[:11], latency, out.nearest_m, out.nearest_pair, lag)
         recent = self._rejected is not None and t - self._rejected[0] <= \
             self.config.target_timeout_s
         if recent and self._rejected and out.state not in (
@@ -143,17 +144,15 @@ class Teleop(InputHandlers):
         """Return the measured joints (n,), or None and why they are not usable."""
         if not self._joints:
             return None, 'no joint_states received'
-        joints, names = self._joints, self.chain.joint_names
-        try:
-            entries = [joints[n] for n in names]
-        except KeyError:
-            missing = next(n for n in names if n not in joints)
+        if self._newest is None:  # kept by the joint states' handler once it has them all
+            missing = next(n for n in self.chain.joint_names if n not in self._joints)
             return None, f'no position for joint {missing!r} in joint_states'
-        age = t - min(received for _, received in entries)  # the oldest joint's
+        q, oldest = self._newest
+        age = t - oldest  # the oldest joint's
         if age > self.config.joint_state_timeout_s:
             return None, (f'joint_states are {age:.3f} s old (joint_state_timeout_s '
                           f'{self.config.joint_state_timeout_s:g})')
-        return np.array([position for position, _ in entries]), ''
+        return q.copy(), ''
 
     def _current_target(self, t: float, ee: Pose | None,
                         dt: float) -> tuple[Target | None, State, str]:
