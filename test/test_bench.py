@@ -1,7 +1,7 @@
 """fikm bench --quick runs every part and reports each target (the numbers are for make bench)."""
 import json
 
-from live_helpers import DOMAIN_ID
+from live_helpers import DOMAIN_ID, SECOND_DOMAIN_ID
 
 from fikm_ros.cli.main import main
 
@@ -10,7 +10,8 @@ def test_bench_quick_reports_every_part(capsys, tmp_path):
     """The quick benchmark covers compute, operations, rules, replay, live loop and targets."""
     saved = tmp_path / 'bench.json'
     assert main(['bench', '--quick', '--json', '--output', str(saved),
-                 '--domain-id', str(DOMAIN_ID)]) == 0
+                 '--domain-id', str(DOMAIN_ID), '--second-domain-id',
+                 str(SECOND_DOMAIN_ID)]) == 0
     out = json.loads(capsys.readouterr().out)
     assert json.loads(saved.read_text()) == out
     methods = {(r['robot'], r['method']) for r in out['compute']}
@@ -25,7 +26,10 @@ def test_bench_quick_reports_every_part(capsys, tmp_path):
     assert out['replay']['matches'] and out['replay']['cycles_per_s'] > 0
     assert [r['rate_hz'] for r in out['live']] == [50.0, 500.0, 1000.0]
     assert out['live_recorded']['recorded'] and out['live_recorded']['cpu_pct_of_core'] > 0
-    assert len(out['live_recorded']['cpu_runs']) == len(out['live'][0]['cpu_runs']) == 1
+    assert len(out['live'][0]['cpu_runs']) == 1
+    (recording, plain), = out['live_recorded']['pairs']  # one pair, at once, in --quick
+    assert recording > 0 and plain > 0
+    assert out['live_recorded']['cpu_over_plain'] == recording - plain
     assert out['live'][2]['missed_in_a_row'] >= 0 and out['live'][2]['cycle_p99_us'] > 0
     assert out['live'][0]['cycles'] >= 0.9 * 50 * 1.5  # --quick's 1.5 s at 50 Hz
     assert out['startup']['arm_7dof_s'] > 0 and out['startup']['panda_collision_s'] > 0
@@ -34,6 +38,7 @@ def test_bench_quick_reports_every_part(capsys, tmp_path):
     assert 'arm_7dof step: lag loop - paper loop [µs]' in names
     assert 'arm_7dof node default cycle (50 iterations) median [µs]' in names
     assert 'arm_7dof FIKM step median [µs]' in names and '50 Hz: timer jitter p99 [ms]' in names
+    assert '50 Hz, recording: fikm_node CPU over not recording, at once [points]' in names
     assert any(r['method'] == 'paper: FIKM' for r in out['operations'])
     view = out['view']  # chromium is a test dependency (make setup): never skipped here
     assert view['view_cpu_pct_of_core'] > 0 and view['page_fps'] > 0, view

@@ -121,23 +121,3 @@ def bench_live(rate_hz: float, seconds: float, domain_id: int,
             'latency_p50_ms': float(np.percentile(latency, 50)),
             'latency_p99_ms': float(np.percentile(latency, 99)),
             'cycles': int(len(cycles))}
-
-
-def bench_recording(seconds: float, domain_id: int, pairs: int) -> tuple[dict[str, Any],
-                                                                           dict[str, Any]]:
-    """Run fikm_node at 50 Hz not recording and recording, in turn, pairs times each.
-
-    Return the run of each kind whose CPU is the median of its kind, with every run's CPU
-    (``cpu_runs``): a run's CPU moves by a point or two between runs on this VM, as much as
-    what recording adds, and taking turns spreads that drift over both kinds.
-    """
-    runs: dict[bool, list[dict[str, Any]]] = {False: [], True: []}
-    for _ in range(pairs):
-        for record in (False, True):
-            runs[record].append(bench_live(50.0, seconds, domain_id, record=record))
-    out = []
-    for record in (False, True):
-        kind = sorted(runs[record], key=lambda r: r['cpu_pct_of_core'])
-        out.append({**kind[len(kind) // 2],
-                    'cpu_runs': [r['cpu_pct_of_core'] for r in runs[record]]})
-    return out[0], out[1]

@@ -66,8 +66,13 @@ def bench_replay() -> dict[str, Any]:
 QUICK_S = 1.5
 
 
-def run_bench(quick: bool, live: bool = True, domain: int | None = None) -> dict[str, Any]:
-    """Run everything; quick uses fewer samples and shorter live runs; domain: ROS_DOMAIN_ID."""
+def run_bench(quick: bool, live: bool = True, domain: int | None = None,
+              second_domain: int | None = None) -> dict[str, Any]:
+    """Run everything; quick uses fewer samples and shorter live runs.
+
+    domain: the ROS_DOMAIN_ID of the live runs; second_domain: that of the run beside it
+    when two run at once (recording's cost); by default 100 from domain.
+    """
     n = 300 if quick else 3000
     say = (lambda text: print(text, file=sys.stderr, flush=True))
     out: dict[str, Any] = {'date': time.strftime('%Y-%m-%d'), 'machine': machine(),
@@ -92,12 +97,19 @@ def run_bench(quick: bool, live: bool = True, domain: int | None = None) -> dict
     out['physics'] = bench_physics()
     out['live'] = []
     if live:
-        from fikm_ros.bench.live import bench_live, bench_recording
+        from fikm_ros.bench.live import bench_live
+        from fikm_ros.bench.recording import bench_recording
         domain = 1 + os.getpid() % 100 if domain is None else domain
-        say('live loop at 50 Hz over DDS, not recording and recording, in turn ...')
-        plain, recorded = bench_recording(QUICK_S if quick else 10.0, domain, 1 if quick else 3)
-        out['live'].append(plain)
-        out['live_recorded'] = recorded
+        if second_domain is None:
+            second_domain = domain + 100 if domain + 100 <= 232 else domain - 100
+        say('live loop at 50 Hz over DDS ...')
+        runs = sorted((bench_live(50.0, QUICK_S if quick else 10.0, domain)
+                       for _ in range(1 if quick else 3)), key=lambda r: r['cpu_pct_of_core'])
+        out['live'].append({**runs[len(runs) // 2],
+                            'cpu_runs': [r['cpu_pct_of_core'] for r in runs]})
+        say('the same, recording and not recording at once ...')
+        out['live_recorded'] = bench_recording(QUICK_S if quick else 10.0,
+                                               (domain, second_domain), 1 if quick else 3)
         for rate, seconds in ((500.0, 10.0), (1000.0, 60.0)):
             say(f'live loop at {rate:g} Hz over DDS ...')
             out['live'].append(bench_live(rate, QUICK_S if quick else seconds, domain,
@@ -164,9 +176,9 @@ def targets(out: dict[str, Any]) -> list[dict[str, Any]]:
             checks.append(('50 Hz: fikm_node CPU [% of a core]', live['cpu_pct_of_core'],
                            '<=', 5.0))
             if 'live_recorded' in out:
-                checks.append(('50 Hz, recording: fikm_node CPU over not recording [points]',
-                               out['live_recorded']['cpu_pct_of_core'] -
-                               live['cpu_pct_of_core'], '<=', 1.0))
+                checks.append(('50 Hz, recording: fikm_node CPU over not recording, at '
+                               'once [points]', out['live_recorded']['cpu_over_plain'], '<=',
+                               1.0))
         if rate == 1000:
             checks += [('1 kHz: cycle p99, publishing included [µs]', live['cycle_p99_us'],
                         '<=', 1000.0),

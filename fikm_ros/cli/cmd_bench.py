@@ -16,6 +16,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     b.add_argument('--json', action='store_true', help='print JSON')
     b.add_argument('--domain-id', type=int, default=None, metavar='ID',
                    help='ROS_DOMAIN_ID of the live runs (default: from the pid)')
+    b.add_argument('--second-domain-id', type=int, default=None, metavar='ID',
+                   help='ROS_DOMAIN_ID of the run beside it, when two run at once to '
+                        "measure recording's cost (default: 100 from --domain-id)")
     b.add_argument('--output', default='bench.json', metavar='PATH',
                    help='also write the results as JSON here (default: %(default)s; '
                         "'' for none)")
@@ -25,7 +28,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the benchmark and print it."""
     from fikm_ros.bench.run import run_bench
-    out = run_bench(args.quick, not args.no_live, args.domain_id)
+    out = run_bench(args.quick, not args.no_live, args.domain_id, args.second_domain_id)
     if args.output:
         with open(args.output, 'w') as f:
             f.write(dumps(out) + '\n')
@@ -77,12 +80,12 @@ def render(out: dict[str, Any]) -> str:
                           round(r['cpu_pct_of_core'], 1)] for r in out['live']])]
         if 'live_recorded' in out:
             rec = out['live_recorded']
-            runs = ', '.join(f'{c:.1f}' for c in rec.get('cpu_runs', ()))
+            pairs = '; '.join(f'{r:.1f} and {p:.1f}' for r, p in rec.get('pairs', ()))
             plain = ', '.join(f'{c:.1f}' for c in out['live'][0].get('cpu_runs', ()))
-            parts.append(f'Recording the 50 Hz run (MCAP): fikm_node '
-                         f'{rec["cpu_pct_of_core"]:.1f} % of a core at '
-                         f'{rec["achieved_hz"]:.2f} Hz (the median run; recording '
-                         f'{runs}; not recording {plain}, in turn)')
+            parts.append(f'50 Hz runs alone: fikm_node {plain} % of a core (the table: the '
+                         f'median run).\nRecording (MCAP), beside a run not recording at '
+                         f'once: fikm_node {rec["cpu_over_plain"]:+.1f} points (the median '
+                         f'difference; recording and not: {pairs} % of a core)')
     start = out.get('startup')
     if start:
         parts.append('\nProcess start to the first command [s], DDS included: ' + ', '.join(
