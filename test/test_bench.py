@@ -24,6 +24,7 @@ def test_bench_quick_reports_every_part(capsys, tmp_path):
     assert {r['robot'] for r in out['rules']} == {'planar_2dof', 'planar_4dof', 'puma560',
                                                   'arm_7dof'}
     assert out['replay']['matches'] and out['replay']['cycles_per_s'] > 0
+    assert out['replay']['host_python_us'] > 0
     assert [r['rate_hz'] for r in out['live']] == [50.0, 500.0, 1000.0]
     assert out['live_recorded']['recorded'] and out['live_recorded']['cpu_pct_of_core'] > 0
     assert len(out['live'][0]['cpu_runs']) == 1

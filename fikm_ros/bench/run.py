@@ -30,6 +30,27 @@ def machine() -> str:
     return f'{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}'
 
 
+def _python_workload() -> float:
+    """A fixed piece of object-heavy Python: 64 tuples in a dict, summed."""
+    d = {k: (k * 0.5, str(k)) for k in range(64)}
+    return sum(v[0] for v in d.values())
+
+
+def host_python_us(n: int = 2000) -> float:
+    """Return the median time [µs] of a fixed pure-Python workload: the host's speed for Python.
+
+    The VM's speed moves within minutes, and the figures that are mostly Python (replay, the
+    node's CPU) move with it, more than compiled code does. This reading, beside replay, tells
+    a slower host from slower code.
+    """
+    clock, samples = time.perf_counter_ns, []
+    for _ in range(n):
+        t0 = clock()
+        _python_workload()
+        samples.append(clock() - t0)
+    return float(sorted(samples)[n // 2]) * 1e-3
+
+
 def bench_rules() -> list[dict[str, Any]]:
     """Return the time to generate each robot's rule bases (direct, every row), uncached."""
     from fikm_ros.fuzzy.generate import GenerationConfig, generate
@@ -88,7 +109,7 @@ def run_bench(quick: bool, live: bool = True, domain: int | None = None,
     say('rule generation ...')
     out['rules'] = bench_rules()
     say('replay ...')
-    out['replay'] = bench_replay()
+    out['replay'] = {**bench_replay(), 'host_python_us': host_python_us()}
     from fikm_ros.bench.collisions import bench_live_collisions, bench_stage, bench_startup
     say('collision stage: the Panda jogging onto a table, beside a wall and a bin ...')
     out['collisions'] = {'stage': bench_stage(), 'startup': bench_startup(1 if quick else 3)}

@@ -65,7 +65,8 @@ def render(out: dict[str, Any]) -> str:
                      str(r['j_functions'])] for r in out['rules']]),
              f'\nReplay of {out["replay"]["bag"]}: {out["replay"]["cycles"]} cycles, '
              f'{out["replay"]["cycles_per_s"]:.0f} cycles/s (best of 5), '
-             f'{"exact" if out["replay"]["matches"] else "NOT exact"}']
+             f'{"exact" if out["replay"]["matches"] else "NOT exact"}; a fixed piece of Python '
+             f'beside it (the host\'s speed): {out["replay"].get("host_python_us", 0.0):.2f} µs']
     if out['live']:
         parts += ['\nLive loop over DDS (fikm_node + sim_arm_node, target_pose at 50 Hz; '
                   "'-': not listened to, fikm_node's own /diagnostics):",
