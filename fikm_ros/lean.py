@@ -276,8 +276,6 @@ class LeanStep:
             0]]).astype(np.int64)
         g.changes = self.ints[2 * n:3 * n]
         self.size = 4 * n + m + 12 + SCALARS
-        #: ints' switches commanded and 'has a command', kept in Python too (read each step).
-        self._commanded, self._has = bool(command.loop == COMMANDED), False
 
     def step(self, cs: CommandState, q_measured: Array, goal: Array,
              kernel: Any = lean_step) -> LeanResult:
@@ -294,10 +292,9 @@ class LeanStep:
             if has:
                 virtual[:] = cs.virtual
                 command[:] = cs.command
-            ints[3 * n + 8] = self._has = has
+            ints[3 * n + 8] = has
             cs.command, cs.velocity, cs.virtual = command, velocity, virtual
-        measured = not (self._commanded and self._has)
+        measured = not (ints[3 * n + 5] and ints[3 * n + 8])
         out = np.empty(self.size)
         kernel(q_measured, goal, self.f, ints, out)
-        self._has = True  # as the kernel sets it
         return LeanResult(out, n, self.m, q_measured if measured else out[3 * n:4 * n])

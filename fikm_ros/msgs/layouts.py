@@ -179,24 +179,6 @@ def _kept_layout(schema: str, data: bytes) -> tuple[Layout, tuple[Any, ...]] | N
     return (layout, values) if layout.fixed_of(values) == layout.fixed else None
 
 
-def matches(schema: str, data: bytes, msg: Any) -> bool | None:
-    """Return whether CDR data of type schema is msg, a message of that type (plain or ROS's).
-
-    What ``read(schema, data) == msg`` gives, without building the message: the layout's
-    strings and sequence lengths and then its numbers against msg's. None when data has no
-    kept layout (read it, which keeps one).
-    """
-    values_of = VALUES.get(schema)
-    if values_of is None or len(data) < 4:
-        return None
-    kept = _kept_layout(schema, data)
-    if kept is None:
-        return None
-    layout, values = kept
-    shape, numbers = values_of(msg)
-    return shape == layout.shape and numbers == layout.numbers_of(values)
-
-
 def values(schema: str, data: bytes) -> tuple[tuple[Any, ...], tuple[Any, ...]] | None:
     """Return CDR data's (shape, numbers) by its kept layout, as :data:`VALUES` gives a message's.
 
@@ -211,6 +193,17 @@ def values(schema: str, data: bytes) -> tuple[tuple[Any, ...], tuple[Any, ...]] 
         return None
     layout, numbers = kept
     return layout.shape, layout.numbers_of(numbers)
+
+
+def matches(schema: str, data: bytes, msg: Any) -> bool | None:
+    """Return whether CDR data of type schema is msg, a message of that type (plain or ROS's).
+
+    What ``read(schema, data) == msg`` gives, without building the message: the layout's
+    strings and sequence lengths and then its numbers (:func:`values`) against msg's. None
+    when data has no kept layout (read it, which keeps one).
+    """
+    kept = values(schema, data)
+    return None if kept is None else VALUES[schema](msg) == kept
 
 
 def read(schema: str, data: bytes) -> Any:

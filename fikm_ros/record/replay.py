@@ -120,13 +120,15 @@ def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
     for raw in sorted(bag.messages, key=lambda m: m.sequence):
         taken = inputs.get(raw.topic)
         if taken is not None:
-            if writer is None:  # nothing to write: by the kept layout where it can
-                ev = layout_event(taken, raw.schema, raw.data, raw.log_time)
-                teleop.handle(ev if ev is not None else event(taken, read(raw), raw.log_time))
-            else:
+            # By the kept layout where it can; an output bag needs the message to write.
+            ev = layout_event(taken, raw.schema, raw.data, raw.log_time) if writer is None \
+                else None
+            if ev is None:
                 msg = read(raw)
-                teleop.handle(event(taken, msg, raw.log_time))
-                writer.write(raw.topic, msg, raw.log_time)
+                ev = event(taken, msg, raw.log_time)
+                if writer is not None:
+                    writer.write(raw.topic, msg, raw.log_time)
+            teleop.handle(ev)
         elif raw.topic in outputs and raw.log_time not in done:
             done.add(raw.log_time)
             out = teleop.cycle(raw.log_time * 1e-9)

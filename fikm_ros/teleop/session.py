@@ -86,7 +86,7 @@ class Teleop(InputHandlers):
         out, q = self._cycle(t)
         self.latency.update(q, out.command, t)
         latency, lag = self.latency.fit()
-        out = CycleOutput(*out[:11], latency, out.nearest_m, out.nearest_pair, lag)
+        out = out._replace(arm_latency_s=latency, arm_lag_s=lag)
         recent = self._rejected is not None and t - self._rejected[0] <= \
             self.config.target_timeout_s
         if recent and self._rejected and out.state not in (
