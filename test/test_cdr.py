@@ -81,3 +81,45 @@ def test_every_output_type_the_node_writes_has_a_writer():
     from fikm_ros.msgs.roles import CYCLE_OUTPUTS, ROLES
     recorded = {ROLES[r].schema for r in (*CYCLE_OUTPUTS, 'status') if ROLES[r].recorded}
     assert recorded <= set(cdr.WRITERS)
+
+
+unit = st.floats(-1.0, 1.0, allow_nan=False)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**62), st.lists(floats, min_size=6, max_size=6),
+       st.lists(st.floats(allow_nan=False, allow_infinity=False, width=64), min_size=3,
+                max_size=3), st.tuples(unit, unit, unit, unit))
+def test_the_node_writes_the_messages_replay_and_the_simulator_build(ns, q, p, quat):
+    """The command and poses as values: packed (fikm_node), they decode to the message
+    ``from_output`` builds (the simulator's ROS one, replay's plain one), NaN included."""
+    import numpy as np
+
+    from fikm_ros.controller import Target
+    from fikm_ros.kinematics.fk import Pose
+    from fikm_ros.kinematics.transforms import quat_to_matrix
+    from fikm_ros.msgs.convert import ROS, OutputContext
+    from fikm_ros.msgs.roles import ROLES
+    from fikm_ros.states import State
+    from fikm_ros.teleop.output import CycleOutput
+    rotation = quat_to_matrix(np.array(quat) / (np.linalg.norm(quat) or 1.0)) \
+        if np.linalg.norm(quat) > 1e-3 else np.eye(3)
+    pose = Pose(np.array(p), rotation)
+    out = CycleOutput(1.0, State.TRACKING, 0, '', np.array(q[:3]), np.array(q[3:]), pose,
+                      Target(np.array(p), rotation), 0.1, 1.0, False)
+    names = ['a', 'bb', 'ccc']
+    for role in ('joint_commands', 'ee_pose', 'target'):
+        r = ROLES[role]
+        values = r.values_out(out, OutputContext(names, 'base_link', ns, plain.PLAIN))
+        commanding = all(np.isfinite(q))
+        if role == 'joint_commands' and not commanding:
+            assert values is None  # never a non-finite command
+            continue
+        data = cdr.pack(r.schema, values)
+        assert layouts.values(r.schema, data) in (None, values)
+        assert layouts.read(r.schema, data) == r.from_output(
+            out, OutputContext(names, 'base_link', ns, plain.PLAIN))
+        assert layouts.values(r.schema, data) == values  # the layout is kept by now
+        ros = r.from_output(out, OutputContext(names, 'base_link', ns, ROS))
+        assert serialize_message(deserialize_message(data, type(ros))) == \
+            serialize_message(ros)

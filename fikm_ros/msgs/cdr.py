@@ -1,13 +1,15 @@
-"""Writing a cycle's outputs as CDR straight from plain messages (issue 25).
+"""Writing a cycle's outputs as CDR, without rclpy's messages (issue 25).
 
 rclpy turns a message object into CDR field by field: building a JointState and serializing
 it costs about 18 µs here, a PoseStamped 23 µs, the eleven values of ``~/status`` more. The
-node builds :mod:`fikm_ros.msgs.plain` messages instead (as replay does) and writes them
-here, into the bytes it publishes (rclpy takes them as they are) and records.
+node gives its command and poses as their values (:func:`pack`: the strings and lengths,
+then the stamp and floats, as :mod:`fikm_ros.msgs.layouts` reads them) and its other
+outputs as :mod:`fikm_ros.msgs.plain` messages, and writes them here, into the bytes it
+publishes (rclpy takes them as they are) and records.
 
 The layout (XCDR1, little-endian, each primitive aligned to its size from the end of the
 4-byte encapsulation) is the one :mod:`fikm_ros.msgs.plain` reads. A JointState or a
-PoseStamped of a layout already seen (the same frame, names and lengths) is one
+PoseStamped of a shape already seen (the same frame, names and lengths) is one
 :class:`struct.Struct` pack; a string is its length, its bytes and a NUL, padded to 4, so
 that the uint32 after it is aligned. Pad bytes are zero (rclpy's are whatever its buffer
 held); a reader, rclpy's or ours, decodes the same message (``test_cdr.py``).
@@ -16,10 +18,11 @@ from collections.abc import Callable
 import struct
 from typing import Any
 
-from fikm_ros.msgs.layouts import Aligned
+from fikm_ros.msgs.layouts import VALUES, Aligned
 from fikm_ros.msgs.plain import DiagnosticStatus, Float64MultiArray, JointState, PoseStamped
 
 ENCAPSULATION = b'\x00\x01\x00\x00'  #: CDR, little-endian
+JOINT_STATE, POSE_STAMPED = 'sensor_msgs/msg/JointState', 'geometry_msgs/msg/PoseStamped'
 _U32 = struct.Struct('<I').pack
 #: Layouts kept at most per type (a stream whose frames keep changing does not grow them).
 MAX_LAYOUTS = 64
@@ -61,57 +64,69 @@ def _string(text: str) -> bytes:
     return kept
 
 
-_joint_states: dict[tuple[Any, ...], tuple[Callable[..., bytes], tuple[Any, ...]]] = {}
+def _joint_state_pack(shape: tuple[Any, ...]) -> Callable[[tuple[Any, ...]], bytes]:
+    """Return the pack of a JointState's numbers, for its shape (frame, names, lengths)."""
+    frame, names, (n, m, k) = shape[0], shape[1:-3], shape[-3:]
+    f = _Format()
+    f.add('i', 4)
+    f.add('I', 4)
+    head: list[Any] = [*f.string(frame)]
+    f.add('I', 4)
+    head.append(len(names))
+    for name in names:
+        head += f.string(name)
+    for count in (n, m, k):
+        f.add('I', 4)
+        if count:
+            f.add('d', 8, count)
+    struct_pack, fixed, a, b = f.pack(), (*head, n), 2 + n, 2 + n + m
+
+    def pack_numbers(v: tuple[Any, ...]) -> bytes:
+        return struct_pack(ENCAPSULATION, v[0], v[1], *fixed, *v[2:a], m, *v[a:b], k, *v[b:])
+    return pack_numbers
+
+
+def _pose_stamped_pack(shape: tuple[Any, ...]) -> Callable[[tuple[Any, ...]], bytes]:
+    """Return the pack of a PoseStamped's numbers, for its shape (frame,)."""
+    f = _Format()
+    f.add('i', 4)
+    f.add('I', 4)
+    fixed = f.string(shape[0])
+    f.add('d', 8, 7)
+    struct_pack = f.pack()
+
+    def pack_numbers(v: tuple[Any, ...]) -> bytes:
+        return struct_pack(ENCAPSULATION, v[0], v[1], *fixed, *v[2:])
+    return pack_numbers
+
+
+_PACKS = {JOINT_STATE: _joint_state_pack, POSE_STAMPED: _pose_stamped_pack}
+_packs: dict[tuple[str, tuple[Any, ...]], Callable[[tuple[Any, ...]], bytes]] = {}
+
+
+def pack(schema: str, values: tuple[tuple[Any, ...], tuple[Any, ...]]) -> bytes:
+    """Return the CDR of a JointState or PoseStamped given as its values (shape, numbers).
+
+    The values are :data:`fikm_ros.msgs.layouts.VALUES`'s; a shape seen before (the same
+    frame, names and lengths) is one :class:`struct.Struct` pack.
+    """
+    shape, numbers = values
+    kept = _packs.get((schema, shape))
+    if kept is None:
+        if len(_packs) >= MAX_LAYOUTS:
+            _packs.clear()
+        kept = _packs[(schema, shape)] = _PACKS[schema](shape)
+    return kept(numbers)
 
 
 def joint_state(msg: JointState) -> bytes:
     """Return the CDR of a plain sensor_msgs/JointState."""
-    key = (msg.header.frame_id, *msg.name, len(msg.name), len(msg.position),
-           len(msg.velocity), len(msg.effort))
-    kept = _joint_states.get(key)
-    if kept is None:
-        f = _Format()
-        f.add('i', 4)
-        f.add('I', 4)
-        fixed: list[Any] = [*f.string(msg.header.frame_id)]
-        f.add('I', 4)
-        fixed.append(len(msg.name))
-        for name in msg.name:
-            fixed += f.string(name)
-        for seq in (msg.position, msg.velocity, msg.effort):
-            f.add('I', 4)
-            if seq:
-                f.add('d', 8, len(seq))
-        if len(_joint_states) >= MAX_LAYOUTS:
-            _joint_states.clear()
-        kept = _joint_states[key] = (f.pack(), tuple(fixed))
-    pack, fixed_values = kept
-    stamp = msg.header.stamp
-    return pack(ENCAPSULATION, stamp.sec, stamp.nanosec, *fixed_values,
-                len(msg.position), *msg.position, len(msg.velocity), *msg.velocity,
-                len(msg.effort), *msg.effort)
-
-
-_poses: dict[str, tuple[Callable[..., bytes], tuple[Any, ...]]] = {}
+    return pack(JOINT_STATE, VALUES[JOINT_STATE](msg))
 
 
 def pose_stamped(msg: PoseStamped) -> bytes:
     """Return the CDR of a plain geometry_msgs/PoseStamped."""
-    frame = msg.header.frame_id
-    kept = _poses.get(frame)
-    if kept is None:
-        f = _Format()
-        f.add('i', 4)
-        f.add('I', 4)
-        fixed = f.string(frame)
-        f.add('d', 8, 7)
-        if len(_poses) >= MAX_LAYOUTS:
-            _poses.clear()
-        kept = _poses[frame] = (f.pack(), fixed)
-    pack, fixed = kept
-    stamp, p, o = msg.header.stamp, msg.pose.position, msg.pose.orientation
-    return pack(ENCAPSULATION, stamp.sec, stamp.nanosec, *fixed, p.x, p.y, p.z,
-                o.x, o.y, o.z, o.w)
+    return pack(POSE_STAMPED, VALUES[POSE_STAMPED](msg))
 
 
 def _doubles(pos: int, values: list[float]) -> bytes:
@@ -144,8 +159,8 @@ def diagnostic_status(msg: DiagnosticStatus) -> bytes:
 
 #: The writers, by schema: the types of a cycle's outputs that are recorded.
 WRITERS: dict[str, Callable[[Any], bytes]] = {
-    'sensor_msgs/msg/JointState': joint_state,
-    'geometry_msgs/msg/PoseStamped': pose_stamped,
+    JOINT_STATE: joint_state,
+    POSE_STAMPED: pose_stamped,
     'std_msgs/msg/Float64MultiArray': float64_multi_array,
     'diagnostic_msgs/msg/DiagnosticStatus': diagnostic_status,
 }

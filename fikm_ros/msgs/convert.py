@@ -1,4 +1,5 @@
 """Messages <-> the core's plain values: the only place that knows both."""
+from collections.abc import Callable
 import math
 from typing import Any, NamedTuple
 
@@ -12,6 +13,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from fikm_ros.kinematics.fk import Pose
 from fikm_ros.kinematics.transforms import Array, quaternion
+from fikm_ros.msgs import layouts
 from fikm_ros.msgs.plain import PLAIN, Kinds
 from fikm_ros.teleop.inputs import (
     ClutchIn,
@@ -130,15 +132,26 @@ def joy_in(msg: Joy, ns: int) -> JoyIn:
                  tuple(float(a) for a in msg.axes), tuple(int(b) for b in msg.buttons))
 
 
+#: A message as its layout's values (:func:`fikm_ros.msgs.layouts.values`): its strings
+#: and sequence lengths, then its stamp and floats. fikm_node packs these as CDR
+#: (:func:`fikm_ros.msgs.cdr.pack`), replay compares them, and the messages are built of them.
+Values = tuple[tuple[Any, ...], tuple[Any, ...]]
+JOINT_STATE, POSE_STAMPED = 'sensor_msgs/msg/JointState', 'geometry_msgs/msg/PoseStamped'
+
+
+def joint_state_values(names: list[str], positions: Array, velocities: Array | None,
+                       ns: int) -> Values:
+    """Return a JointState stamped ns, without a frame or efforts, as its values."""
+    p = _floats(positions)
+    v = [] if velocities is None else _floats(velocities)
+    return ('', *names, len(p), len(v), 0), (ns // 1_000_000_000, ns % 1_000_000_000, *p, *v)
+
+
 def joint_state(names: list[str], positions: Array, velocities: Array | None,
                 ns: int, kinds: Kinds = ROS) -> JointState:
     """Return a JointState stamped ns."""
-    msg = kinds.JointState()
-    msg.header.stamp = to_stamp(ns, kinds)
-    msg.name = list(names)
-    msg.position = _floats(positions)
-    msg.velocity = [] if velocities is None else _floats(velocities)
-    return msg
+    return layouts.message(JOINT_STATE, joint_state_values(names, positions, velocities, ns),
+                           kinds)
 
 
 def _floats(values: Array) -> list[float]:
@@ -147,18 +160,17 @@ def _floats(values: Array) -> list[float]:
         [float(v) for v in values]
 
 
+def pose_values(pose: Pose | tuple[Array, Array], frame: str, ns: int) -> Values:
+    """Return a pose (position (3,), rotation (3, 3)) as a PoseStamped's values."""
+    position, rotation = pose
+    return (frame,), (ns // 1_000_000_000, ns % 1_000_000_000, *_floats(position),
+                      *quaternion(rotation))
+
+
 def pose_stamped(pose: Pose | tuple[Array, Array], frame: str, ns: int,
                  kinds: Kinds = ROS) -> PoseStamped:
     """Return a pose (position (3,), rotation (3, 3)) as a PoseStamped."""
-    position, rotation = pose
-    msg = kinds.PoseStamped()
-    msg.header.stamp = to_stamp(ns, kinds)
-    msg.header.frame_id = frame
-    p = msg.pose.position
-    p.x, p.y, p.z = _floats(position)
-    o = msg.pose.orientation
-    o.x, o.y, o.z, o.w = quaternion(rotation)
-    return msg
+    return layouts.message(POSE_STAMPED, pose_values(pose, frame, ns), kinds)
 
 
 def _fmt(v: float) -> str:
@@ -202,6 +214,10 @@ class OutputContext(NamedTuple):
     dt_ns: int = 20_000_000  # the cycle [ns]: a trajectory point's time_from_start
 
 
+#: An output's values of a cycle's outcome (None: none this cycle).
+OutputValues = Callable[[CycleOutput, OutputContext], Values | None]
+
+
 def command_order(ctx: OutputContext) -> tuple[list[str], list[int]]:
     """Return the joint names and chain indices of the ros2_control outputs, in order."""
     order = list(ctx.order) if ctx.order else list(range(len(ctx.joint_names)))
@@ -214,11 +230,11 @@ def _commanding(out: CycleOutput) -> bool:
         and _finite(out.velocity)
 
 
-def commands_out(out: CycleOutput, ctx: OutputContext) -> Any:
+def commands_values(out: CycleOutput, ctx: OutputContext) -> Values | None:
     """joint_commands: names, positions and velocities; None when the cycle commands none."""
     if not _commanding(out) or out.command is None:
         return None
-    return joint_state(ctx.joint_names, out.command, out.velocity, ctx.ns, ctx.kinds)
+    return joint_state_values(ctx.joint_names, out.command, out.velocity, ctx.ns)
 
 
 def array_out(out: CycleOutput, ctx: OutputContext) -> Any:
@@ -253,16 +269,16 @@ def trajectory_out(out: CycleOutput, ctx: OutputContext) -> Any:
     return msg
 
 
-def ee_pose_out(out: CycleOutput, ctx: OutputContext) -> Any:
+def ee_pose_values(out: CycleOutput, ctx: OutputContext) -> Values | None:
     """~/ee_pose: the end-effector at the measured joints."""
     if out.ee_pose is None:
         return None
-    return pose_stamped(out.ee_pose, ctx.base_frame, ctx.ns, ctx.kinds)
+    return pose_values(out.ee_pose, ctx.base_frame, ctx.ns)
 
 
-def target_out(out: CycleOutput, ctx: OutputContext) -> Any:
+def target_values(out: CycleOutput, ctx: OutputContext) -> Values | None:
     """~/target: the target of a cycle that stepped."""
     if out.target is None or not math.isfinite(out.error_m):
         return None
     rotation = out.target.rotation if out.target.rotation is not None else np.eye(3)
-    return pose_stamped((out.target.position, rotation), ctx.base_frame, ctx.ns, ctx.kinds)
+    return pose_values((out.target.position, rotation), ctx.base_frame, ctx.ns)

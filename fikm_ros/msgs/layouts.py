@@ -11,6 +11,9 @@ other is read by the cursor again, and its layout kept instead.
 Equal lengths put every field at the offsets the cursor would read it from, and equal
 string bytes decode to equal strings, so the message read is the one the cursor reads
 (``test_layouts.py`` checks it on every bag and on random messages).
+
+The same values are what a cycle's command and poses are made of (:data:`MESSAGES` builds a
+message of them, :func:`fikm_ros.msgs.cdr.pack` its CDR), and what replay compares.
 """
 from collections.abc import Callable
 from operator import itemgetter
@@ -168,6 +171,41 @@ VALUES: dict[str, Callable[[Any], tuple[tuple[Any, ...], tuple[Any, ...]]]] = {
 }
 
 _kept: dict[tuple[str, int, bytes], Layout] = {}
+
+
+def _joint_state_message(shape: tuple[Any, ...], numbers: tuple[Any, ...], kinds: Any) -> Any:
+    n, m = shape[-3], shape[-2]
+    msg = kinds.JointState()
+    msg.header.stamp = kinds.Time(sec=numbers[0], nanosec=numbers[1])
+    msg.header.frame_id = shape[0]
+    msg.name = list(shape[1:-3])
+    msg.position = list(numbers[2:2 + n])
+    msg.velocity = list(numbers[2 + n:2 + n + m])
+    msg.effort = list(numbers[2 + n + m:])
+    return msg
+
+
+def _pose_stamped_message(shape: tuple[Any, ...], numbers: tuple[Any, ...], kinds: Any) -> Any:
+    msg = kinds.PoseStamped()
+    msg.header.stamp = kinds.Time(sec=numbers[0], nanosec=numbers[1])
+    msg.header.frame_id = shape[0]
+    p, o = msg.pose.position, msg.pose.orientation
+    p.x, p.y, p.z, o.x, o.y, o.z, o.w = numbers[2:]
+    return msg
+
+
+#: A message of given kinds (plain.Kinds: ROS's classes or plain's) of (shape, numbers): the
+#: inverse of :data:`VALUES`.
+MESSAGES: dict[str, Callable[[tuple[Any, ...], tuple[Any, ...], Any], Any]] = {
+    'sensor_msgs/msg/JointState': _joint_state_message,
+    'geometry_msgs/msg/PoseStamped': _pose_stamped_message,
+}
+
+
+def message(schema: str, values: tuple[tuple[Any, ...], tuple[Any, ...]] | None,
+            kinds: Any) -> Any:
+    """Return the message of type schema whose (shape, numbers) are values (None: None)."""
+    return None if values is None else MESSAGES[schema](*values, kinds)
 
 
 def _kept_layout(schema: str, data: bytes) -> tuple[Layout, tuple[Any, ...]] | None:

@@ -4,8 +4,8 @@
 message classes check every field in Python on construction (deserializing a JointState
 costs about 40 µs here), so replay works on these plain classes instead: the same field
 names and defaults, so :mod:`fikm_ros.msgs.convert` builds and reads either kind, and
-compared field by field (``==``) like the ROS messages. fikm_node builds its outputs as
-these too, and writes them as CDR with :mod:`fikm_ros.msgs.cdr`. The reader handles the CDR
+compared field by field (``==``) like the ROS messages. fikm_node builds its status as
+these too, and writes it as CDR with :mod:`fikm_ros.msgs.cdr`. The reader handles the CDR
 (XCDR1, little- or big-endian) of the types fikm_ros records; :func:`read` returns None
 for any other type, for the caller to decode with rclpy.
 """

@@ -7,28 +7,31 @@ event; for an output, of a cycle's outcome into its message. A new input is one
 its builder.
 """
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import StrEnum
 from typing import Any
 
 from fikm_ros.msgs import layouts
 from fikm_ros.msgs.convert import (
+    JOINT_STATE,
+    POSE_STAMPED,
     OutputContext,
+    OutputValues,
     array_out,
     clutch_in,
     collision_objects_in,
-    commands_out,
+    commands_values,
     device_pose_in,
     device_pose_in_values,
     device_twist_in,
-    ee_pose_out,
+    ee_pose_values,
     joint_state_in,
     joint_state_in_values,
     joy_in,
     pose_in,
     pose_in_values,
     speed_scale_in,
-    target_out,
+    target_values,
     trajectory_out,
     twist_in,
 )
@@ -63,6 +66,9 @@ class Role:
             building the message; None for the others.
         from_output: For outputs: the message of a cycle's outcome (None: none this cycle);
             None for one the node builds itself (``status``).
+        values_out: For the outputs of :data:`fikm_ros.msgs.layouts.VALUES`'s types: their
+            values (shape, numbers), which ``from_output`` builds the message of, fikm_node
+            packs as CDR and replay compares; None for the others.
         view: An output built only while something listens or the run is recorded.
         played: Whether ``fikm play`` republishes it by default (the operator's inputs).
         recorded: Whether a recording keeps it (replay needs every input, and the outputs
@@ -79,6 +85,7 @@ class Role:
     to_event: Callable[[Any, int], Event] | None = None
     from_values: Callable[[tuple[Any, ...], tuple[Any, ...], int], Event] | None = None
     from_output: Callable[[CycleOutput, OutputContext], Any] | None = None
+    values_out: OutputValues | None = None
     view: bool = False
     played: bool = False
     recorded: bool = True
@@ -91,6 +98,13 @@ class Role:
         if self.topic.startswith('/'):
             return self.topic
         return f'/{self.topic}' if self.topic else ''
+
+
+def _by_values(role: Role, values_out: OutputValues) -> Role:
+    """Return the output role whose message is built of values_out's values."""
+    def from_output(out: CycleOutput, ctx: OutputContext) -> Any:
+        return layouts.message(role.schema, values_out(out, ctx), ctx.kinds)
+    return replace(role, from_output=from_output, values_out=values_out)
 
 
 ROLES: dict[str, Role] = {role.name: role for role in (
@@ -114,14 +128,14 @@ ROLES: dict[str, Role] = {role.name: role for role in (
          lambda _msg, ns: ResetIn(ns * 1e-9)),
     Role('speed_scale', '~/speed_scale', 'std_msgs/msg/Float64', Direction.PARAMETER,
          speed_scale_in),
-    Role('joint_commands', 'joint_commands', 'sensor_msgs/msg/JointState', Direction.OUT,
-         from_output=commands_out),
+    _by_values(Role('joint_commands', 'joint_commands', JOINT_STATE, Direction.OUT),
+               commands_values),
     Role('commands_topic', '', 'std_msgs/msg/Float64MultiArray', Direction.OUT,
          from_output=array_out),
-    Role('ee_pose', '~/ee_pose', 'geometry_msgs/msg/PoseStamped', Direction.OUT,
-         from_output=ee_pose_out, view=True),
-    Role('target', '~/target', 'geometry_msgs/msg/PoseStamped', Direction.OUT,
-         from_output=target_out, view=True),
+    _by_values(Role('ee_pose', '~/ee_pose', POSE_STAMPED, Direction.OUT, view=True),
+               ee_pose_values),
+    _by_values(Role('target', '~/target', POSE_STAMPED, Direction.OUT, view=True),
+               target_values),
     Role('trajectory', '', 'trajectory_msgs/msg/JointTrajectory', Direction.OUT,
          from_output=trajectory_out, recorded=False),
     Role('status', '~/status', 'diagnostic_msgs/msg/DiagnosticStatus', Direction.OUT),
@@ -145,12 +159,13 @@ CYCLE_OUTPUTS = tuple(name for name, role in ROLES.items() if role.from_output i
 
 
 def cycle_messages(out: CycleOutput, ctx: OutputContext, enabled: Iterable[str] = (),
-                   views: bool = True) -> dict[str, Any]:
+                   views: bool = True, as_values: bool = False) -> dict[str, Any]:
     """Return one cycle's messages by role, as fikm_node publishes them and replay rebuilds them.
 
     Every role with a ``from_output``: those of :data:`BY_PARAMETER` only when ``enabled``,
     the views only with ``views``; none built from a non-finite value (the core never gives
-    one).
+    one). With ``as_values``, a role with ``values_out`` gives its values instead of its
+    message: what :func:`fikm_ros.msgs.cdr.pack` writes and replay compares.
     """
     on = set(enabled)
     msgs: dict[str, Any] = {}
@@ -158,7 +173,9 @@ def cycle_messages(out: CycleOutput, ctx: OutputContext, enabled: Iterable[str] 
         role = ROLES[name]
         if (role.view and not views) or (name in BY_PARAMETER and name not in on):
             continue
-        msg = role.from_output(out, ctx)  # type: ignore[misc]
+        build = role.values_out if as_values and role.values_out is not None else \
+            role.from_output
+        msg = build(out, ctx)  # type: ignore[misc]
         if msg is not None:
             msgs[name] = msg
     return msgs

@@ -195,8 +195,12 @@ class FikmNode(Node):
     # -- inputs ----------------------------------------------------------------------------
 
     def _now_ns(self) -> int:
-        """Return the node clock's time in integer nanoseconds."""
-        return int(self.get_clock().now().nanoseconds)
+        """Return the node clock's time in integer nanoseconds.
+
+        Without simulated time the node's clock is the system clock, read here directly:
+        rclpy's ``now()`` costs about as much as the control step.
+        """
+        return int(self.get_clock().now().nanoseconds) if self._sim_time else time.time_ns()
 
     def _handle(self, event: Event) -> None:
         """Hand an event to the loop; log a rejection (at most once a second)."""

@@ -17,7 +17,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.msgs import convert
-from fikm_ros.msgs.cdr import WRITERS, diagnostic_status
+from fikm_ros.msgs.cdr import WRITERS, diagnostic_status, pack
 from fikm_ros.msgs.convert import OutputContext
 from fikm_ros.msgs.roles import ROLES, cycle_messages
 from fikm_ros.nodes.events import COUNT_PERIOD_S
@@ -60,24 +60,27 @@ class CycleOutputs:
                 order: tuple[int, ...], dt_ns: int, rec: RunRecording) -> None:
         """Publish one cycle's command (if any), end-effector pose, target and status.
 
-        Each is built plain and written as CDR (:mod:`fikm_ros.msgs.cdr`): those bytes are
-        published and recorded.
+        Each is built as its values or a plain message and written as CDR
+        (:mod:`fikm_ros.msgs.cdr`): those bytes are published and recorded.
         """
         recording = rec.active
         heard = self.heard()
         ctx = OutputContext(chain.joint_names, chain.base_frame, ns, convert.WIRE, order, dt_ns)
         views = recording or heard['ee_pose'] or heard['target']
-        msgs = cycle_messages(out, ctx, self.enabled, views=views)
+        msgs = cycle_messages(out, ctx, self.enabled, views=views, as_values=True)
         if out.command is not None and 'joint_commands' not in msgs:
             self.node.get_logger().error('non-finite command withheld')  # the core never does
         for role, msg in msgs.items():
-            schema = ROLES[role].schema
-            write = WRITERS.get(schema)
-            if write is None:  # the trajectory: rclpy's message, not recorded
-                sent = msg
-            else:
+            r = ROLES[role]
+            write = WRITERS.get(r.schema)
+            if r.values_out is not None:  # the command and the poses: their values
+                sent = pack(r.schema, msg)
+            elif write is not None:
                 sent = write(msg)
-                rec.record_cdr(role, schema, sent, ns)
+            else:  # the trajectory: rclpy's message, not recorded
+                sent = msg
+            if isinstance(sent, bytes):
+                rec.record_cdr(role, r.schema, sent, ns)
             publisher = self.by_role[role]
             if publisher is not None and heard.get(role, True):  # commands always go out
                 publisher.publish(sent)

@@ -4,7 +4,8 @@ The node writes, in the order it handles them, each input as it takes it and eac
 outputs (all with the cycle's time as log time). Replaying therefore rebuilds the same
 events in the same order and calls :meth:`Teleop.cycle` at the same times; the commands it
 gives must equal the recorded ones exactly: every field, every float bit for bit (the
-messages are compared decoded, as CDR padding bytes are not defined).
+messages are compared decoded, as CDR padding bytes are not defined: the command and poses
+as their values, the strings and lengths and then the stamp and floats).
 """
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -68,8 +69,16 @@ class ReplayResult:
         return self.cycles / self.seconds if self.seconds > 0 else float('inf')
 
 
-def _same(want: Raw, msg: Any, read: Callable[[Raw], Any]) -> bool:
-    """Whether the recorded message want is msg: by its kept layout, else decoded by read."""
+def _same(want: Raw, msg: Any, read: Callable[[Raw], Any], by_values: bool) -> bool:
+    """Whether the recorded message want is msg (by_values: msg is its values, shape and numbers).
+
+    By want's kept layout where it has one, else decoded by read (which keeps one).
+    """
+    if by_values:
+        if want.schema not in layouts.VALUES:
+            return False
+        kept = layouts.values(want.schema, want.data)
+        return (layouts.VALUES[want.schema](read(want)) if kept is None else kept) == msg
     same = layouts.matches(want.schema, want.data, msg)
     return read(want) == msg if same is None else same
 
@@ -116,6 +125,7 @@ def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
     inputs = {topic: role for topic, role in role_of.items() if role in INPUT_ROLES}
     outputs = {topic for topic, role in role_of.items() if role and role not in INPUT_ROLES}
     exact = set(EXACT)
+    by_values = {r: writer is None and ROLES[r].values_out is not None for r in EXACT}
     names, base = teleop.chain.joint_names, teleop.chain.base_frame
     for raw in sorted(bag.messages, key=lambda m: m.sequence):
         taken = inputs.get(raw.topic)
@@ -134,7 +144,7 @@ def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
             out = teleop.cycle(raw.log_time * 1e-9)
             cycles += 1
             msgs = cycle_messages(out, OutputContext(names, base, raw.log_time, kinds, order),
-                                  enabled)
+                                  enabled, as_values=writer is None)
             if writer is not None:
                 msgs['status'] = convert.status(out, 'fikm replay', teleop.chain.name, 0.0)
             for out_role, msg in msgs.items():
@@ -146,7 +156,7 @@ def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
                 want = recorded.get(key)
                 produced.add(key)
                 compared += 1
-                if want is None or not _same(want, msg, read):
+                if want is None or not _same(want, msg, read, by_values[out_role]):
                     mismatches += 1
                     first = first or (f'cycle {cycles} at {raw.log_time} ns: {out_role} '
                                       f'{"not recorded" if want is None else "differs"}')
