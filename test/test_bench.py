@@ -25,6 +25,9 @@ def test_bench_quick_reports_every_part(capsys, tmp_path):
                                                   'arm_7dof'}
     assert out['replay']['matches'] and out['replay']['cycles_per_s'] > 0
     assert out['replay']['host_python_us'] > 0
+    r = out['replay']  # a replayed cycle's CPU time, hot and asleep before it (timed, so
+    assert 0 < r['cycle_us'] < 1e5 and 0 < r['asleep_cycle_cpu_us'] < 1e5  # loose)
+    assert r['asleep_s'] > 0
     assert [r['rate_hz'] for r in out['live']] == [50.0, 500.0, 1000.0]
     assert out['live_recorded']['recorded'] and out['live_recorded']['cpu_pct_of_core'] > 0
     assert len(out['live'][0]['cpu_runs']) == 1

@@ -67,20 +67,31 @@ def bench_rules() -> list[dict[str, Any]]:
     return rows
 
 
-def bench_replay() -> dict[str, Any]:
+def bench_replay(quick: bool = False) -> dict[str, Any]:
     """Return the replay speed of the golden 7-DOF line bag: the best of five replays.
 
     The first replay in a process may also load the compiled kernels (about 0.25 s, in
-    ``first_seconds``); the speed is that of the five after it.
+    ``first_seconds``); the speed is that of the five after it. Then once more asleep
+    :data:`ASLEEP_S` before each cycle, as fikm_node is at 50 Hz: a cycle's time, its inputs
+    to its outputs compared, hot (``cycle_us``, of the best replay) and so (its CPU time,
+    ``asleep_cycle_cpu_us``).
     """
     from fikm_ros.record.bag import read_bag
     from fikm_ros.record.replay import replay
     bag = read_bag(share_dir() / 'bags' / 'arm7_line_5s.mcap')
     first = replay(bag)
     r = min((replay(bag) for _ in range(5)), key=lambda x: x.seconds)
+    asleep_s = ASLEEP_S / 4 if quick else ASLEEP_S
+    asleep = replay(bag, asleep_s=asleep_s)
     return {'bag': 'arm7_line_5s.mcap', 'cycles': r.cycles, 'seconds': r.seconds,
             'first_seconds': first.seconds, 'cycles_per_s': r.cycles_per_s,
-            'matches': r.matches and first.matches}
+            'matches': r.matches and first.matches and asleep.matches,
+            'cycle_us': r.seconds / r.cycles * 1e6, 'asleep_s': asleep_s,
+            'asleep_cycle_cpu_us': asleep.cycle_cpu_us}
+
+
+#: The sleep between two cycles of fikm_node at 50 Hz, less the cycle [s].
+ASLEEP_S = 0.02
 
 
 #: --quick's live runs [s]: each part runs and reports (make test), the figures are make bench's.
@@ -109,7 +120,7 @@ def run_bench(quick: bool, live: bool = True, domain: int | None = None,
     say('rule generation ...')
     out['rules'] = bench_rules()
     say('replay ...')
-    out['replay'] = {**bench_replay(), 'host_python_us': host_python_us()}
+    out['replay'] = {**bench_replay(quick), 'host_python_us': host_python_us()}
     from fikm_ros.bench.collisions import bench_live_collisions, bench_stage, bench_startup
     say('collision stage: the Panda jogging onto a table, beside a wall and a bin ...')
     out['collisions'] = {'stage': bench_stage(), 'startup': bench_startup(1 if quick else 3)}

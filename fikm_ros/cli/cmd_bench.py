@@ -66,7 +66,11 @@ def render(out: dict[str, Any]) -> str:
              f'\nReplay of {out["replay"]["bag"]}: {out["replay"]["cycles"]} cycles, '
              f'{out["replay"]["cycles_per_s"]:.0f} cycles/s (best of 5), '
              f'{"exact" if out["replay"]["matches"] else "NOT exact"}; a fixed piece of Python '
-             f'beside it (the host\'s speed): {out["replay"].get("host_python_us", 0.0):.2f} µs']
+             f'beside it (the host\'s speed): {out["replay"].get("host_python_us", 0.0):.2f} µs'
+             f'\nA replayed cycle, its inputs to its outputs compared: '
+             f'{out["replay"]["cycle_us"]:.1f} µs hot, '
+             f'{out["replay"]["asleep_cycle_cpu_us"]:.1f} µs of CPU after '
+             f'{out["replay"]["asleep_s"] * 1e3:g} ms asleep (as fikm_node at 50 Hz)']
     if out['live']:
         parts += ['\nLive loop over DDS (fikm_node + sim_arm_node, target_pose at 50 Hz; '
                   "'-': not listened to, fikm_node's own /diagnostics):",

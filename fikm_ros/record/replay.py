@@ -10,6 +10,7 @@ as their values, the strings and lengths and then the stamp and floats).
 from collections.abc import Callable
 from dataclasses import dataclass
 import json
+import math
 from pathlib import Path
 import time
 from typing import Any
@@ -57,6 +58,7 @@ class ReplayResult:
     mismatches: int
     first_mismatch: str  # '' when none
     seconds: float
+    cycle_cpu_us: float = math.nan  # asleep between cycles: median CPU time of a cycle [µs]
 
     @property
     def matches(self) -> bool:
@@ -98,8 +100,14 @@ def build_teleop(bag: Bag) -> tuple[Teleop, dict[str, Any], dict[str, str]]:
     return teleop, params, json.loads(run['topics'])
 
 
-def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
-    """Replay bag through the core as fast as it goes; optionally write the result as a bag."""
+def replay(bag: Bag, output: str | Path | None = None, asleep_s: float = 0.0) -> ReplayResult:
+    """Replay bag through the core; optionally write the result as a bag.
+
+    As fast as it goes, or (asleep_s > 0) asleep that long before each cycle's inputs, as
+    fikm_node is between its cycles, each cycle's CPU time measured from its first input to
+    its compare (the median is ``cycle_cpu_us``; ``seconds`` then counts the sleeps too). A
+    cycle that starts after a sleep finds the caches cold: ``make bench`` reports both.
+    """
     teleop, params, topics = build_teleop(bag)
     order = command_order(params['command_joint_names'], teleop.chain)
     enabled = ['commands_topic'] if params['commands_topic'] else []
@@ -121,6 +129,13 @@ def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
     first = ''
     done: set[int] = set()
     produced: set[tuple[int, str]] = set()
+    cpu: list[int] = []
+    asleep = asleep_s > 0
+    woke = -1  # asleep: thread CPU time [ns] when this cycle's first input came; -1: none yet
+
+    def wake() -> int:
+        time.sleep(asleep_s)
+        return time.thread_time_ns()
     started = time.perf_counter()
     inputs = {topic: role for topic, role in role_of.items() if role in INPUT_ROLES}
     outputs = {topic for topic, role in role_of.items() if role and role not in INPUT_ROLES}
@@ -130,6 +145,8 @@ def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
     for raw in sorted(bag.messages, key=lambda m: m.sequence):
         taken = inputs.get(raw.topic)
         if taken is not None:
+            if asleep and woke < 0:
+                woke = wake()
             # By the kept layout where it can; an output bag needs the message to write.
             ev = layout_event(taken, raw.schema, raw.data, raw.log_time) if writer is None \
                 else None
@@ -141,6 +158,8 @@ def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
             teleop.handle(ev)
         elif raw.topic in outputs and raw.log_time not in done:
             done.add(raw.log_time)
+            if asleep and woke < 0:
+                woke = wake()
             out = teleop.cycle(raw.log_time * 1e-9)
             cycles += 1
             msgs = cycle_messages(out, OutputContext(names, base, raw.log_time, kinds, order),
@@ -160,6 +179,9 @@ def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
                     mismatches += 1
                     first = first or (f'cycle {cycles} at {raw.log_time} ns: {out_role} '
                                       f'{"not recorded" if want is None else "differs"}')
+            if asleep:
+                cpu.append(time.thread_time_ns() - woke)
+                woke = -1
     seconds = time.perf_counter() - started
     if writer is not None:
         writer.close()
@@ -167,4 +189,5 @@ def replay(bag: Bag, output: str | Path | None = None) -> ReplayResult:
     if missing:
         mismatches += len(missing)
         first = first or f'{len(missing)} recorded outputs were not produced ({missing[0][1]})'
-    return ReplayResult(cycles, compared, mismatches, first, seconds)
+    middle = sorted(cpu)[len(cpu) // 2] * 1e-3 if cpu else math.nan
+    return ReplayResult(cycles, compared, mismatches, first, seconds, middle)
