@@ -81,8 +81,16 @@ def _mapping(mapping: Callable[[Array, Array], Array], jacs: list[Array], drs: A
     return mapping(drs[k], jacs[k])
 
 
-def bench_robot(robot: str, n: int) -> list[dict[str, Any]]:
-    """Time each method's whole step and mapping on robot; return one row per method."""
+def bench_robot(robot: str, n: int) -> tuple[list[dict[str, Any]], dict[str, Any] | None]:
+    """Time each method's whole step and mapping on robot; return one row per method.
+
+    And Pinocchio's row (None without Pinocchio): its FK + Jacobian and our DLS, timed alone
+    and in turns with our steps, where each call finds the caches as the others left them,
+    as ours do. That pass is a second one: the rows of ours are those of the first, in the
+    turns they always had (a step beside one more method costs a little more: arm_7dof's
+    lag-loop step 4.2 -> 4.4 µs). The row has our paper and lag-loop steps of that pass too,
+    which its ratios are of.
+    """
     chain = load_robot(robot)
     qs, targets = workload(chain, n)
     m = len(task_rows(chain.task))
@@ -106,26 +114,39 @@ def bench_robot(robot: str, n: int) -> list[dict[str, Any]]:
              'step_median_us': step_t[method][0], 'step_p99_us': step_t[method][1],
              'mapping_median_us': map_t[method][0], 'mapping_p99_us': map_t[method][1]}
             for method in METHODS]
-    return rows + [{'robot': robot, 'rows': m, 'dof': chain.n, 'method': name,
-                    'step_median_us': step_t[name][0], 'step_p99_us': step_t[name][1],
-                    'mapping_median_us': None, 'mapping_p99_us': None}
-                   for name in (LAG_METHOD, NODE_METHOD)]
+    rows += [{'robot': robot, 'rows': m, 'dof': chain.n, 'method': name,
+              'step_median_us': step_t[name][0], 'step_p99_us': step_t[name][1],
+              'mapping_median_us': None, 'mapping_p99_us': None}
+             for name in (LAG_METHOD, NODE_METHOD)]
+    reference = pinocchio_step(chain, qs, targets)
+    if reference is None:
+        return rows, None
+    beside = time_interleaved({**steps, PINOCCHIO: reference}, n)
+    return rows, {'robot': robot, 'method': PINOCCHIO, 'step_median_us': beside[PINOCCHIO][0],
+                  'step_p99_us': beside[PINOCCHIO][1],
+                  'alone_median_us': time_calls(reference, n)[0],
+                  'fikm_median_us': beside['fikm'][0], 'lag_median_us': beside[LAG_METHOD][0]}
 
 
-def bench_pinocchio(robot: str, n: int) -> dict[str, Any] | None:
-    """Time Pinocchio's FK + Jacobian plus our DLS mapping on the same robot (from its URDF)."""
+PINOCCHIO = 'pinocchio+dls'
+
+
+def pinocchio_step(chain: Chain, qs: Array, targets: Array) -> Callable[[int], Array] | None:
+    """Return Pinocchio's FK + Jacobian plus our DLS mapping on chain, as a step of sample k.
+
+    Built from chain's URDF; sample k: qs[k] (n,) toward targets[k] (3,). None without
+    Pinocchio.
+    """
     try:
         import pinocchio as pin
     except ImportError:
         return None
     from fikm_ros.kinematics.urdf_export import chain_to_urdf
-    chain = load_robot(robot)
     model = pin.buildModelFromXML(chain_to_urdf(chain))
     data = model.createData()
     frame = model.getFrameId(chain.tip_frame)
     rows = list(task_rows(chain.task))
     dls = make_mapping('dls')
-    qs, targets = workload(chain, n)
     frame_kind = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
     def step(k: int) -> Array:
@@ -135,10 +156,7 @@ def bench_pinocchio(robot: str, n: int) -> dict[str, Any] | None:
         error = (targets[k] - data.oMf[frame].translation)
         dr = error[rows] if chain.task != 'pose' else np.concatenate([error, np.zeros(3)])
         return q + dls(dr, jac)
-
-    median, p99 = time_calls(step, n)
-    return {'robot': robot, 'method': 'pinocchio+dls', 'step_median_us': median,
-            'step_p99_us': p99}
+    return step
 
 
 def bench_frames(n: int) -> dict[str, Any]:

@@ -10,7 +10,6 @@ from fikm_ros.bench.compute import (
     NODE_METHOD,
     ROBOTS,
     bench_frames,
-    bench_pinocchio,
     bench_robot,
 )
 from fikm_ros.bench.opcount import table_rows
@@ -111,8 +110,8 @@ def run_bench(quick: bool, live: bool = True, domain: int | None = None,
                            'samples': n, 'compute': [], 'pinocchio': []}
     for robot in ROBOTS:
         say(f'per-cycle compute: {robot} ...')
-        out['compute'] += bench_robot(robot, n)
-        ref = bench_pinocchio(robot, n)
+        rows, ref = bench_robot(robot, n)
+        out['compute'] += rows
         if ref is not None:
             out['pinocchio'].append(ref)
     out['frames'] = bench_frames(n)
@@ -194,11 +193,11 @@ def targets(out: dict[str, Any]) -> list[dict[str, Any]]:
     ]
     pin = [p for p in out['pinocchio'] if p['robot'] == 'arm_7dof']
     if pin:
-        checks.insert(2, ('arm_7dof FIKM step / Pinocchio+DLS step',
-                          fikm['step_median_us'] / pin[0]['step_median_us'], '<=', 2.0))
-        checks.insert(3, ('arm_7dof FIKM lag-loop step / Pinocchio+DLS step',
-                          _row(out, 'arm_7dof', LAG_METHOD)['step_median_us'] /
-                          pin[0]['step_median_us'], '<=', 0.4))
+        ref = pin[0]  # each against Pinocchio in the same turns (bench_robot)
+        checks.insert(2, ('arm_7dof FIKM step / Pinocchio+DLS step, in turns',
+                          ref['fikm_median_us'] / ref['step_median_us'], '<=', 2.0))
+        checks.insert(3, ('arm_7dof FIKM lag-loop step / Pinocchio+DLS step, in turns',
+                          ref['lag_median_us'] / ref['step_median_us'], '<=', 0.4))
     for live in out['live']:
         rate = live['rate_hz']
         checks.append((f'{rate:g} Hz: |rate error| [%]', abs(live['rate_error_pct']), '<=',

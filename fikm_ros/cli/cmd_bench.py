@@ -50,7 +50,9 @@ def render(out: dict[str, Any]) -> str:
                      f1(r['step_p99_us']), f1(r['mapping_median_us']), f1(r['mapping_p99_us'])]
                     for r in out['compute']] +
                    [[p['robot'], '', p['method'], f1(p['step_median_us']),
-                     f1(p['step_p99_us']), '', ''] for p in out['pinocchio']]),
+                     f1(p['step_p99_us']), '', ''] for p in out['pinocchio']] +
+                   [[p['robot'], '', f'{p["method"]} alone', f1(p['alone_median_us']), '', '',
+                     ''] for p in out['pinocchio']]),
              f'\nA pose target taken [µs, median]: in the base frame '
              f'{out["frames"]["base_median_us"]:.1f}, in a moving frame (link7) '
              f'{out["frames"]["moving_median_us"]:.1f}',
