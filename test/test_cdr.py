@@ -87,7 +87,7 @@ unit = st.floats(-1.0, 1.0, allow_nan=False)
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.integers(0, 2**62), st.lists(floats, min_size=6, max_size=6),
+@given(st.integers(0, 2**31 * 10**9 - 1), st.lists(floats, min_size=6, max_size=6),  # int32 s
        st.lists(st.floats(allow_nan=False, allow_infinity=False, width=64), min_size=3,
                 max_size=3), st.tuples(unit, unit, unit, unit))
 def test_the_node_writes_the_messages_replay_and_the_simulator_build(ns, q, p, quat):
