@@ -18,11 +18,10 @@ from collections.abc import Callable
 import struct
 from typing import Any
 
-from fikm_ros.msgs.layouts import VALUES, Aligned
+from fikm_ros.msgs.layouts import JOINT_STATE, POSE_STAMPED, VALUES, Aligned
 from fikm_ros.msgs.plain import DiagnosticStatus, Float64MultiArray, JointState, PoseStamped
 
 ENCAPSULATION = b'\x00\x01\x00\x00'  #: CDR, little-endian
-JOINT_STATE, POSE_STAMPED = 'sensor_msgs/msg/JointState', 'geometry_msgs/msg/PoseStamped'
 _U32 = struct.Struct('<I').pack
 #: Layouts kept at most per type (a stream whose frames keep changing does not grow them).
 MAX_LAYOUTS = 64

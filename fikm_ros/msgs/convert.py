@@ -14,6 +14,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from fikm_ros.kinematics.fk import Pose
 from fikm_ros.kinematics.transforms import Array, quaternion
 from fikm_ros.msgs import layouts
+from fikm_ros.msgs.layouts import JOINT_STATE, POSE_STAMPED
 from fikm_ros.msgs.plain import PLAIN, Kinds
 from fikm_ros.teleop.inputs import (
     ClutchIn,
@@ -136,7 +137,6 @@ def joy_in(msg: Joy, ns: int) -> JoyIn:
 #: and sequence lengths, then its stamp and floats. fikm_node packs these as CDR
 #: (:func:`fikm_ros.msgs.cdr.pack`), replay compares them, and the messages are built of them.
 Values = tuple[tuple[Any, ...], tuple[Any, ...]]
-JOINT_STATE, POSE_STAMPED = 'sensor_msgs/msg/JointState', 'geometry_msgs/msg/PoseStamped'
 
 
 def joint_state_values(names: list[str], positions: Array, velocities: Array | None,

@@ -25,6 +25,7 @@ from fikm_ros.msgs.plain import Header, JointState, Pose, PoseStamped, Quaternio
 
 #: Layouts kept at most (a stream whose frames keep changing does not grow it without end).
 MAX_LAYOUTS = 64
+JOINT_STATE, POSE_STAMPED = 'sensor_msgs/msg/JointState', 'geometry_msgs/msg/PoseStamped'
 
 
 class Aligned:
@@ -146,8 +147,8 @@ def _pose_stamped(data: bytes) -> Layout:
 
 #: The types read by layout: those of a stream at the cycle rate (the others by the cursor).
 LAYOUTS: dict[str, Callable[[bytes], Layout]] = {
-    'sensor_msgs/msg/JointState': _joint_state,
-    'geometry_msgs/msg/PoseStamped': _pose_stamped,
+    JOINT_STATE: _joint_state,
+    POSE_STAMPED: _pose_stamped,
 }
 
 
@@ -166,8 +167,8 @@ def _pose_stamped_values(msg: Any) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
 
 #: A message's (shape, numbers), as its layout's: what :func:`matches` compares.
 VALUES: dict[str, Callable[[Any], tuple[tuple[Any, ...], tuple[Any, ...]]]] = {
-    'sensor_msgs/msg/JointState': _joint_state_values,
-    'geometry_msgs/msg/PoseStamped': _pose_stamped_values,
+    JOINT_STATE: _joint_state_values,
+    POSE_STAMPED: _pose_stamped_values,
 }
 
 _kept: dict[tuple[str, int, bytes], Layout] = {}
@@ -197,8 +198,8 @@ def _pose_stamped_message(shape: tuple[Any, ...], numbers: tuple[Any, ...], kind
 #: A message of given kinds (plain.Kinds: ROS's classes or plain's) of (shape, numbers): the
 #: inverse of :data:`VALUES`.
 MESSAGES: dict[str, Callable[[tuple[Any, ...], tuple[Any, ...], Any], Any]] = {
-    'sensor_msgs/msg/JointState': _joint_state_message,
-    'geometry_msgs/msg/PoseStamped': _pose_stamped_message,
+    JOINT_STATE: _joint_state_message,
+    POSE_STAMPED: _pose_stamped_message,
 }
 
 

@@ -13,8 +13,6 @@ from typing import Any
 
 from fikm_ros.msgs import layouts
 from fikm_ros.msgs.convert import (
-    JOINT_STATE,
-    POSE_STAMPED,
     OutputContext,
     OutputValues,
     array_out,
@@ -35,6 +33,7 @@ from fikm_ros.msgs.convert import (
     trajectory_out,
     twist_in,
 )
+from fikm_ros.msgs.layouts import JOINT_STATE, POSE_STAMPED
 from fikm_ros.teleop.inputs import Event, PauseIn, ResetIn
 from fikm_ros.teleop.output import CycleOutput
 
