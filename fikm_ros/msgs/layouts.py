@@ -12,8 +12,9 @@ Equal lengths put every field at the offsets the cursor would read it from, and 
 string bytes decode to equal strings, so the message read is the one the cursor reads
 (``test_layouts.py`` checks it on every bag and on random messages).
 
-The same values are what a cycle's command and poses are made of (:data:`MESSAGES` builds a
-message of them, :func:`fikm_ros.msgs.cdr.pack` its CDR), and what replay compares.
+The message read is built of the layout's values (:data:`MESSAGES`), as are a cycle's
+command and poses (whose CDR :func:`fikm_ros.msgs.cdr.pack` writes of the same values), and
+replay compares them.
 """
 from collections.abc import Callable
 from operator import itemgetter
@@ -21,7 +22,6 @@ import struct
 from typing import Any, NamedTuple
 
 from fikm_ros.msgs import plain
-from fikm_ros.msgs.plain import Header, JointState, Pose, PoseStamped, Quaternion, Time, Vector3
 
 #: Layouts kept at most (a stream whose frames keep changing does not grow it without end).
 MAX_LAYOUTS = 64
@@ -93,7 +93,7 @@ class _Format(Aligned):
 
 
 class Layout(NamedTuple):
-    """One message layout: its unpack, its fixed values, and the build of its message.
+    """One message layout: its unpack and its fixed values.
 
     ``numbers_of`` gives the values that are not fixed (the stamp and the floats, in
     order), ``shape`` what the fixed ones mean: the strings, then the sequence lengths.
@@ -102,13 +102,11 @@ class Layout(NamedTuple):
     unpack: Callable[[bytes], tuple[Any, ...]]
     fixed_of: Callable[[tuple[Any, ...]], Any]
     fixed: Any
-    build: Callable[[tuple[Any, ...]], Any]
     numbers_of: Callable[[tuple[Any, ...]], tuple[Any, ...]]
     shape: tuple[Any, ...]
 
 
-def _layout(f: _Format, build: Callable[[tuple[Any, ...]], Any],
-            shape: tuple[Any, ...]) -> Layout:
+def _layout(f: _Format, shape: tuple[Any, ...]) -> Layout:
     """Return the layout f describes, its fixed values those of f's message."""
     if f.pos > len(f.data):
         raise ValueError('truncated')
@@ -116,33 +114,26 @@ def _layout(f: _Format, build: Callable[[tuple[Any, ...]], Any],
     fixed_of = itemgetter(*f.fixed)
     fixed = set(f.fixed)
     numbers_of = itemgetter(*(i for i in range(f.count) if i not in fixed))  # 2 or more
-    return Layout(unpack, fixed_of, fixed_of(unpack(f.data)), build, numbers_of, shape)
+    return Layout(unpack, fixed_of, fixed_of(unpack(f.data)), numbers_of, shape)
 
 
 def _joint_state(data: bytes) -> Layout:
     f = _Format(data)
-    sec, nanosec = f.values('i', 4), f.values('I', 4)
+    f.values('i', 4)  # the stamp
+    f.values('I', 4)
     frame = f.string()
     names = [f.string() for _ in range(f.length())]
     (a, b), (c, d), (e, g) = f.doubles(), f.doubles(), f.doubles()
-
-    def build(v: tuple[Any, ...]) -> JointState:
-        return JointState(Header(Time(v[sec], v[nanosec]), frame), names.copy(), list(v[a:b]),
-                          list(v[c:d]), list(v[e:g]))
-    return _layout(f, build, (frame, *names, b - a, d - c, g - e))
+    return _layout(f, (frame, *names, b - a, d - c, g - e))
 
 
 def _pose_stamped(data: bytes) -> Layout:
     f = _Format(data)
-    sec, nanosec = f.values('i', 4), f.values('I', 4)
+    f.values('i', 4)  # the stamp
+    f.values('I', 4)
     frame = f.string()
-    k = f.values('d', 8, 7)
-
-    def build(v: tuple[Any, ...]) -> PoseStamped:
-        return PoseStamped(Header(Time(v[sec], v[nanosec]), frame),
-                           Pose(Vector3(v[k], v[k + 1], v[k + 2]),
-                                Quaternion(v[k + 3], v[k + 4], v[k + 5], v[k + 6])))
-    return _layout(f, build, (frame,))
+    f.values('d', 8, 7)
+    return _layout(f, (frame,))
 
 
 #: The types read by layout: those of a stream at the cycle rate (the others by the cursor).
@@ -257,9 +248,9 @@ def read(schema: str, data: bytes) -> Any:
     new = LAYOUTS.get(schema)
     if new is None or len(data) < 4:
         return plain.read(schema, data)
-    kept = _kept_layout(schema, data)
+    kept = values(schema, data)
     if kept is not None:
-        return kept[0].build(kept[1])
+        return message(schema, kept, plain.PLAIN)
     key = (schema, len(data), data[:2])
     msg = plain.read(schema, data)  # raises for bad data, before a layout is made of it
     if len(_kept) >= MAX_LAYOUTS:
