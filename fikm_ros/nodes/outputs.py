@@ -72,11 +72,10 @@ class CycleOutputs:
             self.node.get_logger().error('non-finite command withheld')  # the core never does
         for role, msg in msgs.items():
             r = ROLES[role]
-            write = WRITERS.get(r.schema)
             if r.values_out is not None:  # the command and the poses: their values
                 sent = pack(r.schema, msg)
-            elif write is not None:
-                sent = write(msg)
+            elif r.schema in WRITERS:
+                sent = WRITERS[r.schema](msg)
             else:  # the trajectory: rclpy's message, not recorded
                 sent = msg
             if isinstance(sent, bytes):
