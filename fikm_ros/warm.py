@@ -13,6 +13,7 @@ import numpy as np
 
 from fikm_ros import compiled
 from fikm_ros.controller import Controller, ControllerConfig, Target
+from fikm_ros.kinematics.fk import Kinematics
 from fikm_ros.kinematics.frames import Frames
 from fikm_ros.latency import LatencyEstimator
 from fikm_ros.mapping import rulebases_for
@@ -38,6 +39,7 @@ def warm() -> None:
         controller = Controller(chain, config)
         for _ in range(2):
             controller.step(chain.home + 0.3, Target(np.array([1.0, 0.5, 0.0])))
+    Kinematics(chain).fk(chain.home + 0.3)  # the end-effector at the measured joints
     latency = LatencyEstimator(chain.n, 0.02)
     for k in range(3):
         latency.update(np.full(chain.n, 0.01 * k), np.full(chain.n, 0.01 * k))

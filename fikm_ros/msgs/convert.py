@@ -142,8 +142,12 @@ Values = tuple[tuple[Any, ...], tuple[Any, ...]]
 def joint_state_values(names: list[str], positions: Array, velocities: Array | None,
                        ns: int) -> Values:
     """Return a JointState stamped ns, without a frame or efforts, as its values."""
-    p = _floats(positions)
-    v = [] if velocities is None else _floats(velocities)
+    return _joint_state_of(names, _floats(positions),
+                           [] if velocities is None else _floats(velocities), ns)
+
+
+def _joint_state_of(names: list[str], p: list[float], v: list[float], ns: int) -> Values:
+    """Return joint_state_values's values of positions p and velocities v as floats."""
     return ('', *names, len(p), len(v), 0), (ns // 1_000_000_000, ns % 1_000_000_000, *p, *v)
 
 
@@ -232,9 +236,12 @@ def _commanding(out: CycleOutput) -> bool:
 
 def commands_values(out: CycleOutput, ctx: OutputContext) -> Values | None:
     """joint_commands: names, positions and velocities; None when the cycle commands none."""
-    if not _commanding(out) or out.command is None:
+    if out.command is None or out.velocity is None:
         return None
-    return joint_state_values(ctx.joint_names, out.command, out.velocity, ctx.ns)
+    p, v = _floats(out.command), _floats(out.velocity)  # as _commanding, each read once
+    if not (all(map(math.isfinite, p)) and all(map(math.isfinite, v))):
+        return None
+    return _joint_state_of(ctx.joint_names, p, v, ctx.ns)
 
 
 def array_out(out: CycleOutput, ctx: OutputContext) -> Any:

@@ -90,3 +90,16 @@ class CycleOutput(NamedTuple):
     nearest_m: float = math.inf  # the nearest pair the collision stage checks [m]
     nearest_pair: str = ''  # which: 'link - link' or 'link - ns/id'
     arm_lag_s: float = math.nan  # the arm's first-order lag tau (fikm_ros.latency) [s]
+
+
+_LATENCY = CycleOutput._fields.index('arm_latency_s')
+_LAG = CycleOutput._fields.index('arm_lag_s')
+
+
+def with_arm_delay(out: CycleOutput, latency_s: float, lag_s: float) -> CycleOutput:
+    """Return out with the arm's latency and lag [s]: ``out._replace`` at a third of its cost.
+
+    Once a cycle (0.3 µs, not 0.9).
+    """
+    return tuple.__new__(CycleOutput, (*out[:_LATENCY], latency_s, *out[_LATENCY + 1:_LAG],
+                                       lag_s, *out[_LAG + 1:]))

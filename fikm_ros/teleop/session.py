@@ -23,7 +23,7 @@ from fikm_ros.states import Source, State
 from fikm_ros.teleop.clutch import Clutch
 from fikm_ros.teleop.handlers import InputHandlers
 from fikm_ros.teleop.motion import integrate_twist
-from fikm_ros.teleop.output import LEVELS, OK, WARN, CycleOutput, TeleopConfig
+from fikm_ros.teleop.output import LEVELS, OK, WARN, CycleOutput, TeleopConfig, with_arm_delay
 
 NO_TARGET, STALE_TARGET = State.NO_TARGET, State.STALE_TARGET
 NO_JOINT_STATES, STALE_JOINT_STATES = State.NO_JOINT_STATES, State.STALE_JOINT_STATES
@@ -86,7 +86,7 @@ class Teleop(InputHandlers):
         out, q = self._cycle(t)
         self.latency.update(q, out.command, t)
         latency, lag = self.latency.fit()
-        out = out._replace(arm_latency_s=latency, arm_lag_s=lag)
+        out = with_arm_delay(out, latency, lag)
         recent = self._rejected is not None and t - self._rejected[0] <= \
             self.config.target_timeout_s
         if recent and self._rejected and out.state not in (
