@@ -7,9 +7,9 @@ SCENARIO ?= arm7_line_10s
 
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
-.PHONY: setup demo test test-unit lint typecheck pytest clean bags bench soak docs
+.PHONY: setup native demo test test-unit lint typecheck pytest clean bags bench soak docs
 
-setup: $(STAMP)
+setup: $(STAMP) native
 
 $(STAMP): requirements.txt constraints.txt setup.py setup.cfg package.xml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -22,9 +22,15 @@ $(STAMP): requirements.txt constraints.txt setup.py setup.cfg package.xml
 	command -v chromium >/dev/null || { [ "$$(id -u)" = 0 ] && apt-get update -qq && \
 		DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; } || \
 		echo "make setup: chromium is missing and cannot be installed here (not root): the browser tests will fail"
-	# Compile the numba kernels of the step once, into their on-disk cache (fikm_ros/warm.py).
+	# Compile the cycle's Python with mypyc (fikm_ros/native.py), then the numba kernels of the
+	# step once, into their on-disk cache (fikm_ros/warm.py).
+	$(BIN)/fikm native build
 	$(BIN)/python -m fikm_ros.warm
 	touch $(STAMP)
+
+# The compiled modules again after their sources changed (a no-op when current).
+native: $(STAMP)
+	$(BIN)/fikm native build
 
 # VIEW=1 make demo: also fikm_view, the arm live in the browser (http://127.0.0.1:8080/).
 # ROBOT=panda ARM=physics make demo: the line scaled to the Panda, on the MuJoCo arm.
@@ -72,6 +78,7 @@ test-unit: setup
 
 clean:
 	rm -rf $(VENV) build install log *.egg-info .pytest_cache .mypy_cache .ruff_cache
+	find fikm_ros -name "*.so" -delete; rm -f fikm_ros/_native.sha1
 
 # The golden runs in bags/: three paper scenarios from the simulator, one live joystick session,
 # one live run on a lagging, late arm (tau 0.15 s, latency 0.05 s each way), one live jog onto a

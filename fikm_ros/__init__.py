@@ -12,7 +12,10 @@ The public API, for using the core from Python (each name is imported when first
 from importlib import import_module
 from typing import Any
 
+from fikm_ros import native as _native
 from fikm_ros.version import __version__
+
+_native.guard()  # the compiled modules only when built from the sources as they are
 
 #: Public name -> the module that defines it.
 _WHERE = {

@@ -52,7 +52,7 @@ LIVE = {'test_live', 'test_bags_live', 'test_faults_live', 'test_lag_live', 'tes
         'test_colcon_build', 'test_bench', 'test_private_apis', 'test_arm_stack_live',
         'test_two_hosts_live', 'test_view_live', 'test_view_meshes_live', 'test_operator_live',
         'test_physics_live', 'test_collision_live', 'test_sim_time_live'}
-BAG = {'test_record', 'test_plain'}
+BAG = {'test_record', 'test_plain', 'test_native'}
 #: Live files whose tests judge nothing by time (each counts, exits or merely reports): make
 #: test runs them beside the unit and bag layers, on either worker. A test of another live
 #: file that judges no time is marked ``@pytest.mark.beside`` in its file.

@@ -45,14 +45,7 @@ def bench_stage() -> dict[str, Any]:
         return out
     guard.limit = timed  # type: ignore[method-assign,assignment]
     per_cycle: list[float] = []
-    cycle = run.teleop.cycle
-
-    def counted(t: float) -> Any:
-        spent[0] = 0.0
-        out = cycle(t)
-        per_cycle.append(spent[0] * 1e6)
-        return out
-    run.teleop.cycle = counted  # type: ignore[method-assign]
+    run.teleop = _Counted(run.teleop, spent, per_cycle)  # type: ignore[assignment]
     warm = obstacles.setup('panda')  # every kernel loaded, on a run of its own
     boxes(warm)
     obstacles.jog(warm, (0.0, 0.0, -obstacles.SPEED), 2.0, judge=False)
@@ -66,6 +59,26 @@ def bench_stage() -> dict[str, Any]:
             'scene_objects': len(guard.scene.objects), 'cycles': int(len(t)),
             'median_us': float(np.median(t)), 'p99_us': float(np.percentile(t, 99)),
             'max_us': float(t.max())}
+
+
+class _Counted:
+    """A loop whose cycles append the guard's time in each [µs] to per_cycle (spent: its sum).
+
+    In front of the Teleop, whose methods cannot be replaced (compiled: fikm_ros.native).
+    """
+
+    def __init__(self, teleop: Any, spent: list[float], per_cycle: list[float]) -> None:
+        self._teleop, self._spent, self._per_cycle = teleop, spent, per_cycle
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._teleop, name)
+
+    def cycle(self, t: float) -> Any:
+        """The loop's cycle at t [s], its guard's time counted."""
+        self._spent[0] = 0.0
+        out = self._teleop.cycle(t)
+        self._per_cycle.append(self._spent[0] * 1e6)
+        return out
 
 
 def bench_startup(runs: int = 3) -> dict[str, Any]:

@@ -106,8 +106,10 @@ def run_bench(quick: bool, live: bool = True, domain: int | None = None,
     """
     n = 300 if quick else 3000
     say = (lambda text: print(text, file=sys.stderr, flush=True))
+    from fikm_ros import native
     out: dict[str, Any] = {'date': time.strftime('%Y-%m-%d'), 'machine': machine(),
-                           'samples': n, 'compute': [], 'pinocchio': []}
+                           'native': native.active(), 'samples': n, 'compute': [],
+                           'pinocchio': []}
     for robot in ROBOTS:
         say(f'per-cycle compute: {robot} ...')
         rows, ref = bench_robot(robot, n)

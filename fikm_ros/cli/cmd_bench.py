@@ -42,7 +42,9 @@ def run(args: argparse.Namespace) -> int:
 def render(out: dict[str, Any]) -> str:
     """Return the benchmark as plain tables."""
     f1 = (lambda v: None if v is None else round(v, 1))
-    parts = [f'fikm bench, {out["date"]}, {out["machine"]}, {out["samples"]} samples per row\n',
+    compiled = 'compiled' if out.get('native') else 'interpreted'
+    parts = [f'fikm bench, {out["date"]}, {out["machine"]}, the cycle\'s Python {compiled} '
+             f'(fikm_ros.native), {out["samples"]} samples per row\n',
              'Per-cycle compute [µs] (whole step: FK, Jacobian, mapping, gain, limits):',
              table(['robot', 'rows', 'method', 'step p50', 'step p99', 'mapping p50',
                     'mapping p99'],

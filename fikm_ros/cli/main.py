@@ -9,6 +9,7 @@ from fikm_ros.cli import (
     cmd_defaults,
     cmd_demo,
     cmd_lag,
+    cmd_native,
     cmd_payload,
     cmd_rules,
     cmd_sim,
@@ -30,6 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
     cmd_sim.add_parsers(sub)
     cmd_demo.add_parser(sub)
     cmd_lag.add_parser(sub)
+    cmd_native.add_parser(sub)
     cmd_payload.add_parser(sub)
     cmd_singularity.add_parser(sub)
     cmd_defaults.add_parser(sub)

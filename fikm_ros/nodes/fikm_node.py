@@ -20,6 +20,7 @@ from rclpy.subscription import Subscription
 from std_msgs.msg import Bool, Empty, Float64
 from std_srvs.srv import SetBool, Trigger
 
+from fikm_ros import native
 from fikm_ros.collision.source import wanted as collision_wanted
 from fikm_ros.errors import FikmError
 from fikm_ros.kinematics.chain import Chain
@@ -166,7 +167,8 @@ class FikmNode(Node):
         self.get_logger().info(
             f'{self.chain.name}: {self.chain.n} joints {self.chain.joint_names}, task '
             f'{self.chain.task}, mode {self.params["mode"]}, {self.config.controller.rate_hz:g} '
-            f'Hz, base frame {self.chain.base_frame!r}')
+            f"Hz, base frame {self.chain.base_frame!r}, the cycle's Python "
+            f'{"compiled" if native.active() else "interpreted (fikm native build compiles it)"}')
         self.teleop = teleop  # the cycle runs from the next timer on, with all of the above
 
     @property
