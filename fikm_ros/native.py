@@ -28,17 +28,16 @@ from typing import Any, Sequence
 import warnings
 
 PACKAGE = Path(__file__).resolve().parent
-#: The compiled modules: the cycle's Python, from an input's bytes to replay's compare.
-NATIVE = (
-    'fikm_ros.controller', 'fikm_ros.settle', 'fikm_ros.stall', 'fikm_ros.states',
-    'fikm_ros.msgs.cdr', 'fikm_ros.msgs.convert', 'fikm_ros.msgs.layouts',
-    'fikm_ros.msgs.roles',
-    'fikm_ros.nodes.diagnostics',
-    'fikm_ros.record.replay',
-    'fikm_ros.teleop.clutch', 'fikm_ros.teleop.handlers', 'fikm_ros.teleop.inputs',
-    'fikm_ros.teleop.joy', 'fikm_ros.teleop.motion', 'fikm_ros.teleop.output',
-    'fikm_ros.teleop.session',
-)
+#: The compiled modules: the cycle's Python, from an input's bytes to replay's compare (named
+#: within the package: this module imports none of them).
+NATIVE = tuple('fikm_ros.' + name for name in (
+    'controller', 'settle', 'stall', 'states',
+    'msgs.cdr', 'msgs.convert', 'msgs.layouts', 'msgs.roles',
+    'nodes.diagnostics',
+    'record.replay',
+    'teleop.clutch', 'teleop.handlers', 'teleop.inputs', 'teleop.joy', 'teleop.motion',
+    'teleop.output', 'teleop.session',
+))
 GROUP = 'fikm_ros._native'  #: mypyc's shared library: fikm_ros/_native__mypyc.*.so
 STAMP = PACKAGE / '_native.sha1'  #: the sources' hash, written by the build
 ENV = 'FIKM_ROS_NATIVE'  #: '0': run the modules from their sources
@@ -127,24 +126,31 @@ def active() -> bool:
 def build(package: Path = PACKAGE, force: bool = False) -> bool:
     """Compile :data:`NATIVE` in place with mypyc (about a minute); False if already current.
 
-    In the directory above package, whose build/ holds the C sources; then writes the stamp.
+    The C sources and objects go to a temporary directory; the extensions beside the
+    sources; then the stamp. Type-checked by the project's mypy.ini where there is one (a
+    source tree), else with imports of untyped libraries allowed (an installed package).
     """
     if current(package) and not force:
         return False
+    import tempfile
+
     from mypyc.build import mypycify
     from setuptools import setup
-    root = package.parent
+    root, digest = package.parent, sources_hash(package)
     for old in built(package):
         old.unlink()
     here = os.getcwd()
-    os.chdir(root)
-    try:
-        paths = [str(source(m, package).relative_to(root)) for m in NATIVE]
-        setup(name='fikm_ros_native', script_args=['-q', 'build_ext', '--inplace'],
-              ext_modules=mypycify(['--config-file', 'mypy.ini', *paths]
-                                   if (root / 'mypy.ini').exists() else paths,
-                                   group_name=GROUP, opt_level='3'))
-    finally:
-        os.chdir(here)
-    (package / STAMP.name).write_text(sources_hash(package) + '\n')
+    with tempfile.TemporaryDirectory(prefix='fikm_native_') as work:
+        os.chdir(root)
+        try:
+            paths = [str(source(m, package).relative_to(root)) for m in NATIVE]
+            options = ['--config-file', 'mypy.ini'] if (root / 'mypy.ini').exists() else \
+                ['--ignore-missing-imports']
+            setup(name='fikm_ros_native', script_args=[
+                '-q', 'build_ext', '--inplace', '--build-temp', work, '--build-lib', work],
+                ext_modules=mypycify([*options, *paths], group_name=GROUP, opt_level='3',
+                                     target_dir=work))
+        finally:
+            os.chdir(here)
+    (package / STAMP.name).write_text(digest + '\n')
     return True

@@ -113,7 +113,7 @@ def _layout(f: _Format, shape: tuple[Any, ...]) -> Layout:
     unpack = struct.Struct(f.end + ''.join(f.parts)).unpack_from
     fixed_of = itemgetter(*f.fixed)
     fixed = set(f.fixed)
-    numbers_of = itemgetter(*(i for i in range(f.count) if i not in fixed))  # 2 or more
+    numbers_of = itemgetter(*[i for i in range(f.count) if i not in fixed])  # 2 or more
     return Layout(unpack, fixed_of, fixed_of(unpack(f.data)), numbers_of, shape)
 
 

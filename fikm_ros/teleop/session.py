@@ -193,7 +193,7 @@ class Teleop(InputHandlers):
 
     def _integrate(self, ee: Pose, dt: float) -> Target:
         """Move the twist target by v dt from where it was (or from the end-effector)."""
-        linear, angular = (v * self.speed_scale for v in self._twist)
+        linear, angular = [v * self.speed_scale for v in self._twist]
         self._target = integrate_twist(self._target, ee, linear, angular, dt,
                                        self.config.twist_max_lead_m,
                                        self.config.controller.task)
