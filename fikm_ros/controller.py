@@ -16,8 +16,8 @@ from fikm_ros.gain import AdaptiveGain, GainConfig
 from fikm_ros.kinematics.chain import Chain
 from fikm_ros.kinematics.fk import Kinematics, Pose, task_error, task_rows
 from fikm_ros.kinematics.transforms import Array, axis_angle_matrix
-from fikm_ros.lean import LeanResult, LeanStep
 from fikm_ros.lean_converge import converged_step
+from fikm_ros.lean_io import LeanResult, LeanStep
 from fikm_ros.limits import limit_step
 from fikm_ros.loop import COMMANDED, CommandState, max_lead
 from fikm_ros.mapping import make_mapping, method_spec

@@ -4,7 +4,7 @@
 about ten calls between Python and compiled code (the start, Eq. 1 and the error, the
 iterates, |J dθ|, the acceleration-limited command), each passing its arrays one by one:
 on arm_7dof, 27 µs a cycle, 9 of them the iterates (hot, 2026-12-18). Here the same kernels
-run on the packed buffers of :class:`fikm_ros.lean.LeanStep`, in two calls (19 µs):
+run on the packed buffers of :class:`fikm_ros.lean_io.LeanStep`, in two calls (19 µs):
 
 - :func:`converge_start`: the start (the measured joints, or the last command re-synced to
   them: :mod:`fikm_ros.loop`), the tip, J (Eq. 1) and the error;
@@ -21,13 +21,8 @@ from collections.abc import Callable
 from fikm_ros.compiled import kernel
 from fikm_ros.converge import TOLERANCE, converge
 from fikm_ros.kinematics.transforms import Array
-from fikm_ros.lean import (
-    SWITCHES,
-    LeanResult,
-    LeanStep,
-    parts,
-    start_and_error,
-)
+from fikm_ros.lean import SWITCHES, parts, start_and_error
+from fikm_ros.lean_io import LeanResult, LeanStep
 from fikm_ros.loop import CommandState
 from fikm_ros.smoother import follow
 from fikm_ros.stages import send_untracked, state_code, task_motion

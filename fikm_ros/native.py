@@ -31,7 +31,7 @@ PACKAGE = Path(__file__).resolve().parent
 #: The compiled modules: the cycle's Python, from an input's bytes to replay's compare (named
 #: within the package: this module imports none of them).
 NATIVE = tuple('fikm_ros.' + name for name in (
-    'controller', 'settle', 'stall', 'states',
+    'controller', 'lean_io', 'settle', 'stall', 'states',
     'msgs.cdr', 'msgs.convert', 'msgs.layouts', 'msgs.roles',
     'nodes.diagnostics',
     'record.replay',
