@@ -22,13 +22,12 @@ $(STAMP): requirements.txt constraints.txt setup.py setup.cfg package.xml
 	command -v chromium >/dev/null || { [ "$$(id -u)" = 0 ] && apt-get update -qq && \
 		DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; } || \
 		echo "make setup: chromium is missing and cannot be installed here (not root): the browser tests will fail"
-	# Compile the cycle's Python with mypyc (fikm_ros/native.py), then the numba kernels of the
-	# step once, into their on-disk cache (fikm_ros/warm.py).
-	$(BIN)/fikm native build
+	# Compile the numba kernels of the step once, into their on-disk cache (fikm_ros/warm.py).
 	$(BIN)/python -m fikm_ros.warm
 	touch $(STAMP)
 
-# The compiled modules again after their sources changed (a no-op when current).
+# The cycle's Python compiled with mypyc (fikm_ros/native.py), on every make setup: again
+# after its sources changed, a no-op when current.
 native: $(STAMP)
 	$(BIN)/fikm native build
 

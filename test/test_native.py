@@ -1,4 +1,5 @@
 """The cycle's modules compiled by mypyc (fikm_ros.native): used when current, else the sources."""
+import json
 import os
 from pathlib import Path
 import shutil
@@ -29,7 +30,6 @@ def probe(path: Path | None = None, replay: bool = True, **env: str) -> tuple[di
 
     replay: also replay the golden bag (in a copy, numba would compile the kernels again).
     """
-    import json
     environ = {k: v for k, v in os.environ.items() if k != native.ENV}
     if path is not None:
         environ['PYTHONPATH'] = str(path)

@@ -5,6 +5,7 @@ import sys
 import time
 from typing import Any
 
+from fikm_ros import native
 from fikm_ros.bench.compute import (
     LAG_METHOD,
     NODE_METHOD,
@@ -106,7 +107,6 @@ def run_bench(quick: bool, live: bool = True, domain: int | None = None,
     """
     n = 300 if quick else 3000
     say = (lambda text: print(text, file=sys.stderr, flush=True))
-    from fikm_ros import native
     out: dict[str, Any] = {'date': time.strftime('%Y-%m-%d'), 'machine': machine(),
                            'native': native.active(), 'samples': n, 'compute': [],
                            'pinocchio': []}

@@ -202,11 +202,6 @@ def status_values(msg: DiagnosticStatus) -> dict[str, str]:
     return {kv.key: kv.value for kv in msg.values}
 
 
-def _finite(values: Array) -> bool:
-    """Whether every value is finite."""
-    return all(map(math.isfinite, values.tolist()))
-
-
 class OutputContext(NamedTuple):
     """What a cycle's output messages are built with, besides the cycle's outcome."""
 
@@ -228,20 +223,26 @@ def command_order(ctx: OutputContext) -> tuple[list[str], list[int]]:
     return [ctx.joint_names[k] for k in order], order
 
 
+def _commanded(out: CycleOutput) -> tuple[list[float], list[float]] | None:
+    """Return the command's positions and velocities as floats, if the cycle commands the arm.
+
+    None when it does not, and never a non-finite value.
+    """
+    if out.command is None or out.velocity is None:
+        return None
+    p, v = _floats(out.command), _floats(out.velocity)
+    return (p, v) if all(map(math.isfinite, p)) and all(map(math.isfinite, v)) else None
+
+
 def _commanding(out: CycleOutput) -> bool:
     """Whether the cycle commands the arm (never from a non-finite value)."""
-    return out.command is not None and out.velocity is not None and _finite(out.command) \
-        and _finite(out.velocity)
+    return _commanded(out) is not None
 
 
 def commands_values(out: CycleOutput, ctx: OutputContext) -> Values | None:
     """joint_commands: names, positions and velocities; None when the cycle commands none."""
-    if out.command is None or out.velocity is None:
-        return None
-    p, v = _floats(out.command), _floats(out.velocity)  # as _commanding, each read once
-    if not (all(map(math.isfinite, p)) and all(map(math.isfinite, v))):
-        return None
-    return _joint_state_of(ctx.joint_names, p, v, ctx.ns)
+    commanded = _commanded(out)
+    return None if commanded is None else _joint_state_of(ctx.joint_names, *commanded, ctx.ns)
 
 
 def array_out(out: CycleOutput, ctx: OutputContext) -> Any:
