@@ -4,11 +4,12 @@ Every driver (the live node, the offline simulator, replay, the benchmark, ``fik
 calls :meth:`Controller.step`; none carries its own copy of the algorithm.
 """
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from fikm_ros.anticipate import Anticipation
-from fikm_ros.collision.guard import FREE, Guard
+from fikm_ros.collision.report import FREE
 from fikm_ros.controller_config import ControllerConfig
 from fikm_ros.converge import TOLERANCE, converge
 from fikm_ros.fuzzy.rulebase import RuleBase
@@ -34,6 +35,9 @@ from fikm_ros.stall import StallDetector
 from fikm_ros.states import State
 from fikm_ros.step_io import StepResult, Target
 
+if TYPE_CHECKING:  # the collision stage imports coal: only with collisions on
+    from fikm_ros.collision.guard import Guard
+
 # States a step reports (the node adds the ones about its inputs).
 TRACKING, CONVERGED = State.TRACKING, State.CONVERGED
 UNREACHABLE, JOINT_LIMIT, OBSTACLE = State.UNREACHABLE, State.JOINT_LIMIT, State.OBSTACLE
@@ -52,7 +56,7 @@ class Controller:
 
     def __init__(self, chain: Chain, config: ControllerConfig,
                  rulebases: tuple[RuleBase, ...] | None = None,
-                 guard: Guard | None = None) -> None:
+                 guard: 'Guard | None' = None) -> None:
         """Set up the loop for chain; rule bases (one per task row) for rule-based methods.
 
         guard: the collision stage (None: off), which limits every step before it is sent.

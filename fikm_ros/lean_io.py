@@ -9,7 +9,7 @@ from typing import Any, Iterator
 
 import numpy as np
 
-from fikm_ros.collision.guard import FREE, Report
+from fikm_ros.collision.report import FREE, Report
 from fikm_ros.gain import AdaptiveGain
 from fikm_ros.kinematics.fk import Kinematics, Pose
 from fikm_ros.kinematics.transforms import Array

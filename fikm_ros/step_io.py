@@ -1,7 +1,7 @@
 """What one step of the controller takes and gives: a target, and the step's result."""
 from typing import NamedTuple
 
-from fikm_ros.collision.guard import FREE, Report
+from fikm_ros.collision.report import FREE, Report
 from fikm_ros.kinematics.fk import Pose
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.states import State

@@ -32,3 +32,25 @@ def test_readme_example_runs():
         exec(compile(code, 'README example', 'exec'), {})  # noqa: S102 - our own README
     assert out.getvalue().startswith('CONVERGED'), out.getvalue()
     assert len(code.strip().splitlines()) <= 12
+
+
+def test_no_collision_stage_no_coal():
+    """fikm_node's module and a loop without collision checking, cycled, import no coal.
+
+    coal and the collision stage's lxml cost 60 ms of fikm_node's start-up on this machine:
+    only a node with ``collision: true`` pays them.
+    """
+    code = (
+        'import sys\n'
+        'import fikm_ros.nodes.fikm_node\n'
+        'from fikm_ros.robots import load_robot\n'
+        'from fikm_ros.teleop.params import default_parameters, teleop_config\n'
+        'from fikm_ros.teleop.session import Teleop\n'
+        'chain = load_robot("arm_7dof")\n'
+        'p = default_parameters("fikm_node")\n'
+        'teleop = Teleop(chain, teleop_config(p, chain))\n'
+        'teleop.controller.warm_up()\n'
+        'print(teleop.cycle(1.0).state, "coal" in sys.modules)\n')
+    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          check=True, timeout=120)
+    assert done.stdout.split() == ['NO_JOINT_STATES', 'False'], done.stdout + done.stderr

@@ -7,13 +7,14 @@ loop's step, before the command is sent (:mod:`fikm_ros.collision.damper` for th
 from dataclasses import dataclass
 import math
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 from lxml import etree
 import numpy as np
 
 from fikm_ros.collision import broad, damper, matrix
 from fikm_ros.collision.distances import Hits, Measure
+from fikm_ros.collision.report import FREE, Report
 from fikm_ros.collision.scene import Scene, SceneObject
 from fikm_ros.collision.shapes import Shape, load_shapes
 from fikm_ros.errors import ConfigError
@@ -60,19 +61,6 @@ class CollisionConfig:
                 < self.detection_distance < math.inf:
             raise ConfigError(f'collision_detection_distance = {self.detection_distance!r} '
                               'must be larger than scene_min_distance and self_min_distance')
-
-
-class Report(NamedTuple):
-    """What the stage saw and did in one cycle."""
-
-    distance: float  # the nearest pair's distance [m] (inf: none within detection)
-    pair: str  # 'link - object' of the nearest pair ('' when none)
-    limited: bool  # the step was changed
-    blocked: bool  # what is left of the step is under 5 % of it
-    stopping: bool  # a pair was nearer than the arm could stop for: braking hard
-
-
-FREE = Report(math.inf, '', False, False, False)
 
 
 class Guard:

@@ -8,10 +8,11 @@ the target and where it came from, the twist integration, pause, and the
 """
 from collections import deque
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fikm_ros.collision.guard import Guard, Report
+from fikm_ros.collision.report import Report
 from fikm_ros.controller import Controller, Target
 from fikm_ros.fuzzy.rulebase import RuleBase
 from fikm_ros.kinematics.chain import Chain
@@ -25,6 +26,9 @@ from fikm_ros.teleop.handlers import InputHandlers
 from fikm_ros.teleop.motion import integrate_twist
 from fikm_ros.teleop.output import LEVELS, OK, WARN, CycleOutput, TeleopConfig, with_arm_delay
 
+if TYPE_CHECKING:  # the collision stage imports coal: only with collisions on
+    from fikm_ros.collision.guard import Guard
+
 NO_TARGET, STALE_TARGET = State.NO_TARGET, State.STALE_TARGET
 NO_JOINT_STATES, STALE_JOINT_STATES = State.NO_JOINT_STATES, State.STALE_JOINT_STATES
 INPUT_REJECTED, PAUSED = State.INPUT_REJECTED, State.PAUSED
@@ -35,7 +39,7 @@ class Teleop(InputHandlers):
 
     def __init__(self, chain: Chain, config: TeleopConfig,
                  rulebases: tuple[RuleBase, ...] | None = None,
-                 guard: Guard | None = None) -> None:
+                 guard: 'Guard | None' = None) -> None:
         """Set up the loop (guard: the collision stage, or None); ConfigError for a bad option."""
         config.validate()
         self.chain = chain
