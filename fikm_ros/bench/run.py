@@ -140,6 +140,9 @@ def run_bench(quick: bool, live: bool = True, domain: int | None = None,
                        for _ in range(1 if quick else 3)), key=lambda r: r['cpu_pct_of_core'])
         out['live'].append({**runs[len(runs) // 2],
                             'cpu_runs': [r['cpu_pct_of_core'] for r in runs]})
+        from fikm_ros.bench.floor import bench_floor
+        say('the same in turn with a bare node doing its I/O only (the floor) ...')
+        out['floor'] = bench_floor(QUICK_S if quick else 10.0, domain, 1 if quick else 2)
         say('the same, recording and not recording at once ...')
         out['live_recorded'] = bench_recording(QUICK_S if quick else 10.0,
                                                (domain, second_domain), 1 if quick else 3)

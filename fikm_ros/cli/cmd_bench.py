@@ -95,6 +95,13 @@ def render(out: dict[str, Any]) -> str:
                          f'median run).\nRecording (MCAP), beside a run not recording at '
                          f'once: fikm_node {rec["cpu_over_plain"]:+.1f} points (the median '
                          f'difference; recording and not: {pairs} % of a core)')
+    floor = out.get('floor')
+    if floor:
+        turns = '; '.join(f'{f:.1f} and {n:.1f}' for f, n in zip(
+            floor['floor_pct_of_core'], floor['node_pct_of_core']))
+        parts.append(f"The floor, a bare rclpy node doing fikm_node's I/O only at 50 Hz "
+                     f'(fikm_ros.bench.floor), in turn with fikm_node: {turns} % of a core; '
+                     f'fikm_node {floor["over_floor_points"]:+.1f} points over it (the median)')
     start = out.get('startup')
     if start:
         parts.append('\nProcess start to the first command [s], DDS included: ' + ', '.join(
