@@ -14,8 +14,6 @@ import threading
 import time
 from typing import Any
 
-QOS_DEPTH = 10
-
 
 def make_floor_node() -> Any:
     """Return the bare node (rclpy initialised); its ``close()`` stops its ticker."""
@@ -26,6 +24,7 @@ def make_floor_node() -> Any:
     from fikm_ros.msgs.roles import ROLES, TOPIC_INPUTS
     from fikm_ros.nodes.events import PolledInputs, output_events
     from fikm_ros.nodes.fikm_node import INPUT_DEPTH, LATCHED
+    from fikm_ros.nodes.outputs import QOS_DEPTH
     from fikm_ros.nodes.ticker import Ticker
     from fikm_ros.record.bag import message_type
 

@@ -131,6 +131,7 @@ class FikmNode(Node):
                 f'{len(guard.scene.objects)} scene objects, mode {guard.config.mode}, ready in '
                 f'{time.perf_counter() - started:.2f} s')
         teleop = Teleop(self.chain, self.config, rulebases, guard)
+        teleop.controller.warm_up()
         self.outputs = CycleOutputs(self, self.params, self._quiet, self.pub_status)
         quiet = self._quiet
         self._dt_ns = int(round(1e9 / self.config.controller.rate_hz))
@@ -168,9 +169,6 @@ class FikmNode(Node):
             f'{self.chain.task}, mode {self.params["mode"]}, {self.config.controller.rate_hz:g} '
             f"Hz, base frame {self.chain.base_frame!r}, the cycle's Python "
             f'{"compiled" if native.active() else "interpreted (fikm native build compiles it)"}')
-        # Last: DDS matches the topics above with their peers meanwhile (numba loads the
-        # kernels from its cache: a third of a second).
-        teleop.controller.warm_up()
         self.teleop = teleop  # the cycle runs from the next timer on, with all of the above
 
     @property
