@@ -45,15 +45,14 @@ def make_floor_node() -> Any:
                                              event_callbacks=output_events())
             self.data = serialize_message(JointState(
                 name=[f'joint{i}' for i in range(1, 8)], position=[0.0] * 7, velocity=[0.0] * 7))
-            self.taken = 0
-            self.lock = threading.Lock()
+            self.lock = threading.Lock()  # fikm_node's cycle holds its lock too
             self.ticker = Ticker(1.0 / rate, self.tick, print)
             self.ticker.start()
 
         def tick(self) -> None:
             """Take every input waiting, publish the command."""
             with self.lock:
-                self.taken += len(self.inputs.take())
+                self.inputs.take()
                 self.pub.publish(self.data)
 
         def close(self) -> None:
