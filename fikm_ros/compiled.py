@@ -11,9 +11,20 @@ overrides it); ``make setup`` fills it (:mod:`fikm_ros.warm`).
 import hashlib
 import os
 from pathlib import Path
+import sys
 from typing import Any, Callable, TypeVar
 
-import numba
+# numba imports coverage wherever it is installed (colcon's pytest-cov brings it to most ROS
+# machines), to report compiled lines to it: 0.03 to 0.16 s of every node's start-up. Unless
+# this process runs under coverage already, numba is imported as if it were absent.
+_UNDER_COVERAGE = 'coverage' in sys.modules
+if not _UNDER_COVERAGE:
+    sys.modules['coverage'] = None  # type: ignore[assignment]  # import coverage: ImportError
+try:
+    import numba
+finally:
+    if not _UNDER_COVERAGE:
+        del sys.modules['coverage']
 
 F = TypeVar('F', bound=Callable[..., Any])
 PACKAGE = Path(__file__).resolve().parent

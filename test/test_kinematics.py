@@ -104,11 +104,26 @@ def test_rotation_helpers_roundtrip():
         np.testing.assert_allclose(quat_to_matrix(matrix_to_quat(r)), r, atol=1e-10)
 
 
+def _two_links(kind, parent='a', origin='', axis='0 0 1', more=''):
+    """Return a URDF of links a and b and a joint j of kind between them (for the errors)."""
+    return (f'<robot name="x"><link name="a"/><link name="b"/><joint name="j" {kind}>'
+            f'<parent link="{parent}"/><child link="b"/>{origin}<axis xyz="{axis}"/>'
+            '<limit lower="-1" upper="1" velocity="2"/></joint>' + more + '</robot>')
+
+
 @pytest.mark.parametrize('text, words', [
     ('<robot name="x"><link name="a"/>', 'malformed XML'),
     ('<robot name="x"><link name="a"/><link name="b"/><joint name="j" type="revolute">'
      '<parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint></robot>', 'no <limit'),
     ('<notrobot/>', 'not <robot>'),
+    (_two_links('type="banana"'), "type 'banana'"),
+    (_two_links('type="revolute"', parent='c'), "parent link 'c'"),
+    (_two_links('type="revolute"', origin='<origin xyz="1 2"/>'), 'malformed <origin>'),
+    (_two_links('type="revolute"', origin='<origin rpy="0 x 0"/>'), 'malformed <origin>'),
+    (_two_links('type="revolute"', axis='0 0 0'), 'malformed <origin> or <axis>'),
+    (_two_links('type="floating"'), 'is floating; a chain has only'),
+    (_two_links('type="revolute"', more='<joint name="k" type="fixed"><parent link="a"/>'
+                '<child link="b"/></joint>'), "'b' is the child of two joints"),
 ])
 def test_broken_urdf_is_a_clear_error(tmp_path, text, words):
     """A broken URDF raises RobotFileError naming the file and the problem."""
@@ -117,6 +132,31 @@ def test_broken_urdf_is_a_clear_error(tmp_path, text, words):
     with pytest.raises(RobotFileError, match=words) as info:
         load_urdf(path, 'a', 'b')
     assert 'bad.urdf' in str(info.value)
+
+
+def test_a_loop_of_joints_is_an_error_not_a_hang(tmp_path):
+    """Joints a -> b -> a: a tip on the loop is not below a base outside it."""
+    path = tmp_path / 'loop.urdf'
+    path.write_text(_two_links('type="revolute"', more='<link name="c"/><joint name="k" '
+                               'type="fixed"><parent link="b"/><child link="a"/></joint>'))
+    with pytest.raises(RobotFileError, match="'b' is not below base_link 'c'"):
+        load_urdf(path, 'c', 'b')
+
+
+@pytest.mark.parametrize('arm', ['ur5', 'panda', 'kinova', 'pendulum'])
+def test_urdf_joints_read_as_yourdfpy_reads_them(arm):
+    """Names, axes, limits and velocities of manufacturer URDFs' chains: as yourdfpy's parse."""
+    yourdfpy = pytest.importorskip('yourdfpy')
+    from test_frames import ARMS
+    path, base, tip, _ = ARMS[arm]
+    chain = load_urdf(path, base, tip)
+    theirs = {j.name: j for j in yourdfpy.URDF.load(str(path), load_meshes=False).robot.joints}
+    for joint in chain.joints:
+        j = theirs[joint.name]
+        np.testing.assert_allclose(joint.axis, np.asarray(j.axis) / np.linalg.norm(j.axis))
+        if j.type != 'continuous':
+            assert (joint.lower, joint.upper) == (j.limit.lower, j.limit.upper)
+        assert joint.velocity == (j.limit.velocity or 2.0)
 
 
 def test_urdf_link_errors():

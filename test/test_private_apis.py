@@ -7,21 +7,6 @@ import time
 
 import numpy as np
 import pytest
-import yourdfpy
-
-from fikm_ros.kinematics.urdf import parse_robot
-
-ROBOT = """<robot name="r"><link name="a"/><link name="b"/>
-<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
-<limit lower="-1" upper="1" velocity="2" effort="1"/></joint></robot>"""
-
-
-def test_yourdfpy_parses_a_robot_element():
-    """kinematics.urdf.parse_robot: yourdfpy.URDF._parse_robot gives a Robot of the XML."""
-    from lxml import etree
-    robot = parse_robot(etree.fromstring(ROBOT.encode()))
-    assert isinstance(robot, yourdfpy.Robot)
-    assert [j.name for j in robot.joints] == ['j'] and robot.joints[0].limit.velocity == 2.0
 
 
 def test_rclpy_takes_a_raw_message_with_its_receive_time(monkeypatch):

@@ -1,23 +1,43 @@
-"""Robot models from a URDF (via yourdfpy): the chain from a base link to a tip link.
+"""Robot models from a URDF: the chain from a base link to a tip link.
 
-yourdfpy is imported where a URDF is read, not with this module: it brings trimesh and
-scipy (0.8 s here), which a node on a DH robot never needs.
+The URDF is read here with lxml, strictly: links, and joints with their type, parent,
+child, ``<origin>``, ``<axis>`` and ``<limit>``. No meshes, so ``package://`` URIs never
+need to resolve. (yourdfpy read it until 2026-12: its import brings trimesh, scipy and
+networkx, 0.8 s of every node's start-up. The tests keep it as the independent reference:
+test_frames.py checks every frame of manufacturer URDFs against yourdfpy's FK.)
 """
-from __future__ import annotations
-
 import math
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import NamedTuple
 
 from lxml import etree
 import numpy as np
 
 from fikm_ros.errors import RobotFileError
 from fikm_ros.kinematics.chain import PRISMATIC, REVOLUTE, Chain, Joint
-from fikm_ros.kinematics.transforms import Array
+from fikm_ros.kinematics.transforms import Array, origin_matrix
 
-if TYPE_CHECKING:
-    import yourdfpy
+#: The URDF joint types, and those a chain can hold.
+JOINT_TYPES = ('revolute', 'continuous', 'prismatic', 'fixed', 'floating', 'planar')
+CHAIN_TYPES = ('revolute', 'continuous', 'prismatic', 'fixed')
+
+
+class UrdfJoint(NamedTuple):
+    """One ``<joint>`` of a URDF, as the chain needs it.
+
+    origin: parent link to joint frame (4, 4); axis (3,), unit; lower, upper [rad] or [m]
+    (0 where the file has none); velocity [rad/s] or [m/s] (0: none given).
+    """
+
+    name: str
+    type: str
+    parent: str
+    child: str
+    origin: Array
+    axis: Array
+    lower: float
+    upper: float
+    velocity: float
 
 
 def load_urdf(source: str | Path, base_link: str, tip_link: str, task: str = 'pose',
@@ -28,8 +48,9 @@ def load_urdf(source: str | Path, base_link: str, tip_link: str, task: str = 'po
     joints are actuated. ``package://`` mesh URIs are never resolved.
 
     Raises:
-        RobotFileError: missing file, malformed XML (yourdfpy's recovered parse is not
-            accepted), a link not in the robot, a tip not below the base, a joint without limits.
+        RobotFileError: missing file, malformed XML (no recovered parse), a malformed
+            link or joint (:func:`parse_links_joints`), a link not in the robot, a tip not
+            below the base, a joint without limits, a floating or planar joint in the chain.
 
     """
     name = 'robot_description' if from_string else str(source)
@@ -48,23 +69,17 @@ def load_urdf(source: str | Path, base_link: str, tip_link: str, task: str = 'po
         raise RobotFileError(f'{name}: root element is <{root.tag}>, not <robot>')
     _check_limits(root, name)
     accelerations = _accelerations(root, name)
-    import yourdfpy  # here: see the module's docstring
-    try:
-        urdf = yourdfpy.URDF(robot=parse_robot(root), build_scene_graph=False,
-                             load_meshes=False, build_collision_scene_graph=False,
-                             load_collision_meshes=False)
-    except Exception as exc:  # noqa: BLE001 - yourdfpy raises many kinds; report which
-        raise RobotFileError(f'{name}: not a valid URDF ({type(exc).__name__}: {exc})') from None
-    links = {link.name for link in urdf.robot.links}
+    links, urdf_joints = parse_links_joints(root, name)
+    robot = str(root.get('name', ''))
     for what, link in (('base_link', base_link), ('tip_link', tip_link)):
         if link not in links:
             raise RobotFileError(f'{name}: {what} {link!r} is not a link of robot '
-                                 f'{urdf.robot.name!r} (links: {sorted(links)})')
-    by_child = {j.child: j for j in urdf.robot.joints}
-    path = []
+                                 f'{robot!r} (links: {sorted(links)})')
+    by_child = {j.child: j for j in urdf_joints}
+    path: list[UrdfJoint] = []
     link = tip_link
     while link != base_link:
-        if link not in by_child:
+        if link not in by_child or len(path) > len(urdf_joints):  # the root, or a loop
             raise RobotFileError(f'{name}: tip_link {tip_link!r} is not below base_link '
                                  f'{base_link!r}')
         path.append(by_child[link])
@@ -75,7 +90,11 @@ def load_urdf(source: str | Path, base_link: str, tip_link: str, task: str = 'po
     bound = 0.0
     frames: dict[str, tuple[int, Array]] = {base_link: (0, np.eye(4))}
     for j in path:
-        origin = np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)
+        if j.type not in CHAIN_TYPES:
+            raise RobotFileError(f'{name}: joint {j.name!r} between {base_link!r} and '
+                                 f'{tip_link!r} is {j.type}; a chain has only '
+                                 f'{", ".join(CHAIN_TYPES)} joints')
+        origin = j.origin
         pending = pending @ origin
         if j.type == 'fixed':
             frames[j.child] = (len(joints), pending.copy())
@@ -85,34 +104,30 @@ def load_urdf(source: str | Path, base_link: str, tip_link: str, task: str = 'po
         frames[j.child] = (len(joints) + 1, np.eye(4))
         if joints:
             bound += float(np.abs(origin[:3, 3]).sum())
-        axis = np.asarray(j.axis if j.axis is not None else (1.0, 0.0, 0.0), dtype=float)
-        axis = axis / np.linalg.norm(axis)
-        lim = j.limit
         if j.type == 'continuous':
             lower, upper = -math.inf, math.inf
         else:
-            lower, upper = float(lim.lower or 0.0), float(lim.upper or 0.0)
-        velocity = float(lim.velocity) if lim is not None and lim.velocity else 2.0
+            lower, upper = j.lower, j.upper
+        velocity = j.velocity if j.velocity > 0 else 2.0
         kind = PRISMATIC if j.type == 'prismatic' else REVOLUTE
         if kind == PRISMATIC:
             bound += max(abs(lower), abs(upper))
-        joints.append(Joint(j.name, kind, pending, axis, lower, upper, velocity,
+        joints.append(Joint(j.name, kind, pending, j.axis, lower, upper, velocity,
                             accelerations.get(j.name)))
         pending = np.eye(4)
     if not joints:
         raise RobotFileError(f'{name}: no movable joint between {base_link!r} and {tip_link!r}')
     home = np.clip(np.zeros(len(joints)), [j.lower for j in joints], [j.upper for j in joints])
-    return Chain(name=urdf.robot.name, base_frame=base_link, tip_frame=tip_link,
+    return Chain(name=robot, base_frame=base_link, tip_frame=tip_link,
                  joints=tuple(joints), tip=pending, home=home, reach_bound=bound, task=task,
-                 frames=_fixed_to(frames, urdf.robot.joints))
+                 frames=_fixed_to(frames, urdf_joints))
 
 
 def _fixed_to(frames: dict[str, tuple[int, Array]],
-              joints: list[yourdfpy.Joint]) -> dict[str, tuple[int, Array]]:
+              joints: list[UrdfJoint]) -> dict[str, tuple[int, Array]]:
     """Return frames (the chain's links) and every link joined to one by fixed joints only."""
     out = dict(frames)
-    fixed = [(j.parent, j.child, np.eye(4) if j.origin is None else np.asarray(j.origin, float))
-             for j in joints if j.type == 'fixed']
+    fixed = [(j.parent, j.child, j.origin) for j in joints if j.type == 'fixed']
     grown = True
     while grown:
         grown = False
@@ -126,24 +141,62 @@ def _fixed_to(frames: dict[str, tuple[int, Array]],
     return out
 
 
-def parse_robot(root: etree._Element) -> yourdfpy.Robot:
-    """Return yourdfpy's model of a parsed ``<robot>`` element.
+def parse_links_joints(root: etree._Element, name: str) -> tuple[set[str], list[UrdfJoint]]:
+    """Return the link names and the joints of a parsed ``<robot>`` (name: for errors).
 
-    The one use of yourdfpy's private ``URDF._parse_robot``: its public loaders read a file
-    and recover from malformed XML, where fikm_ros parses strictly first. A test
-    (test_private_apis.py) fails loudly if yourdfpy changes it.
+    Raises RobotFileError naming the joint: an unnamed link or joint, a type not in
+    :data:`JOINT_TYPES`, a missing parent or child (or one not a link), a link that is the
+    child of two joints, a number that is not one, a moving joint's axis of length 0.
     """
-    import yourdfpy
-    parse = getattr(yourdfpy.URDF, '_parse_robot', None)
-    if parse is None:
-        raise RobotFileError(f'yourdfpy {getattr(yourdfpy, "__version__", "?")} has no '
-                             'URDF._parse_robot; install the pinned yourdfpy==0.0.60')
-    return parse(root)
+    links = set()
+    for link in root.findall('link'):
+        if not link.get('name'):
+            raise RobotFileError(f'{name}: a <link> has no name')
+        links.add(str(link.get('name')))
+    joints, children = [], set()
+    for e in root.findall('joint'):
+        jname = e.get('name')
+        if not jname:
+            raise RobotFileError(f'{name}: a <joint> has no name')
+        kind = e.get('type')
+        if kind not in JOINT_TYPES:
+            raise RobotFileError(f'{name}: joint {jname!r} has type {kind!r}, not one of '
+                                 f'{", ".join(JOINT_TYPES)}')
+        ends = []
+        for end in ('parent', 'child'):
+            tag = e.find(end)
+            link = None if tag is None else tag.get('link')
+            if link not in links:
+                raise RobotFileError(f'{name}: joint {jname!r} has {end} link {link!r}, '
+                                     'not a link of the robot')
+            ends.append(str(link))
+        if ends[1] in children:
+            raise RobotFileError(f'{name}: link {ends[1]!r} is the child of two joints')
+        children.add(ends[1])
+        try:
+            origin = origin_matrix(e)
+            axis_tag, limit = e.find('axis'), e.find('limit')
+            axis = np.array([float(v) for v in (
+                '1 0 0' if axis_tag is None else axis_tag.get('xyz', '1 0 0')).split()])
+            bounds = [0.0 if limit is None else float(limit.get(k) or 0.0)
+                      for k in ('lower', 'upper', 'velocity')]
+        except (ValueError, IndexError):
+            raise RobotFileError(f'{name}: joint {jname!r} has a malformed <origin>, <axis> '
+                                 'or <limit>') from None
+        if kind in ('fixed', 'floating'):  # no axis: a file may write any, even 0 0 0
+            axis = np.array([1.0, 0.0, 0.0])
+        if axis.shape != (3,) or not np.all(np.isfinite(origin)) or not 0 < np.linalg.norm(
+                axis) < math.inf:
+            raise RobotFileError(f'{name}: joint {jname!r} has a malformed <origin> or '
+                                 f'<axis> ({axis.tolist()})')
+        joints.append(UrdfJoint(str(jname), kind, ends[0], ends[1], origin,
+                                axis / np.linalg.norm(axis), *bounds))
+    return links, joints
 
 
 def _check_limits(root: etree._Element, name: str) -> None:
     """Reject revolute/prismatic joints without a <limit> with lower < upper."""
-    for joint in root.iter('joint'):
+    for joint in root.findall('joint'):
         kind = joint.get('type')
         if kind not in ('revolute', 'prismatic'):
             continue
@@ -166,7 +219,7 @@ def _accelerations(root: etree._Element, name: str) -> dict[str, float]:
     and by ``fikm`` itself; yourdfpy drops it, so it is read from the XML here.
     """
     out = {}
-    for joint in root.iter('joint'):
+    for joint in root.findall('joint'):
         limit = joint.find('limit')
         text = None if limit is None else limit.get('acceleration')
         if text is None:
