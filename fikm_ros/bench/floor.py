@@ -61,26 +61,23 @@ def make_floor_node() -> Any:
     return FloorNode()
 
 
-def _run(command: list[str], seconds: float, domain_id: int) -> float:
+def _run(command: tuple[str, ...], seconds: float, domain_id: int) -> float:
     """Return the CPU [% of a core] of a node started as command over seconds, live."""
     from geometry_msgs.msg import PoseStamped
 
     from fikm_ros.bench.live import circling_target, cpu_seconds
-    from fikm_ros.live.session import ros_args, watching
+    from fikm_ros.live.session import LiveRun
     from fikm_ros.sim.simulate import prepare
     prep = prepare('arm7_line_10s')
-    q0 = '[' + ', '.join(repr(float(v)) for v in prep.q0) + ']'
-    with watching(domain_id) as (monitor, procs):
-        procs.start('sim_arm_node', ['sim_arm_node', *ros_args(
-            {'robot': 'arm_7dof', 'initial_positions': q0})])
-        proc = procs.start('fikm_node', [*command, *ros_args({'robot': 'arm_7dof'})])
+    with LiveRun(prep, domain_id, node_command=command) as run:
+        monitor, proc = run.monitor, run.procs.procs['fikm_node']
         pub = monitor.publisher(PoseStamped, 'target_pose')
         target = circling_target(monitor, prep.scenario.points[0], 0.05)
         started = time.monotonic()
-        while len(monitor.commands) < 10:  # fikm_node commands once it has a target
-            if time.monotonic() - started > 60.0:
+        while len(monitor.commands) < 10:  # either node commands once it has a target
+            if time.monotonic() - started > 60.0:  # (the bare one has no status to wait on)
                 raise RuntimeError(f'{command[-1]}: no commands in 60 s:\n'
-                                   f'{procs.log("fikm_node")[-2000:]}')
+                                   f'{run.procs.log("fikm_node")[-2000:]}')
             monitor.stream(pub, target, 0.2)
         monitor.only_commands()
         monitor.stream(pub, target, 1.0)
@@ -97,8 +94,8 @@ def bench_floor(seconds: float, domain_id: int, runs: int = 2) -> dict[str, Any]
     floor: list[float] = []
     node: list[float] = []
     for _ in range(runs):
-        floor.append(_run([sys.executable, '-m', 'fikm_ros.bench.floor'], seconds, domain_id))
-        node.append(_run(['fikm_node'], seconds, domain_id))
+        floor.append(_run((sys.executable, '-m', 'fikm_ros.bench.floor'), seconds, domain_id))
+        node.append(_run(('fikm_node',), seconds, domain_id))
     return {'seconds': seconds, 'floor_pct_of_core': floor, 'node_pct_of_core': node,
             'over_floor_points': statistics.median(n - f for n, f in zip(node, floor))}
 

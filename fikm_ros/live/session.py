@@ -58,6 +58,9 @@ class LiveRun:
     arm: ArmModel = IDEAL
     log_dir: Path | None = None
     view_port: int | None = None  #: also start fikm_view on this port
+    #: The IK node's command before its ``--ros-args`` (another node in its place: the
+    #: benchmark's floor, fikm_ros.bench.floor).
+    node_command: tuple[str, ...] = ('fikm_node',)
 
     def __enter__(self) -> 'LiveRun':
         """Start rclpy in this process on the domain, the arm and the IK node."""
@@ -75,7 +78,7 @@ class LiveRun:
         self.procs.start('sim_arm_node', ['sim_arm_node', *ros_args(
             {'robot': robot, **links, 'initial_positions': q0, 'latency_s': self.arm.latency_s,
              'rate_hz': self.arm.rate_hz, **arm})])
-        self.procs.start('fikm_node', ['fikm_node', *ros_args(
+        self.procs.start('fikm_node', [*self.node_command, *ros_args(
             {'robot': robot, **links, **self.node_params})])
         if self.view_port is not None:
             self.procs.start('fikm_view', ['fikm_view', *ros_args(
