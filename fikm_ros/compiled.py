@@ -8,23 +8,36 @@ uncompiled. The cache lives beside the sources (or in the user's cache directory
 are read-only), one directory per version of them (:func:`cache_dir`; ``NUMBA_CACHE_DIR``
 overrides it); ``make setup`` fills it (:mod:`fikm_ros.warm`).
 """
+from collections.abc import Iterator
+from contextlib import contextmanager
 import hashlib
 import os
 from pathlib import Path
 import sys
 from typing import Any, Callable, TypeVar
 
+
+@contextmanager
+def _absent(*names: str) -> Iterator[None]:
+    """Make ``import name`` fail (ImportError) inside, for each name not imported already."""
+    hidden = [n for n in names if n not in sys.modules]
+    for name in hidden:
+        sys.modules[name] = None  # type: ignore[assignment]
+    try:
+        yield
+    finally:
+        for name in hidden:
+            del sys.modules[name]
+
+
 # numba imports coverage wherever it is installed (colcon's pytest-cov brings it to most ROS
-# machines), to report compiled lines to it: 0.03 to 0.16 s of every node's start-up. Unless
-# this process runs under coverage already, numba is imported as if it were absent.
-_UNDER_COVERAGE = 'coverage' in sys.modules
-if not _UNDER_COVERAGE:
-    sys.modules['coverage'] = None  # type: ignore[assignment]  # import coverage: ImportError
-try:
+# machines), to report compiled lines to it: 0.03 to 0.16 s of every node's start-up. And its
+# array functions import scipy.linalg, to see whether BLAS is there (0.1 to 0.35 s), which
+# no kernel uses (fikm_ros.small_linalg). Unless this process has them already, numba loads
+# as if they were not installed; a kernel that used BLAS would import scipy at its first call.
+with _absent('coverage', 'scipy'):
     import numba
-finally:
-    if not _UNDER_COVERAGE:
-        del sys.modules['coverage']
+    import numba.np.arraymath  # noqa: F401 - its BLAS check, here without scipy
 
 F = TypeVar('F', bound=Callable[..., Any])
 PACKAGE = Path(__file__).resolve().parent

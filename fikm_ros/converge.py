@@ -36,6 +36,7 @@ from fikm_ros.compiled import kernel
 from fikm_ros.kinematics.fk import chain_jacobian
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.mapping import ZERO, fikm_indirect
+from fikm_ros.small_linalg import matvec, mul_transposed
 
 #: The iterates stop below this error [m | rad]: far under any tolerance a user sets.
 TOLERANCE = 1e-7
@@ -54,7 +55,7 @@ HAND_SHARE = 0.5
 @kernel
 def rotation_error(goal: Array, rot: Array, out: Array) -> None:
     """Write the rotation vector (3,) [rad] of goal R^T (both (3, 3)) into out (the log map)."""
-    e = goal @ rot.T
+    e = mul_transposed(goal, rot)
     cos_angle = min(1.0, max(-1.0, (e[0, 0] + e[1, 1] + e[2, 2] - 1.0) / 2.0))
     angle = math.acos(cos_angle)
     wx, wy, wz = e[2, 1] - e[1, 2], e[0, 2] - e[2, 0], e[1, 0] - e[0, 1]
@@ -165,7 +166,7 @@ def solve(q0: Array, goal_p: Array, goal_r: Array, iterations: int, tolerance: f
                 s[j] = g[j] + beta * s[j]
                 if (q[j] >= hi[j] and s[j] > 0.0) or (q[j] <= lo[j] and s[j] < 0.0):
                     s[j] = 0.0
-            js = jac @ s
+            js = matvec(jac, s)
             num = np.sum(w * e * js) - damping * np.sum((q - q0) * s)
             den = np.sum(w * js * js) + damping * np.sum(s * s)
             k = num / den if den > 0.0 else 0.0

@@ -34,6 +34,26 @@ def test_readme_example_runs():
     assert len(code.strip().splitlines()) <= 12
 
 
+def test_kernels_need_no_scipy():
+    """The Panda jogged onto a table with collision checking imports no scipy.
+
+    numba imports scipy.linalg to find BLAS (0.1 to 0.35 s of a node's start-up here); the
+    kernels use none (fikm_ros.small_linalg), and fikm_ros.compiled loads numba without it.
+    The jog runs the convergence loop, the collision stage's frames and its damper's solve.
+    """
+    code = (
+        'import sys\n'
+        'import fikm_ros.nodes.fikm_node\n'
+        'from fikm_ros.sim import obstacles\n'
+        'run = obstacles.setup("panda")\n'
+        'obstacles.add_table(run)\n'
+        'jog = obstacles.jog(run, (0.0, 0.0, -obstacles.SPEED), 4.0, judge=False)\n'
+        'print(run.guard.last is not None, "scipy" in sys.modules)\n')
+    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          check=True, timeout=300)
+    assert done.stdout.split()[-2:] == ['True', 'False'], done.stdout + done.stderr
+
+
 def test_no_collision_stage_no_coal():
     """fikm_node's module and a loop without collision checking, cycled, import no coal.
 

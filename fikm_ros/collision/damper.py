@@ -35,6 +35,7 @@ import numpy as np
 from fikm_ros.collision.distances import rate_rows
 from fikm_ros.compiled import kernel
 from fikm_ros.kinematics.transforms import Array
+from fikm_ros.small_linalg import dot, gram, matvec, solve_spd_rows
 from fikm_ros.smoother import stopping_speed
 
 SWEEPS = 200  #: of Hildreth's method at most
@@ -123,7 +124,7 @@ def approach_step(step: Array, rows: Array, gaps: Array, jac: Array, vmax: Array
     if p == 0:
         return step.copy(), False, False, False
     bounds, brake = approach_bounds(gaps, gain, deceleration, dt)
-    wanted = rows @ step
+    wanted = matvec(rows, step)
     free, stopping = True, False
     for i in range(p):
         if wanted[i] < -bounds[i]:
@@ -132,8 +133,7 @@ def approach_step(step: Array, rows: Array, gaps: Array, jac: Array, vmax: Array
             stopping = True
     if free:
         return step.copy(), False, False, False
-    metric = jac.T @ jac + joint_weight * np.eye(n)
-    dirs = np.ascontiguousarray(np.linalg.solve(metric, np.ascontiguousarray(rows.T)).T)
+    dirs = solve_spd_rows(gram(jac, joint_weight), rows)  # W^-1 rows[i], W = J^T J + ε I
     out = np.empty(n)
     project(step, np.ascontiguousarray(rows), dirs, bounds, out)
     over = 0.0
@@ -141,7 +141,7 @@ def approach_step(step: Array, rows: Array, gaps: Array, jac: Array, vmax: Array
         over = max(over, abs(out[j]) / (vmax[j] * dt))
     if over > 1.0:
         out /= over
-    blocked = math.sqrt(float(out @ out)) < 0.05 * math.sqrt(float(step @ step))
+    blocked = math.sqrt(dot(out, out)) < 0.05 * math.sqrt(dot(step, step))
     return out, True, blocked, stopping
 
 

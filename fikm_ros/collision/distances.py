@@ -16,6 +16,7 @@ from fikm_ros.collision.shapes import Shape
 from fikm_ros.compiled import kernel
 from fikm_ros.kinematics.fk import _mul3
 from fikm_ros.kinematics.transforms import Array
+from fikm_ros.small_linalg import matvec
 
 
 def _prime() -> None:
@@ -52,10 +53,10 @@ def frame_poses(q: Array, pos: Array, rot: Array, axis: Array, z_axis: Array, pr
     p = np.zeros(3)
     rots[0], ps[0] = r, p
     for j in range(n):
-        p = p + r @ pos[j]
+        p = p + matvec(r, pos[j])
         r = _mul3(r, rot[j])
         origins[j] = p
-        axes[j] = r @ axis[j]
+        axes[j] = matvec(r, axis[j])
         if prismatic[j]:
             p = p + axes[j] * q[j]
         else:
