@@ -15,9 +15,9 @@ keeps every pair within its bound:
 
     min (Δ - Δ0)^T W (Δ - Δ0)   subject to   g_i Δ >= -c_i   for every pair i,
 
-in the metric W = J^T J + ε I (:func:`task_metric`): nearest in what the tool does, so the
-tool keeps the wanted motion along the obstacle and its orientation, and stops where the
-wanted motion goes only into it. Hildreth's dual coordinate ascent solves it
+in the metric W = J^T J + ε I (:func:`fikm_ros.small_linalg.gram`): nearest in what the
+tool does, so the tool keeps the wanted motion along the obstacle and its orientation, and
+stops where the wanted motion goes only into it. Hildreth's dual coordinate ascent solves it
 (:func:`project`). Only the component of the motion toward an obstacle is removed: motion
 along it (g Δ = 0) and away (g Δ > 0) is kept,
 and an arm inside d_min may always move out (c = 0 still allows g Δ >= 0). Since Δ = 0 is
@@ -103,11 +103,6 @@ def project(wanted: Array, rows: Array, dirs: Array, bounds: Array, out: Array) 
         if change < 1e-13:
             return sweep + 1
     return SWEEPS
-
-
-def task_metric(jac: Array, joint_weight: float = JOINT_WEIGHT) -> Array:
-    """Return W = J^T J + ε I (n, n): the step nearest in the task's motion (J (m, n))."""
-    return jac.T @ jac + joint_weight * np.eye(jac.shape[1])
 
 
 @kernel
