@@ -122,6 +122,10 @@ def _two_links(kind, parent='a', origin='', axis='0 0 1', more=''):
     (_two_links('type="revolute"', origin='<origin rpy="0 x 0"/>'), 'malformed <origin>'),
     (_two_links('type="revolute"', axis='0 0 0'), 'malformed <origin> or <axis>'),
     (_two_links('type="floating"'), 'is floating; a chain has only'),
+    (_two_links('type="revolute"').replace('lower="-1"', 'lower="x"'), 'non-numeric limit'),
+    (_two_links('type="revolute"').replace('lower="-1"', 'lower="1"'), 'lower 1.0 >= upper 1.0'),
+    (_two_links('type="revolute"').replace('velocity="2"', 'velocity="2" acceleration="-3"'),
+     "acceleration '-3'; it must be a number > 0"),
     (_two_links('type="revolute"', more='<joint name="k" type="fixed"><parent link="a"/>'
                 '<child link="b"/></joint>'), "'b' is the child of two joints"),
 ])
@@ -132,6 +136,16 @@ def test_broken_urdf_is_a_clear_error(tmp_path, text, words):
     with pytest.raises(RobotFileError, match=words) as info:
         load_urdf(path, 'a', 'b')
     assert 'bad.urdf' in str(info.value)
+
+
+def test_urdf_acceleration_limits_are_read(tmp_path):
+    """A joint's ``<limit acceleration=...>`` is its acceleration limit; none: None."""
+    path = tmp_path / 'accel.urdf'
+    path.write_text(_two_links('type="revolute"').replace('velocity="2"',
+                                                          'velocity="2" acceleration="7.5"'))
+    assert load_urdf(path, 'a', 'b').joints[0].acceleration == 7.5
+    path.write_text(_two_links('type="revolute"'))
+    assert load_urdf(path, 'a', 'b').joints[0].acceleration is None
 
 
 def test_a_loop_of_joints_is_an_error_not_a_hang(tmp_path):

@@ -26,7 +26,8 @@ class UrdfJoint(NamedTuple):
     """One ``<joint>`` of a URDF, as the chain needs it.
 
     origin: parent link to joint frame (4, 4); axis (3,), unit; lower, upper [rad] or [m]
-    (0 where the file has none); velocity [rad/s] or [m/s] (0: none given).
+    (0 where the file has none); velocity [rad/s] or [m/s] (0: none given); acceleration
+    [/s²] or None (:func:`_limit`).
     """
 
     name: str
@@ -38,6 +39,7 @@ class UrdfJoint(NamedTuple):
     lower: float
     upper: float
     velocity: float
+    acceleration: float | None
 
 
 def load_urdf(source: str | Path, base_link: str, tip_link: str, task: str = 'pose',
@@ -67,8 +69,6 @@ def load_urdf(source: str | Path, base_link: str, tip_link: str, task: str = 'po
         raise RobotFileError(f'{name}: malformed XML: {exc}') from None
     if root.tag != 'robot':
         raise RobotFileError(f'{name}: root element is <{root.tag}>, not <robot>')
-    _check_limits(root, name)
-    accelerations = _accelerations(root, name)
     links, urdf_joints = parse_links_joints(root, name)
     robot = str(root.get('name', ''))
     for what, link in (('base_link', base_link), ('tip_link', tip_link)):
@@ -113,7 +113,7 @@ def load_urdf(source: str | Path, base_link: str, tip_link: str, task: str = 'po
         if kind == PRISMATIC:
             bound += max(abs(lower), abs(upper))
         joints.append(Joint(j.name, kind, pending, j.axis, lower, upper, velocity,
-                            accelerations.get(j.name)))
+                            j.acceleration))
         pending = np.eye(4)
     if not joints:
         raise RobotFileError(f'{name}: no movable joint between {base_link!r} and {tip_link!r}')
@@ -146,7 +146,8 @@ def parse_links_joints(root: etree._Element, name: str) -> tuple[set[str], list[
 
     Raises RobotFileError naming the joint: an unnamed link or joint, a type not in
     :data:`JOINT_TYPES`, a missing parent or child (or one not a link), a link that is the
-    child of two joints, a number that is not one, a moving joint's axis of length 0.
+    child of two joints, a number that is not one, a moving joint's axis of length 0, and
+    what :func:`_limit` rejects.
     """
     links = set()
     for link in root.findall('link'):
@@ -175,11 +176,10 @@ def parse_links_joints(root: etree._Element, name: str) -> tuple[set[str], list[
         children.add(ends[1])
         try:
             origin = origin_matrix(e)
-            axis_tag, limit = e.find('axis'), e.find('limit')
+            axis_tag = e.find('axis')
             axis = np.array([float(v) for v in (
                 '1 0 0' if axis_tag is None else axis_tag.get('xyz', '1 0 0')).split()])
-            bounds = [0.0 if limit is None else float(limit.get(k) or 0.0)
-                      for k in ('lower', 'upper', 'velocity')]
+            bounds = _limit(e, kind, str(jname), name)
         except (ValueError, IndexError):
             raise RobotFileError(f'{name}: joint {jname!r} has a malformed <origin>, <axis> '
                                  'or <limit>') from None
@@ -194,14 +194,21 @@ def parse_links_joints(root: etree._Element, name: str) -> tuple[set[str], list[
     return links, joints
 
 
-def _check_limits(root: etree._Element, name: str) -> None:
-    """Reject revolute/prismatic joints without a <limit> with lower < upper."""
-    for joint in root.findall('joint'):
-        kind = joint.get('type')
-        if kind not in ('revolute', 'prismatic'):
-            continue
-        limit = joint.find('limit')
-        jname = joint.get('name')
+def _limit(joint: etree._Element, kind: str, jname: str,
+           name: str) -> tuple[float, float, float, float | None]:
+    """Return a joint's ``<limit>``: lower, upper, velocity (0 where absent) and acceleration.
+
+    A revolute or prismatic joint must have lower < upper. The acceleration [/s²] (None
+    where absent) is not in the URDF specification (urdfdom reads none), but some
+    descriptions and ``fikm`` itself write it; it must be a number > 0.
+
+    Raises:
+        RobotFileError: as above, naming the joint.
+        ValueError: a velocity that is not a number.
+
+    """
+    limit = joint.find('limit')
+    if kind in ('revolute', 'prismatic'):
         if limit is None or limit.get('lower') is None or limit.get('upper') is None:
             raise RobotFileError(f'{name}: {kind} joint {jname!r} has no <limit lower= upper=>')
         try:
@@ -210,26 +217,17 @@ def _check_limits(root: etree._Element, name: str) -> None:
             raise RobotFileError(f'{name}: joint {jname!r} has a non-numeric limit') from None
         if not lower < upper:
             raise RobotFileError(f'{name}: joint {jname!r} has lower {lower} >= upper {upper}')
-
-
-def _accelerations(root: etree._Element, name: str) -> dict[str, float]:
-    """Return the joints' ``<limit acceleration=...>`` [/s²], where a joint has one.
-
-    Not in the URDF specification (urdfdom reads none), but written by some descriptions
-    and by ``fikm`` itself; yourdfpy drops it, so it is read from the XML here.
-    """
-    out = {}
-    for joint in root.findall('joint'):
-        limit = joint.find('limit')
-        text = None if limit is None else limit.get('acceleration')
-        if text is None:
-            continue
-        try:
-            value = float(text)
-        except ValueError:
-            value = math.nan
-        if not 0 < value < math.inf:
-            raise RobotFileError(f'{name}: joint {joint.get("name")!r} has acceleration '
-                                 f'{text!r}; it must be a number > 0')
-        out[str(joint.get('name'))] = value
-    return out
+    if limit is None:
+        return 0.0, 0.0, 0.0, None
+    lower, upper, velocity = (float(limit.get(k) or 0.0) for k in ('lower', 'upper', 'velocity'))
+    text = limit.get('acceleration')
+    if text is None:
+        return lower, upper, velocity, None
+    try:
+        acceleration = float(text)
+    except ValueError:
+        acceleration = math.nan
+    if not 0 < acceleration < math.inf:
+        raise RobotFileError(f'{name}: joint {jname!r} has acceleration {text!r}; it must be '
+                             'a number > 0')
+    return lower, upper, velocity, acceleration
