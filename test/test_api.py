@@ -11,14 +11,18 @@ import fikm_ros
 README = Path(__file__).parent.parent / 'doc' / 'running.md'
 
 
+def _in_new_python(code: str, timeout: float) -> subprocess.CompletedProcess:
+    """Run code in a new interpreter (nothing imported yet); its output, or raise if it fails."""
+    return subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          check=True, timeout=timeout)
+
+
 def test_exports_resolve():
     """Every name in __all__ imports, and importing the package imports no rclpy."""
     for name in fikm_ros.__all__:
         assert getattr(fikm_ros, name) is not None, name
-    done = subprocess.run([sys.executable, '-c', 'import sys, fikm_ros; '
-                           'fikm_ros.Controller; fikm_ros.read_messages; '
-                           'print("rclpy" in sys.modules)'],
-                          capture_output=True, text=True, check=True, timeout=60)
+    done = _in_new_python('import sys, fikm_ros; fikm_ros.Controller; fikm_ros.read_messages; '
+                          'print("rclpy" in sys.modules)', timeout=60)
     assert done.stdout.strip() == 'False'
 
 
@@ -47,10 +51,9 @@ def test_kernels_need_no_scipy():
         'from fikm_ros.sim import obstacles\n'
         'run = obstacles.setup("panda")\n'
         'obstacles.add_table(run)\n'
-        'jog = obstacles.jog(run, (0.0, 0.0, -obstacles.SPEED), 4.0, judge=False)\n'
+        'obstacles.jog(run, (0.0, 0.0, -obstacles.SPEED), 4.0, judge=False)\n'
         'print(run.guard.last is not None, "scipy" in sys.modules)\n')
-    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
-                          check=True, timeout=300)
+    done = _in_new_python(code, timeout=300)
     assert done.stdout.split()[-2:] == ['True', 'False'], done.stdout + done.stderr
 
 
@@ -71,6 +74,5 @@ def test_no_collision_stage_no_coal():
         'teleop = Teleop(chain, teleop_config(p, chain))\n'
         'teleop.controller.warm_up()\n'
         'print(teleop.cycle(1.0).state, "coal" in sys.modules)\n')
-    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
-                          check=True, timeout=120)
+    done = _in_new_python(code, timeout=120)
     assert done.stdout.split() == ['NO_JOINT_STATES', 'False'], done.stdout + done.stderr
