@@ -8,12 +8,11 @@ import os
 from pathlib import Path
 import shutil
 import time
-import urllib.request
 
 import numpy as np
 from playwright.sync_api import sync_playwright
 
-from fikm_ros.bench.view import CHROMIUM_ARGS, chromium_path
+from fikm_ros.bench.view import CHROMIUM_ARGS, chromium_path, wait_http  # noqa: F401
 
 CHROMIUM = chromium_path()
 ARGS = list(CHROMIUM_ARGS)
@@ -21,19 +20,6 @@ ARGS = list(CHROMIUM_ARGS)
 FOV = np.radians(75.0)
 #: Where a test's screenshots are also kept (the README's is one): FIKM_SCREENSHOTS.
 KEEP = os.environ.get('FIKM_SCREENSHOTS', '')
-
-
-def wait_http(url, timeout=30.0):
-    """Wait until url answers; raise TimeoutError naming it if it never does."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        try:
-            with urllib.request.urlopen(url, timeout=2) as r:
-                if r.status == 200:
-                    return
-        except OSError:
-            time.sleep(0.3)
-    raise TimeoutError(f'{url} did not answer in {timeout:g} s')
 
 
 @contextmanager

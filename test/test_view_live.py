@@ -28,7 +28,8 @@ from fikm_ros.robots import load_robot  # noqa: E402
 from fikm_ros.sim.simulate import prepare  # noqa: E402
 from fikm_ros.view.scene import camera  # noqa: E402
 
-PORT = 18000 + os.getpid() % 300  # a port a worker (test_view_meshes_live.py: 18900 on)
+#: A port a worker (test_view_meshes_live.py asks for 18900 on, the benchmark 19600 on).
+PORT = 18000 + os.getpid() % 300
 URL = f'http://127.0.0.1:{PORT}/'
 SIZE = (1200, 800)
 ARM = load_robot('arm_7dof')

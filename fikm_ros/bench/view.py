@@ -7,24 +7,68 @@ drive it). Measured over the run: fikm_view's and fikm_node's CPU, fikm_node's c
 """
 import os
 from pathlib import Path
+import re
 import shutil
 import time
 from typing import Any
+import urllib.request
 
 import numpy as np
 
 from fikm_ros.bench.live import cpu_seconds
 from fikm_ros.errors import FikmError
 
-PORT = 18900 + os.getpid() % 100
+#: The port asked for (the tests' views ask for 18000 to 19499): where fikm_view serves is
+#: what it logs (:func:`served_url`).
+PORT = 19600 + os.getpid() % 100
 #: Headless chromium's flags for WebGL without a GPU (SwiftShader); the browser tests use them.
 CHROMIUM_ARGS = ('--headless=new', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
                  '--no-sandbox')
 
 
+#: How long fikm_view may take to serve its page [s]: about 2 s idle, far more with both cores
+#: busy besides (the browser tests allow the same).
+SERVE_TIMEOUT_S = 180.0
+
+
 def chromium_path() -> str:
     """Return Debian's chromium executable (which make setup installs with apt)."""
     return shutil.which('chromium') or '/usr/bin/chromium'
+
+
+def wait_http(url: str, timeout: float = 30.0) -> None:
+    """Wait until url answers 200; raise TimeoutError naming it if it never does."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            with urllib.request.urlopen(url, timeout=2) as r:
+                if r.status == 200:
+                    return
+        except OSError:
+            time.sleep(0.3)
+    raise TimeoutError(f'{url} did not answer in {timeout:g} s')
+
+
+def served_url(procs: Any, timeout: float = SERVE_TIMEOUT_S) -> str:
+    """Return the URL fikm_view serves at (its log says; viser may move off a busy port).
+
+    Once that URL answers. procs: the :class:`fikm_ros.live.processes.Processes` it runs in.
+    """
+    deadline = time.monotonic() + timeout
+    while True:
+        found = re.search(r'serving the view at (\S+)', procs.log('fikm_view'))
+        if found:
+            break
+        if time.monotonic() > deadline:
+            raise FikmError(f'bench view: fikm_view served nothing in {timeout:g} s '
+                            f'({procs.alive()}):\n{procs.log("fikm_view")[-2000:]}')
+        time.sleep(0.2)
+    url = found.group(1).replace('0.0.0.0', '127.0.0.1')
+    try:
+        wait_http(url, max(1.0, deadline - time.monotonic()))
+    except TimeoutError as e:
+        raise FikmError(f'bench view: {e} ({procs.alive()})') from e
+    return url
 
 
 def bench_view(seconds: float, domain_id: int) -> dict[str, Any]:
@@ -46,6 +90,7 @@ def bench_view(seconds: float, domain_id: int) -> dict[str, Any]:
     start = prep.scenario.points[0]
     with LiveRun(prep, domain_id, arm=ArmModel(rate_hz=50.0), view_port=PORT) as run:
         run.wait_ready()
+        url = served_url(run.procs)  # under load, well after fikm_node is ready
         m = run.monitor
         m.only_commands()
         pub = m.publisher(PoseStamped, 'target_pose')
@@ -54,7 +99,7 @@ def bench_view(seconds: float, domain_id: int) -> dict[str, Any]:
         with sync_playwright() as p:
             browser = p.chromium.launch(executable_path=chromium, args=list(CHROMIUM_ARGS))
             page = browser.new_page(viewport={'width': 1200, 'height': 800})
-            page.goto(f'http://127.0.0.1:{PORT}/', timeout=60_000)
+            page.goto(url, timeout=60_000)
             m.stream(pub, target, 2.0)
             page.evaluate('() => { window.__frames = 0; const tick = () => { '
                           'window.__frames++; requestAnimationFrame(tick); }; '
