@@ -6,6 +6,7 @@ next port when the one asked for is taken: the browser must not go to a port by 
 """
 from http.server import BaseHTTPRequestHandler, HTTPServer
 import threading
+import time
 
 import pytest
 
@@ -23,18 +24,28 @@ class _Ok(BaseHTTPRequestHandler):
         pass
 
 
+class _Process:
+    def __init__(self, code):
+        self.code = code
+
+    def poll(self):
+        return self.code
+
+
 class _Procs:
     """What served_url reads of Processes: fikm_view's log so far, and who is alive."""
 
-    def __init__(self, log):
+    def __init__(self, log, exit_code=None):
         self.text = log
+        self.procs = {'fikm_view': _Process(exit_code)}
 
     def log(self, name):
         assert name == 'fikm_view'
         return self.text
 
     def alive(self):
-        return 'fikm_view running'
+        code = self.procs['fikm_view'].code
+        return 'fikm_view running' if code is None else f'fikm_view exited {code}'
 
 
 @pytest.fixture
@@ -54,9 +65,17 @@ def test_the_page_is_where_the_log_says(server):
 
 
 def test_a_view_that_never_serves_is_an_error_naming_its_log():
-    procs = _Procs('[ERROR] [fikm_view]: parameter port = 0 must be in 1..65535\n')
-    with pytest.raises(FikmError, match='(?s)served nothing.*port = 0'):
+    procs = _Procs('[INFO] [fikm_view]: loading meshes\n')
+    with pytest.raises(FikmError, match='(?s)served nothing.*loading meshes'):
         served_url(procs, timeout=0.5)
+
+
+def test_a_view_that_exits_is_an_error_at_once():
+    procs = _Procs('[ERROR] [fikm_view]: parameter port = 0 must be in 1..65535\n', 1)
+    started = time.monotonic()
+    with pytest.raises(FikmError, match='(?s)fikm_view exited 1.*port = 0'):
+        served_url(procs, timeout=60.0)
+    assert time.monotonic() - started < 30.0  # not the whole wait
 
 
 def test_a_url_that_never_answers_is_an_error_naming_it():

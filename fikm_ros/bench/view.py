@@ -59,9 +59,9 @@ def served_url(procs: Any, timeout: float = SERVE_TIMEOUT_S) -> str:
         found = re.search(r'serving the view at (\S+)', procs.log('fikm_view'))
         if found:
             break
-        if time.monotonic() > deadline:
-            raise FikmError(f'bench view: fikm_view served nothing in {timeout:g} s '
-                            f'({procs.alive()}):\n{procs.log("fikm_view")[-2000:]}')
+        if procs.procs['fikm_view'].poll() is not None or time.monotonic() > deadline:
+            raise FikmError(f'bench view: fikm_view served nothing ({procs.alive()}; '
+                            f'waited at most {timeout:g} s):\n{procs.log("fikm_view")[-2000:]}')
         time.sleep(0.2)
     url = found.group(1).replace('0.0.0.0', '127.0.0.1')
     try:
