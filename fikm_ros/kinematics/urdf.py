@@ -217,9 +217,11 @@ def _limit(joint: etree._Element, kind: str, jname: str,
             raise RobotFileError(f'{name}: joint {jname!r} has a non-numeric limit') from None
         if not lower < upper:
             raise RobotFileError(f'{name}: joint {jname!r} has lower {lower} >= upper {upper}')
-    if limit is None:
+    elif limit is None:
         return 0.0, 0.0, 0.0, None
-    lower, upper, velocity = (float(limit.get(k) or 0.0) for k in ('lower', 'upper', 'velocity'))
+    else:
+        lower, upper = (float(limit.get(k) or 0.0) for k in ('lower', 'upper'))
+    velocity = float(limit.get('velocity') or 0.0)
     text = limit.get('acceleration')
     if text is None:
         return lower, upper, velocity, None
