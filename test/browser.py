@@ -12,7 +12,7 @@ import time
 import numpy as np
 from playwright.sync_api import sync_playwright
 
-from fikm_ros.bench.view import CHROMIUM_ARGS, chromium_path, wait_http  # noqa: F401
+from fikm_ros.bench.view import CHROMIUM_ARGS, chromium_path
 
 CHROMIUM = chromium_path()
 ARGS = list(CHROMIUM_ARGS)

@@ -15,13 +15,13 @@ from browser import (  # noqa: E402
     orange,
     project,
     screenshot,
-    wait_http,
     wait_picture,
     wait_text,
 )
 from geometry_msgs.msg import PoseStamped  # noqa: E402
 from live_helpers import DOMAIN_ID, ee_now, pose_msg, stream  # noqa: E402
 
+from fikm_ros.bench.view import wait_http  # noqa: E402
 from fikm_ros.kinematics.fk import Kinematics  # noqa: E402
 from fikm_ros.live.session import LiveRun, ros_args  # noqa: E402
 from fikm_ros.robots import load_robot  # noqa: E402

@@ -15,9 +15,10 @@ import pytest
 
 pytest.importorskip('rclpy')
 
-from browser import chromium, open_page, wait_http, wait_picture  # noqa: E402
+from browser import chromium, open_page, wait_picture  # noqa: E402
 from live_helpers import DOMAIN_ID, SECOND_DOMAIN_ID  # noqa: E402
 
+from fikm_ros.bench.view import wait_http  # noqa: E402
 from fikm_ros.live.processes import Processes, private_env  # noqa: E402
 from fikm_ros.live.session import ros_args  # noqa: E402
 from fikm_ros.sim.singularity import EXAMPLE_ROBOTS  # noqa: E402
