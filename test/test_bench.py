@@ -37,6 +37,7 @@ def test_bench_quick_reports_every_part(capsys, tmp_path):
     (floor,), (node,) = out['floor']['floor_pct_of_core'], out['floor']['node_pct_of_core']
     assert floor > 0 and node > 0 and out['floor']['over_floor_points'] == node - floor
     assert out['live'][2]['missed_in_a_row'] >= 0 and out['live'][2]['cycle_p99_us'] > 0
+    assert all(r['steal_s'] >= 0 for r in out['live'])  # the host's, beside each live run
     assert out['live'][0]['cycles'] >= 0.9 * 50 * 1.5  # --quick's 1.5 s at 50 Hz
     assert out['startup']['arm_7dof_s'] > 0 and out['startup']['panda_collision_s'] > 0
     assert out['startup']['robot_description_s'] > 0

@@ -51,11 +51,14 @@ def bench_live(rate_hz: float, seconds: float, domain_id: int,
     latency is from a target's publication (its stamp) to the next command's stamp. The
     monitor listens to joint_commands only, so as to load the machine as little as it can;
     without listen not even to them (1 kHz in Python would take most of a core): the rate is
-    then fikm_node's own too, and there is no jitter or latency.
+    then fikm_node's own too, and there is no jitter or latency. ``steal_s`` is the time the
+    host took this virtual machine's CPUs meanwhile (:func:`fikm_ros.bench.stalls.steal_s`):
+    no process inside can keep a deadline through it.
     """
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PoseStamped
 
+    from fikm_ros.bench.stalls import steal_s
     from fikm_ros.live.session import LiveRun
     from fikm_ros.sim.simulate import prepare
     prep = prepare('arm7_line_10s')
@@ -83,9 +86,10 @@ def bench_live(rate_hz: float, seconds: float, domain_id: int,
         m.stream(pub, target, 1.0)
         sent.clear()
         m.commands.clear()
-        cpu0, wall0 = cpu_seconds(pid), time.monotonic()
+        cpu0, wall0, steal0 = cpu_seconds(pid), time.monotonic(), steal_s()
         m.stream(pub, target, seconds)
         cpu = (cpu_seconds(pid) - cpu0) / (time.monotonic() - wall0)
+        steal = steal_s() - steal0
         m.spin_for(0.1)
     if folder is not None:
         shutil.rmtree(folder, ignore_errors=True)
@@ -95,7 +99,8 @@ def bench_live(rate_hz: float, seconds: float, domain_id: int,
     rates = [float(d['rate_hz']) for d in report if d.get('rate_hz')]
     out: dict[str, Any] = {
         'rate_hz': rate_hz, 'cpu_pct_of_core': cpu * 100, 'seconds': seconds, 'recorded': record,
-        'listened': listen, 'cycle_p99_us': max(cycle_p99) if cycle_p99 else math.nan,
+        'listened': listen, 'steal_s': steal,
+        'cycle_p99_us': max(cycle_p99) if cycle_p99 else math.nan,
         'reported_hz': float(np.mean(rates)) if rates else math.nan,
         'missed_deadlines': int(report[-1]['missed_deadlines']) - int(
             diagnostics[0]['missed_deadlines']) if report else -1,

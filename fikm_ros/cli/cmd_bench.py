@@ -77,16 +77,18 @@ def render(out: dict[str, Any]) -> str:
              f'{out["replay"]["asleep_s"] * 1e3:g} ms asleep (as fikm_node at 50 Hz)']
     if out['live']:
         parts += ['\nLive loop over DDS (fikm_node + sim_arm_node, target_pose at 50 Hz; '
-                  "'-': not listened to, fikm_node's own /diagnostics):",
+                  "'-': not listened to, fikm_node's own /diagnostics; steal: the time the "
+                  "host took this machine's CPUs meanwhile):",
                   table(['rate', 's', 'achieved', 'jitter p50', 'p99', 'max [ms]',
                          'latency p50', 'p99 [ms]', 'cycle p99 [µs]', 'missed',
-                         'in a row', 'CPU [%]'],
+                         'in a row', 'CPU [%]', 'steal [s]'],
                         [[r['rate_hz'], r['seconds'], round(r['achieved_hz'], 2),
                           *(round(r[k], 3) if k in r else '-' for k in (
                               'jitter_p50_ms', 'jitter_p99_ms', 'jitter_max_ms',
                               'latency_p50_ms', 'latency_p99_ms')), f1(r['cycle_p99_us']),
                           r['missed_deadlines'], r['missed_in_a_row'],
-                          round(r['cpu_pct_of_core'], 1)] for r in out['live']])]
+                          round(r['cpu_pct_of_core'], 1), round(r.get('steal_s', 0.0), 2)]
+                         for r in out['live']])]
         if 'live_recorded' in out:
             rec = out['live_recorded']
             pairs = '; '.join(f'{r:.1f} and {p:.1f}' for r, p in rec.get('pairs', ()))
