@@ -6,7 +6,7 @@ import pytest
 from fikm_ros.errors import RobotFileError
 from fikm_ros.fuzzy.robot_rules import row_bounds
 from fikm_ros.kinematics.dh import load_dh
-from fikm_ros.kinematics.fk import Kinematics, task_error
+from fikm_ros.kinematics.fk import Kinematics, PoseAt, task_error
 from fikm_ros.kinematics.transforms import (
     axis_angle_matrix,
     matrix_to_quat,
@@ -58,6 +58,24 @@ def test_arm_7dof_home_is_papers_point():
     chain = load_robot('arm_7dof')
     np.testing.assert_allclose(Kinematics(chain).fk(np.zeros(7)).position, [0.2, -0.6, 0.6],
                                atol=1e-8)
+
+
+def test_pose_at_runs_its_fk_once_and_only_when_read():
+    """A cycle's measured end-effector (PoseAt) is the FK at its joints, computed when read."""
+    chain = load_robot('arm_7dof')
+    calls = []
+
+    class Counted(Kinematics):
+        def fk(self, q):
+            calls.append(q)
+            return super().fk(q)
+    q = chain.home + 0.1
+    at, want = PoseAt(Counted(chain), q), Kinematics(chain).fk(q)
+    assert calls == []
+    np.testing.assert_array_equal(at.position, want.position)
+    np.testing.assert_array_equal(at.rotation, want.rotation)
+    assert len(calls) == 1 and at.get() is at.get()
+    assert PoseAt(Counted(chain), q, want).get() is want and len(calls) == 1
 
 
 def test_planar_reach():

@@ -247,6 +247,38 @@ class Kinematics:
         return Pose(p, r), jac
 
 
+class PoseAt:
+    """The tip pose at joints q (n,), its FK run when first read (then kept).
+
+    A cycle's measured end-effector (``CycleOutput.ee_pose``): only ~/ee_pose's subscribers
+    and recordings read it, and after 20 ms asleep, as at 50 Hz, an FK call costs a cycle
+    about 45 µs of cold caches (4 hot). q must not change while this is read.
+    """
+
+    __slots__ = ('_kinematics', '_q', '_pose')
+
+    def __init__(self, kinematics: 'Kinematics', q: Array, pose: Pose | None = None) -> None:
+        """The pose at q (n,); pose: it, when already known."""
+        self._kinematics, self._q, self._pose = kinematics, q, pose
+
+    def get(self) -> Pose:
+        """Return the pose (FK at q, the first time)."""
+        pose = self._pose
+        if pose is None:
+            pose = self._pose = self._kinematics.fk(self._q)
+        return pose
+
+    @property
+    def position(self) -> Array:
+        """The tip's position (3,) [m]."""
+        return self.get().position
+
+    @property
+    def rotation(self) -> Array:
+        """The tip's rotation (3, 3)."""
+        return self.get().rotation
+
+
 def task_error(pose: Pose, position: Array, rotation: Array | None, task: str) -> Array:
     """Return the task-space error dr = desired - actual (m,).
 

@@ -281,7 +281,7 @@ def ee_pose_values(out: CycleOutput, ctx: OutputContext) -> Values | None:
     """~/ee_pose: the end-effector at the measured joints."""
     if out.ee_pose is None:
         return None
-    return pose_values(out.ee_pose, ctx.base_frame, ctx.ns)
+    return pose_values(out.ee_pose.get(), ctx.base_frame, ctx.ns)
 
 
 def target_values(out: CycleOutput, ctx: OutputContext) -> Values | None:

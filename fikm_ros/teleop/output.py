@@ -5,7 +5,7 @@ from typing import NamedTuple
 
 from fikm_ros.controller import ControllerConfig, Target
 from fikm_ros.errors import ConfigError, require_positive
-from fikm_ros.kinematics.fk import Pose
+from fikm_ros.kinematics.fk import PoseAt
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.states import State
 from fikm_ros.teleop.joy import JoyConfig
@@ -81,7 +81,7 @@ class CycleOutput(NamedTuple):
     detail: str  # why, in words
     command: Array | None  # (n,) joint positions
     velocity: Array | None  # (n,) [/s]
-    ee_pose: Pose | None  # end-effector at the measured joints
+    ee_pose: PoseAt | None  # end-effector at the measured joints (its FK when read)
     target: Target | None
     error_m: float  # |task error| before the step, at the loop's joints (NaN without one)
     gain: float  # K_applied (NaN when not tracking)

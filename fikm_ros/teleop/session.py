@@ -16,7 +16,7 @@ from fikm_ros.collision.report import Report
 from fikm_ros.controller import Controller, Target
 from fikm_ros.fuzzy.rulebase import RuleBase
 from fikm_ros.kinematics.chain import Chain
-from fikm_ros.kinematics.fk import Pose
+from fikm_ros.kinematics.fk import Pose, PoseAt
 from fikm_ros.kinematics.frames import Frames
 from fikm_ros.kinematics.transforms import Array
 from fikm_ros.latency import LatencyEstimator
@@ -138,7 +138,7 @@ class Teleop(InputHandlers):
             self._target = Target(at.position, at.rotation, target.velocity)
         if report.limited or state == State.OBSTACLE:
             why = f'{why}; {collision_detail(report, state == State.OBSTACLE)}'
-        ee_pose = result.pose if result.start is q else self.kinematics.fk(q)
+        ee_pose = PoseAt(self.kinematics, q, result.pose if result.start is q else None)
         return CycleOutput(t, state, LEVELS.get(state, OK), why, result.command,
                            result.velocity, ee_pose, target, result.error_norm,
                            result.gain, result.oscillating, math.nan, report.distance,
@@ -214,10 +214,10 @@ class Teleop(InputHandlers):
             command, velocity = self.controller.brake(q)
             self._held = not self.controller.command.moving
         self._active = False
-        return self._output(t, state, why, command, velocity, self.kinematics.fk(q))
+        return self._output(t, state, why, command, velocity, PoseAt(self.kinematics, q))
 
     def _output(self, t: float, state: State, why: str, command: Array | None,
-                velocity: Array | None, ee: Pose | None) -> CycleOutput:
+                velocity: Array | None, ee: PoseAt | None) -> CycleOutput:
         """Build an output of a cycle that did not step."""
         return CycleOutput(t, state, LEVELS.get(state, OK), why, command, velocity, ee,
                            self._target, float('nan'), float('nan'), False)
