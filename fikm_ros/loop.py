@@ -89,7 +89,7 @@ class CommandState:
         """Return the joints (n,) the next step starts from, given the measured ones (n,)."""
         if self.loop == MEASURED or self.virtual is None:
             return q_measured
-        out = np.empty_like(q_measured)
+        out = np.empty(len(q_measured))  # not empty_like: its wrapper costs a cold cycle
         resync(q_measured, self.virtual, self.max_lead, out)
         return out
 

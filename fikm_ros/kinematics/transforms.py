@@ -58,9 +58,23 @@ def axis_angle_matrix(axis: Array, angle: float) -> Array:
     return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)
 
 
+def norm(v: Array) -> float:
+    """Return |v| of a float vector (k,): ``np.linalg.norm``'s own arithmetic, sqrt(v . v).
+
+    Without its Python wrapper, which costs a 50 Hz cycle about 50 µs with the caches cold
+    (2026-12-25); the same value, bit for bit.
+    """
+    v = v.ravel()
+    return math.sqrt(float(v.dot(v)))
+
+
 def rotation_vector(r: Array) -> Array:
-    """Return the rotation vector (3,) [rad] of the 3x3 rotation r (the log map)."""
-    cos_angle = np.clip((np.trace(r) - 1.0) / 2.0, -1.0, 1.0)
+    """Return the rotation vector (3,) [rad] of the 3x3 rotation r (the log map).
+
+    cos(angle) is clipped to [-1, 1] on a Python float, as ``np.clip`` would (its Python
+    wrapper costs a cold cycle about 60 µs).
+    """
+    cos_angle = min(max((float(r.trace()) - 1.0) / 2.0, -1.0), 1.0)
     angle = float(np.arccos(cos_angle))
     w = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
     if angle < 1e-9:

@@ -3,7 +3,7 @@ import numpy as np
 
 from fikm_ros.controller import Target
 from fikm_ros.kinematics.fk import Pose
-from fikm_ros.kinematics.transforms import Array, axis_angle_matrix, rotation_vector
+from fikm_ros.kinematics.transforms import Array, axis_angle_matrix, norm, rotation_vector
 
 #: Rows of the task velocity per task.
 TASK_SIZE = {'xy': 2, 'xyz': 3, 'pose': 6}
@@ -21,13 +21,14 @@ def integrate_twist(target: Target | None, ee: Pose, linear: Array, angular: Arr
     rotation = target.rotation if target.rotation is not None else ee.rotation
     position = target.position + linear * dt
     lead = position - ee.position
-    norm = float(np.linalg.norm(lead))
-    if norm > max_lead:
-        position = ee.position + lead * (max_lead / norm)
-    speed = float(np.linalg.norm(angular))
+    size = norm(lead)
+    if size > max_lead:
+        position = ee.position + lead * (max_lead / size)
+    speed = norm(angular)
     if speed > 0:
         rotation = axis_angle_matrix(angular / speed, speed * dt) @ rotation
-    velocity = {'xy': linear[:2], 'xyz': linear, 'pose': np.concatenate([linear, angular])}[task]
+    velocity = np.concatenate([linear, angular]) if task == 'pose' else \
+        {'xy': linear[:2], 'xyz': linear}[task]
     return Target(position, rotation, velocity)
 
 
