@@ -308,8 +308,8 @@ class Controller:
             command, velocity, braking = self.command.send(q, step)
         else:
             command, velocity = sent
-        if self.guard is not None and bool((command != q + step).any()):
-            # (not np.array_equal, the same test: its Python wrapper costs a cold cycle)
+        if self.guard is not None and bool(np.logical_or.reduce(command != q + step)):
+            # (np.array_equal's test without its Python wrapper: tens of µs of a cold cycle)
             command, velocity, sent_report = self.guard.keep_clear(
                 self.command, before, command, velocity, jac, lim[2], self.dt)
             report = report if not sent_report.limited else sent_report

@@ -251,8 +251,10 @@ class Measure:
             res.clear()
             d[p] = distance(geometry[i], tfs[i], geom_b, tb, request, res)
             pa[p], pb[p], normal[p] = res.getNearestPoint1(), res.getNearestPoint2(), res.normal
-        bad = (normal * normal).sum(axis=1) < 0.25
-        for p in np.flatnonzero(bad).tolist():  # coal gave no normal: along the witnesses
+        # (np.add.reduce and nonzero, not .sum and np.flatnonzero: the same, without the
+        # Python wrappers, which cost a cycle tens of µs with the caches cold)
+        bad = np.add.reduce(normal * normal, axis=1) < 0.25
+        for p in bad.nonzero()[0].tolist():  # coal gave no normal: along the witnesses
             gap = pb[p] - pa[p]
             length = math.sqrt(float(gap @ gap))
             normal[p] = gap / length if length > 0 else (0.0, 0.0, 1.0)
