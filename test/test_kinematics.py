@@ -10,6 +10,7 @@ from fikm_ros.kinematics.fk import Kinematics, PoseAt, task_error
 from fikm_ros.kinematics.transforms import (
     axis_angle_matrix,
     matrix_to_quat,
+    norm,
     quat_to_matrix,
     rotation_vector,
 )
@@ -76,6 +77,25 @@ def test_pose_at_runs_its_fk_once_and_only_when_read():
     np.testing.assert_array_equal(at.rotation, want.rotation)
     assert len(calls) == 1 and at.get() is at.get()
     assert PoseAt(Counted(chain), q, want).get() is want and len(calls) == 1
+
+
+def test_norm_and_the_log_map_keep_numpys_arithmetic():
+    """transforms.norm is np.linalg.norm bit for bit, and rotation_vector's clip np.clip's."""
+    rng = np.random.default_rng(7)
+    for k in (2, 3, 6, 7):
+        for _ in range(200):
+            v = rng.normal(size=k) * 10.0 ** float(rng.integers(-8, 3))
+            assert norm(v) == float(np.linalg.norm(v))
+    for _ in range(200):
+        axis = rng.normal(size=3)
+        r = axis_angle_matrix(axis / np.linalg.norm(axis), float(rng.uniform(0.0, np.pi)))
+        cos_angle = np.clip((np.trace(r) - 1.0) / 2.0, -1.0, 1.0)  # as it was
+        angle = float(np.arccos(cos_angle))
+        w = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
+        if 1e-9 <= angle and np.pi - angle >= 1e-6:
+            want = w * (angle / (2.0 * np.sin(angle)))
+            np.testing.assert_array_equal(rotation_vector(r), want)
+    np.testing.assert_array_equal(rotation_vector(np.eye(3) * (1.0 + 4e-16)), np.zeros(3))
 
 
 def test_planar_reach():
