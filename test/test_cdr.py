@@ -96,7 +96,7 @@ def test_the_node_writes_the_messages_replay_and_the_simulator_build(ns, q, p, q
     import numpy as np
 
     from fikm_ros.controller import Target
-    from fikm_ros.kinematics.fk import Pose
+    from fikm_ros.kinematics.fk import Pose, PoseAt
     from fikm_ros.kinematics.transforms import quat_to_matrix
     from fikm_ros.msgs.convert import ROS, OutputContext
     from fikm_ros.msgs.roles import ROLES
@@ -105,7 +105,8 @@ def test_the_node_writes_the_messages_replay_and_the_simulator_build(ns, q, p, q
     rotation = quat_to_matrix(np.array(quat) / (np.linalg.norm(quat) or 1.0)) \
         if np.linalg.norm(quat) > 1e-3 else np.eye(3)
     pose = Pose(np.array(p), rotation)
-    out = CycleOutput(1.0, State.TRACKING, 0, '', np.array(q[:3]), np.array(q[3:]), pose,
+    out = CycleOutput(1.0, State.TRACKING, 0, '', np.array(q[:3]), np.array(q[3:]),
+                      PoseAt(None, np.array(q[:3]), pose),  # known: no FK to run
                       Target(np.array(p), rotation), 0.1, 1.0, False)
     names = ['a', 'bb', 'ccc']
     for role in ('joint_commands', 'ee_pose', 'target'):
